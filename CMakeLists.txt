@@ -12,6 +12,8 @@ endif()
 option(ROBOSYNC_WERROR "Treat compiler warnings as errors" OFF)
 option(ROBOSYNC_BUILD_TESTS "Build the test suite" ON)
 option(ROBOSYNC_BUILD_BENCH "Build the benchmarks" ON)
+# Only the middleware-free math core (plants, control): for fast iteration on the kernels.
+option(ROBOSYNC_CORE_ONLY "Build only plants and control" OFF)
 
 include(cmake/robosync_warnings.cmake)
 
@@ -24,9 +26,11 @@ find_package(nlohmann_json 3.10 REQUIRED)
 
 add_subdirectory(plants)
 add_subdirectory(control)
-add_subdirectory(transport)
-add_subdirectory(agent)
-add_subdirectory(cli)
+if(NOT ROBOSYNC_CORE_ONLY)
+  add_subdirectory(transport)
+  add_subdirectory(agent)
+  add_subdirectory(cli)
+endif()
 
 if(ROBOSYNC_BUILD_TESTS)
   enable_testing()
