@@ -1,0 +1,3 @@
+robosync_module(agent
+  SOURCES src/agent.cpp
+  PUBLIC_DEPS robosync::control robosync::transport)

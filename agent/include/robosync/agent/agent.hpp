@@ -1,0 +1,144 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "robosync/control/controller.hpp"
+#include "robosync/control/coupling.hpp"
+#include "robosync/control/trajectory.hpp"
+#include "robosync/transport/transport.hpp"
+
+namespace robosync::agent {
+
+using Vector = Eigen::VectorXd;
+using transport::TimeNs;
+
+/// How an agent treats its peers' samples and the desired trajectory.
+struct AgentOptions {
+  /// A peer sample older than this (receive instant minus source stamp) is stale: the peer
+  /// leaves the coupling until a fresh sample arrives.
+  double peer_timeout_s = 0.05;
+  /// A sample stamped further than this in the future is refused (clock error or forgery).
+  double future_tolerance_s = 0.005;
+  /// A peer that (re)joins enters the coupling with a weight ramped linearly from 0 to 1 over
+  /// this time, so the coupled reference does not jump (0: immediately).
+  double rejoin_blend_s = 0.2;
+  /// Predict each peer sample to the current instant with its own q̇ and q̈
+  /// (q_j + q̇_j Δ + ½ q̈_j Δ², q̇_j + q̈_j Δ): removes the bias a sample's age puts into q_r.
+  bool extrapolate_peers = true;
+  /// The streamed desired sample is used while it is at most this old; past that the agent
+  /// evaluates its own copy of the trajectory (if it has one), else holds the last sample.
+  double desired_timeout_s = 0.01;
+  control::MissingPeerPolicy missing_peer_policy = control::MissingPeerPolicy::Drop;
+};
+
+/// Counters of what the agent accepted, refused and did. Monotonic over a run.
+struct AgentCounters {
+  std::uint64_t steps = 0;
+  std::uint64_t samples_accepted = 0;   ///< new peer samples that passed validation
+  std::uint64_t dropped_nonfinite = 0;  ///< NaN/Inf in q, q̇ or q̈
+  std::uint64_t dropped_dimension = 0;  ///< wrong number of joints
+  std::uint64_t dropped_wrong_id = 0;   ///< a sample in a slot claiming another robot's id
+  std::uint64_t dropped_future = 0;     ///< stamped beyond future_tolerance_s
+  std::uint64_t dropped_backwards = 0;  ///< sequence number lower than one already accepted
+  std::uint64_t stale_peer_steps = 0;   ///< peer-steps in which a known peer was too old to use
+  std::uint64_t peers_lost = 0;         ///< a used peer left the coupling
+  std::uint64_t peers_joined = 0;       ///< a peer (re)entered the coupling
+  std::uint64_t desired_fallbacks = 0;  ///< steps that evaluated the local trajectory
+  std::uint64_t desired_missing = 0;    ///< steps with no usable desired sample at all (held)
+  std::uint64_t controller_faults = 0;  ///< non-finite controller output (zero command applied)
+};
+
+/// The measured state of the agent's own arm at the sample instant.
+struct Measurement {
+  const Vector* q = nullptr;
+  const Vector* qd = nullptr;
+  const Vector* qdd = nullptr;  ///< last measured or estimated acceleration
+};
+
+enum class StepStatus { Ok, ControllerFault };
+
+/// What one step decided, for logging.
+struct StepRecord {
+  TimeNs time = 0;
+  Vector desired_q, desired_qd, desired_qdd;
+  Vector reference_q;
+  Vector u;
+  Vector qdd_expected;
+  int peers_used = 0;
+  StepStatus status = StepStatus::Ok;
+};
+
+/// One robot of a swarm: from its measured state, the latest sample of each peer and the latest
+/// desired sample it forms the coupled reference q_ri (seed A) and asks its local controller for
+/// the command. It knows no threads, no wall clock and no middleware: the clock and the
+/// transport are passed in, so the same step runs in `robosync sim` and in `robosync-agent`.
+///
+/// step() is real-time safe: noexcept, and it allocates nothing once constructed (the transport
+/// must keep its own promise not to allocate either).
+class Agent {
+ public:
+  /// `peer_gains[k]` is K_ij for the k-th peer of `net.peer_ids()`. `local_trajectory` (may be
+  /// null) is the agent's copy of the desired trajectory, evaluated at (now − trajectory_start)
+  /// when the stream is stale. Throws std::invalid_argument on inconsistent sizes or options.
+  Agent(const transport::Clock& clock, transport::Transport& net, std::unique_ptr<control::JointController> controller,
+        std::vector<Vector> peer_gains, AgentOptions options,
+        std::unique_ptr<control::Trajectory> local_trajectory = nullptr, TimeNs trajectory_start = 0);
+
+  /// One control step. Publishes the agent's own state (q, q̇ and the expected q̈) stamped with
+  /// the clock's now() and writes the command into `u` (size dof, preallocated).
+  StepStatus step(const Measurement& m, Vector& u) noexcept;
+
+  [[nodiscard]] const std::string& id() const noexcept;
+  [[nodiscard]] int dof() const noexcept { return dof_; }
+  [[nodiscard]] const AgentCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] const StepRecord& last_step() const noexcept { return record_; }
+  /// Whether peer `slot` took part in the last step, and with which blend weight.
+  [[nodiscard]] double peer_weight(std::size_t slot) const { return peers_.at(slot).weight; }
+  [[nodiscard]] std::size_t peer_count() const noexcept { return peers_.size(); }
+  /// Age (receive instant minus source stamp) of the peer sample used in the last step, in ns;
+  /// negative when the peer was not used.
+  [[nodiscard]] TimeNs peer_age(std::size_t slot) const { return peers_.at(slot).used_age; }
+
+ private:
+  struct Peer {
+    transport::StateMessage inbox;     // what the transport holds now
+    transport::StateMessage accepted;  // newest sample that passed validation
+    bool has_accepted = false;
+    std::uint64_t last_rejected_sequence = 0;
+    bool transport_up = true;
+    bool in_use = false;
+    TimeNs joined_at = 0;
+    double weight = 0.0;
+    TimeNs used_age = -1;
+    Vector q, qd, qdd;  // the (extrapolated) state handed to the coupling
+  };
+
+  void update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept;
+  void update_desired(TimeNs now) noexcept;
+
+  const transport::Clock& clock_;
+  transport::Transport& net_;
+  std::unique_ptr<control::JointController> controller_;
+  AgentOptions options_;
+  std::unique_ptr<control::Trajectory> local_trajectory_;
+  TimeNs trajectory_start_;
+  int dof_;
+
+  control::CoupledReferenceBuilder builder_;
+  control::CoupledReference reference_;
+  std::vector<Peer> peers_;
+  std::vector<control::PeerInput> inputs_;
+  transport::DesiredMessage desired_inbox_;  // what the transport holds now
+  transport::DesiredMessage desired_msg_;    // newest valid sample
+  bool has_desired_ = false;
+  std::uint64_t rejected_desired_sequence_ = 0;
+  control::TrajectorySample local_sample_;
+  transport::StateMessage own_;
+  AgentCounters counters_;
+  StepRecord record_;
+};
+
+}  // namespace robosync::agent

@@ -1,0 +1,9 @@
+# The edge of the system: the swarm file format and the in-process simulation live here, so the
+# math core never sees YAML or files.
+robosync_module(swarm
+  SOURCES src/swarm_loader.cpp src/swarm_builder.cpp src/simulation.cpp
+  PUBLIC_DEPS robosync::agent robosync::plants robosync::control robosync::transport
+  PRIVATE_DEPS yaml-cpp fmt::fmt nlohmann_json::nlohmann_json)
+
+add_executable(robosync src/main.cpp)
+target_link_libraries(robosync PRIVATE robosync::swarm CLI11::CLI11 spdlog::spdlog fmt::fmt robosync_warnings)

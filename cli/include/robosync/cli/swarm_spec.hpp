@@ -1,0 +1,132 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "robosync/agent/agent.hpp"
+#include "robosync/control/coupling.hpp"
+#include "robosync/control/pd_plus.hpp"
+#include "robosync/control/trajectory.hpp"
+#include "robosync/plants/planar_arm.hpp"
+#include "robosync/transport/sim_transport.hpp"
+
+namespace robosync::cli {
+
+using Vector = Eigen::VectorXd;
+
+/// A swarm file that cannot be used: says which file, line, key and why.
+class SwarmFileError : public std::runtime_error {
+ public:
+  SwarmFileError(std::string file, int line, int column, std::string key, std::string reason);
+  [[nodiscard]] const std::string& file() const noexcept { return file_; }
+  [[nodiscard]] int line() const noexcept { return line_; }
+  [[nodiscard]] const std::string& key() const noexcept { return key_; }
+  [[nodiscard]] const std::string& reason() const noexcept { return reason_; }
+
+ private:
+  std::string file_;
+  int line_;
+  std::string key_;
+  std::string reason_;
+};
+
+struct PlantSpec {
+  std::string type = "planar";  ///< planar | seed_b_scara | seed_c_redundant
+  plants::Plane plane = plants::Plane::Horizontal;
+  double gravity = 9.81;
+  std::vector<plants::PlanarLink> links;
+};
+
+struct ControllerSpec {
+  std::string type = "pdplus";
+  Vector kp;
+  Vector kd;
+  control::AccelerationSource acceleration = control::AccelerationSource::Implicit;
+};
+
+struct RobotSpec {
+  std::string id;
+  PlantSpec plant;
+  ControllerSpec controller;
+  Vector q0;
+  Vector qd0;
+};
+
+struct CouplingSpec {
+  std::string topology = "all-to-all";  ///< all-to-all | ring | star | explicit | none
+  Vector gain;                          ///< per joint (all-to-all, ring, star)
+  std::string center;                   ///< star
+  struct Edge {
+    std::string robot;
+    std::string peer;
+    Vector gain;
+  };
+  std::vector<Edge> edges;  ///< explicit
+  control::MissingPeerPolicy missing_peer = control::MissingPeerPolicy::Drop;
+};
+
+struct TrajectorySpec {
+  std::string type = "sinusoid";  ///< sinusoid | quintic | hold
+  Vector offset, amplitude, frequency, phase;  ///< sinusoid
+  Vector start, goal;                          ///< quintic (start, goal), hold (start)
+  double move_time = 1.0;                      ///< quintic
+};
+
+struct LinkOverride {
+  std::string from;
+  std::string to;
+  transport::LinkImpairment impairment;
+};
+
+struct Dropout {
+  std::string robot;
+  double from_s = 0.0;
+  double to_s = 0.0;
+};
+
+struct NetworkSpec {
+  double lease_s = 0.1;
+  transport::LinkImpairment default_link;
+  std::vector<LinkOverride> links;
+  std::vector<Dropout> dropouts;
+};
+
+/// Everything a swarm file says, validated: every robot's plant and controller could be built,
+/// the coupling graph is valid and its M_c well conditioned, sizes agree.
+struct SwarmSpec {
+  std::filesystem::path source;
+  std::string name;
+  double control_period_s = 0.001;
+  double duration_s = 10.0;
+  int integration_substeps = 1;
+  std::uint64_t seed = 1;
+  int log_every = 1;
+  std::vector<RobotSpec> robots;
+  CouplingSpec coupling;
+  TrajectorySpec trajectory;
+  agent::AgentOptions agent;
+  NetworkSpec network;
+
+  [[nodiscard]] int dof() const { return robots.empty() ? 0 : static_cast<int>(robots.front().q0.size()); }
+  [[nodiscard]] int index_of(const std::string& id) const;  ///< -1 when absent
+};
+
+/// Parses and validates a swarm file. Throws SwarmFileError (file, line, key, reason) on the
+/// first problem; nothing is returned for a half-valid file.
+[[nodiscard]] SwarmSpec load_swarm_file(const std::filesystem::path& path);
+/// Same, from text (`source_name` is what errors call the file).
+[[nodiscard]] SwarmSpec load_swarm_text(const std::string& text, const std::string& source_name);
+
+// Builders: the spec was validated, so these only throw on programming errors.
+[[nodiscard]] std::unique_ptr<plants::RigidBodyModel> make_plant(const PlantSpec& spec);
+[[nodiscard]] std::unique_ptr<control::JointController> make_controller(const RobotSpec& robot);
+[[nodiscard]] std::unique_ptr<control::Trajectory> make_trajectory(const TrajectorySpec& spec, int dof);
+[[nodiscard]] control::CouplingGraph make_coupling_graph(const SwarmSpec& swarm);
+
+}  // namespace robosync::cli

@@ -1,0 +1,217 @@
+#include "robosync/cli/simulation.hpp"
+
+#include <fmt/format.h>
+#include <fmt/os.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "robosync/plants/simulator.hpp"
+
+namespace robosync::cli {
+
+namespace {
+
+using transport::TimeNs;
+
+/// One CSV file per robot. fmt's buffered file keeps the per-row cost low.
+class CsvLog {
+ public:
+  CsvLog(const std::filesystem::path& file, int n) : out_(fmt::output_file(file.string())) {
+    std::string header = "t";
+    for (const char* col : {"q", "dq", "ddq", "qdes", "qref", "tau"}) {
+      for (int j = 1; j <= n; ++j) header += fmt::format(",{}{}", col, j);
+    }
+    header += ",sync_error,tracking_error\n";
+    out_.print("{}", header);
+  }
+
+  void row(double t, const plants::JointState& s, const Vector& qdd, const agent::StepRecord& rec, const Vector& tau,
+           double sync, double tracking) {
+    out_.print("{:.6f}", t);
+    for (const Vector* v : {&s.q, &s.qd, &qdd, &rec.desired_q, &rec.reference_q, &tau}) {
+      for (Eigen::Index j = 0; j < v->size(); ++j) out_.print(",{:.17g}", (*v)[j]);
+    }
+    out_.print(",{:.17g},{:.17g}\n", sync, tracking);
+  }
+
+ private:
+  fmt::ostream out_;
+};
+
+struct RobotRuntime {
+  std::unique_ptr<transport::Transport> endpoint;
+  std::unique_ptr<plants::PlantSimulator> plant;
+  std::unique_ptr<agent::Agent> agent;
+  std::unique_ptr<CsvLog> log;
+  Vector u;
+  Vector tau;
+};
+
+}  // namespace
+
+SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const int p = static_cast<int>(swarm.robots.size());
+  const int n = swarm.dof();
+  const control::CouplingGraph graph = make_coupling_graph(swarm);
+  graph.validate();
+
+  transport::SimNetwork net(swarm.seed, swarm.network.lease_s, swarm.network.default_link);
+  for (const auto& l : swarm.network.links) net.set_link(l.from, l.to, l.impairment);
+  transport::ManualClock clock;
+
+  const auto trajectory = make_trajectory(swarm.trajectory, n);
+  if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
+
+  std::vector<RobotRuntime> rt(static_cast<std::size_t>(p));
+  for (int i = 0; i < p; ++i) {
+    const RobotSpec& spec = swarm.robots[static_cast<std::size_t>(i)];
+    std::vector<std::string> peer_ids;
+    std::vector<Vector> gains;
+    for (const int j : graph.peers_of(i)) {
+      peer_ids.push_back(swarm.robots[static_cast<std::size_t>(j)].id);
+      gains.push_back(*graph.gain(i, j));
+    }
+    auto& r = rt[static_cast<std::size_t>(i)];
+    r.endpoint = net.connect(spec.id, peer_ids);
+    r.plant = std::make_unique<plants::PlantSimulator>(make_plant(spec.plant), plants::JointState{spec.q0, spec.qd0},
+                                                       swarm.integration_substeps);
+    r.agent = std::make_unique<agent::Agent>(clock, *r.endpoint, make_controller(spec), gains, swarm.agent,
+                                             trajectory->clone(), 0);
+    r.u = Vector::Zero(n);
+    r.tau = Vector::Zero(n);
+    if (!options.out_dir.empty()) r.log = std::make_unique<CsvLog>(options.out_dir / (spec.id + ".csv"), n);
+  }
+
+  control::SwarmMetrics metrics(graph);
+  std::vector<Vector> q(static_cast<std::size_t>(p), Vector::Zero(n));
+  std::vector<Vector> desired(static_cast<std::size_t>(p), Vector::Zero(n));
+  control::TrajectorySample truth = trajectory->make_sample();
+  transport::DesiredMessage dmsg;
+
+  const TimeNs period = transport::from_seconds(swarm.control_period_s);
+  const long last_step = std::lround(swarm.duration_s / swarm.control_period_s);
+  const long progress_every = std::max(1L, last_step / 10);
+  SimResult result;
+  result.swarm = swarm.name;
+
+  for (long k = 0; k <= last_step; ++k) {
+    const TimeNs now = k * period;
+    const double t = transport::to_seconds(now);
+    clock.set(now);
+    for (const auto& d : swarm.network.dropouts) {
+      net.set_offline(d.robot, t >= d.from_s && t < d.to_s);
+    }
+
+    trajectory->evaluate(t, truth);
+    dmsg.sequence = static_cast<std::uint64_t>(k + 1);
+    dmsg.source_time = now;
+    dmsg.q = truth.pos;
+    dmsg.qd = truth.vel;
+    dmsg.qdd = truth.acc;
+    net.coordinator().publish_desired(dmsg);
+    net.deliver_until(now);
+
+    for (int i = 0; i < p; ++i) {
+      auto& r = rt[static_cast<std::size_t>(i)];
+      const auto& s = r.plant->state();
+      const agent::Measurement m{&s.q, &s.qd, &r.plant->acceleration()};
+      r.agent->step(m, r.u);
+      r.tau = r.plant->model().input_gain().cwiseProduct(r.u);
+      q[static_cast<std::size_t>(i)] = s.q;
+      desired[static_cast<std::size_t>(i)] = truth.pos;
+    }
+    metrics.add(q, desired);
+
+    if (k % swarm.log_every == 0 || k == last_step) {
+      for (int i = 0; i < p; ++i) {
+        auto& r = rt[static_cast<std::size_t>(i)];
+        if (r.log) {
+          r.log->row(t, r.plant->state(), r.plant->acceleration(), r.agent->last_step(), r.tau, metrics.last_sync(i),
+                     metrics.last_tracking(i));
+        }
+      }
+    }
+    if (options.progress && k > 0 && (k % progress_every == 0 || k == last_step)) {
+      options.progress(t, swarm.duration_s, metrics.swarm_sync().final);
+    }
+    if (k == last_step) break;
+    for (auto& r : rt) r.plant->advance(r.u, swarm.control_period_s);
+  }
+
+  result.steps = last_step + 1;
+  result.simulated_s = transport::to_seconds(last_step * period);
+  for (int i = 0; i < p; ++i) {
+    RobotResult rr;
+    const auto& spec = swarm.robots[static_cast<std::size_t>(i)];
+    rr.id = spec.id;
+    rr.sync = metrics.sync(i);
+    rr.tracking = metrics.tracking(i);
+    rr.counters = rt[static_cast<std::size_t>(i)].agent->counters();
+    for (const int j : graph.peers_of(i)) {
+      const auto st = net.stats(swarm.robots[static_cast<std::size_t>(j)].id, spec.id);
+      rr.samples_sent += st.sent;
+      rr.samples_delivered += st.delivered;
+      rr.samples_lost += st.lost + st.dropped_offline;
+    }
+    result.max_final_sync_error = std::max(result.max_final_sync_error, rr.sync.final);
+    result.max_final_tracking_error = std::max(result.max_final_tracking_error, rr.tracking.final);
+    result.robots.push_back(rr);
+  }
+  rt.clear();  // flushes the CSV files
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  if (!options.out_dir.empty()) write_summary(swarm, result, options.out_dir / "summary.json");
+  return result;
+}
+
+void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::filesystem::path& file) {
+  using nlohmann::json;
+  json robots = json::object();
+  for (const auto& r : result.robots) {
+    const auto& c = r.counters;
+    robots[r.id] = {
+        {"final_sync_error", r.sync.final},
+        {"max_sync_error", r.sync.max},
+        {"rms_sync_error", r.sync.rms()},
+        {"final_tracking_error", r.tracking.final},
+        {"max_tracking_error", r.tracking.max},
+        {"rms_tracking_error", r.tracking.rms()},
+        {"samples_received", c.samples_accepted},
+        {"samples_lost", r.samples_lost},
+        {"samples_sent_by_peers", r.samples_sent},
+        {"dropped",
+         {{"nonfinite", c.dropped_nonfinite},
+          {"dimension", c.dropped_dimension},
+          {"wrong_id", c.dropped_wrong_id},
+          {"future", c.dropped_future},
+          {"backwards", c.dropped_backwards}}},
+        {"stale_peer_steps", c.stale_peer_steps},
+        {"peers_lost", c.peers_lost},
+        {"peers_joined", c.peers_joined},
+        {"desired_fallbacks", c.desired_fallbacks},
+        {"desired_missing", c.desired_missing},
+        {"controller_faults", c.controller_faults},
+    };
+  }
+  const json summary = {
+      {"swarm", swarm.name},
+      {"source", swarm.source.string()},
+      {"mode", "sim"},
+      {"units", "rad"},
+      {"control_period", swarm.control_period_s},
+      {"duration", swarm.duration_s},
+      {"seed", swarm.seed},
+      {"steps", result.steps},
+      {"max_final_sync_error", result.max_final_sync_error},
+      {"max_final_tracking_error", result.max_final_tracking_error},
+      {"robots", robots},
+  };
+  std::ofstream out(file);
+  out << summary.dump(2) << '\n';
+  if (!out) throw std::runtime_error("cannot write " + file.string());
+}
+
+}  // namespace robosync::cli

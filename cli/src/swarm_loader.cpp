@@ -1,0 +1,483 @@
+// The swarm YAML loader: the one place where untrusted text becomes a SwarmSpec. Every value is
+// checked where it is read, so an error can name the file, line and key it came from.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "robosync/cli/swarm_spec.hpp"
+
+namespace robosync::cli {
+
+SwarmFileError::SwarmFileError(std::string file, int line, int column, std::string key, std::string reason)
+    : std::runtime_error(file + (line > 0 ? ":" + std::to_string(line) + ":" + std::to_string(column) : "") + ": " +
+                         (key.empty() ? "" : key + ": ") + reason),
+      file_(std::move(file)),
+      line_(line),
+      key_(std::move(key)),
+      reason_(std::move(reason)) {}
+
+int SwarmSpec::index_of(const std::string& id) const {
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    if (robots[i].id == id) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+namespace {
+
+std::string join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+std::string fmt_double(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+/// Reads typed values out of YAML nodes and turns every problem into a SwarmFileError.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& key, const std::string& reason) const {
+    const YAML::Mark m = at.Mark();
+    throw SwarmFileError(file_, m.is_null() ? 0 : m.line + 1, m.is_null() ? 0 : m.column + 1, key, reason);
+  }
+
+  void expect_map(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsMap()) fail(n, key, "expected a mapping (key: value pairs)");
+  }
+
+  /// Refuses keys not in `allowed`: a misspelt key must not silently fall back to a default.
+  void only_keys(const YAML::Node& map, const std::string& key, const std::vector<std::string>& allowed) const {
+    expect_map(map, key);
+    for (const auto& kv : map) {
+      const auto name = kv.first.as<std::string>();
+      if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
+        fail(kv.first, child(key, name), "unknown key (allowed here: " + join(allowed) + ")");
+      }
+    }
+  }
+
+  [[nodiscard]] static std::string child(const std::string& key, const std::string& name) {
+    return key.empty() ? name : key + "." + name;
+  }
+
+  [[nodiscard]] YAML::Node required(const YAML::Node& map, const std::string& key, const std::string& name) const {
+    YAML::Node n = map[name];
+    if (!n.IsDefined() || n.IsNull()) fail(map, child(key, name), "missing required key");
+    return n;
+  }
+
+  [[nodiscard]] double number(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(n, key, "expected a number");
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(n, key, "expected a number, got '" + n.Scalar() + "'");
+    }
+    if (!std::isfinite(v)) fail(n, key, "expected a finite number, got '" + n.Scalar() + "'");
+    return v;
+  }
+
+  [[nodiscard]] double number(const YAML::Node& n, const std::string& key, double lo, double hi, bool lo_open = false) const {
+    const double v = number(n, key);
+    if (v < lo || v > hi || (lo_open && v == lo)) {
+      fail(n, key, fmt_double(v) + " is out of range: expected " + (lo_open ? "(" : "[") + fmt_double(lo) + ", " +
+                       fmt_double(hi) + "]");
+    }
+    return v;
+  }
+
+  [[nodiscard]] double number_or(const YAML::Node& map, const std::string& key, const std::string& name, double dflt,
+                                 double lo, double hi, bool lo_open = false) const {
+    const YAML::Node n = map[name];
+    if (!n.IsDefined()) return dflt;
+    return number(n, child(key, name), lo, hi, lo_open);
+  }
+
+  [[nodiscard]] long integer(const YAML::Node& n, const std::string& key, long lo, long hi) const {
+    if (!n.IsScalar()) fail(n, key, "expected a whole number");
+    long v = 0;
+    try {
+      v = n.as<long>();
+    } catch (const YAML::Exception&) {
+      fail(n, key, "expected a whole number, got '" + n.Scalar() + "'");
+    }
+    if (v < lo || v > hi) {
+      fail(n, key, std::to_string(v) + " is out of range: expected [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    return v;
+  }
+
+  [[nodiscard]] bool boolean(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(n, key, "expected true or false");
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(n, key, "expected true or false, got '" + n.Scalar() + "'");
+    }
+  }
+
+  [[nodiscard]] std::string text(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(n, key, "expected a string");
+    return n.Scalar();
+  }
+
+  [[nodiscard]] std::string choice(const YAML::Node& n, const std::string& key, const std::vector<std::string>& options) const {
+    const auto v = text(n, key);
+    if (std::find(options.begin(), options.end(), v) == options.end()) {
+      fail(n, key, "'" + v + "' is not one of: " + join(options));
+    }
+    return v;
+  }
+
+  /// A list of `size` numbers, or one number broadcast to all (when `broadcast`). size < 0: any
+  /// non-empty length.
+  [[nodiscard]] Vector vector(const YAML::Node& n, const std::string& key, int size, bool broadcast = false) const {
+    if (n.IsScalar() && broadcast && size > 0) {
+      return Vector::Constant(size, number(n, key));
+    }
+    if (!n.IsSequence()) {
+      fail(n, key, size > 0 ? "expected a list of " + std::to_string(size) + " numbers" +
+                                  (broadcast ? " (or one number for all)" : "")
+                            : "expected a list of numbers");
+    }
+    if (size >= 0 && static_cast<int>(n.size()) != size) {
+      fail(n, key, "expected " + std::to_string(size) + " numbers (one per joint), got " + std::to_string(n.size()));
+    }
+    if (n.size() == 0) fail(n, key, "expected a non-empty list of numbers");
+    Vector v(static_cast<Eigen::Index>(n.size()));
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      v[static_cast<Eigen::Index>(i)] = number(n[i], key + "[" + std::to_string(i) + "]");
+    }
+    return v;
+  }
+
+  /// Runs `build`, turning an std::invalid_argument from a constructor into an error at `at`.
+  template <class F>
+  void check(const YAML::Node& at, const std::string& key, F&& build) const {
+    try {
+      build();
+    } catch (const std::invalid_argument& e) {
+      fail(at, key, e.what());
+    }
+  }
+
+ private:
+  std::string file_;
+};
+
+PlantSpec read_plant(const Reader& r, const YAML::Node& n, const std::string& key) {
+  r.only_keys(n, key, {"type", "plane", "gravity", "links"});
+  PlantSpec p;
+  p.type = r.choice(r.required(n, key, "type"), key + ".type", {"planar", "seed_b_scara", "seed_c_redundant"});
+  if (p.type != "planar") {
+    for (const char* k : {"plane", "gravity", "links"}) {
+      if (n[k].IsDefined()) r.fail(n[k], key + "." + k, "fixed by type '" + p.type + "': remove it or use type: planar");
+    }
+    const plants::PlanarArm arm = p.type == "seed_b_scara" ? plants::make_seed_b_scara() : plants::make_seed_c_redundant_arm();
+    p.plane = arm.plane();
+    p.links = arm.links();
+    return p;
+  }
+  p.plane = r.choice(r.required(n, key, "plane"), key + ".plane", {"horizontal", "vertical"}) == "vertical"
+                ? plants::Plane::Vertical
+                : plants::Plane::Horizontal;
+  p.gravity = r.number_or(n, key, "gravity", 9.81, 0.0, 1e3);
+  const YAML::Node links = r.required(n, key, "links");
+  if (!links.IsSequence() || links.size() == 0) r.fail(links, key + ".links", "expected a non-empty list of links");
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const std::string lk = key + ".links[" + std::to_string(i) + "]";
+    const YAML::Node l = links[i];
+    r.only_keys(l, lk, {"length", "mass", "com", "inertia", "friction", "armature", "input_gain"});
+    plants::PlanarLink link;
+    link.length = r.number(r.required(l, lk, "length"), lk + ".length", 0.0, 1e3, true);
+    link.mass = r.number(r.required(l, lk, "mass"), lk + ".mass", 0.0, 1e6, true);
+    // Uniform rod unless told otherwise: the common case needs only length and mass.
+    link.com = r.number_or(l, lk, "com", link.length / 2, 0.0, link.length);
+    link.inertia = r.number_or(l, lk, "inertia", link.mass * link.length * link.length / 12.0, 0.0, 1e6);
+    link.friction = r.number_or(l, lk, "friction", 0.0, 0.0, 1e6);
+    link.armature = r.number_or(l, lk, "armature", 0.0, 0.0, 1e6);
+    link.input_gain = r.number_or(l, lk, "input_gain", 1.0, 0.0, 1e6, true);
+    p.links.push_back(link);
+  }
+  r.check(n, key, [&] { (void)plants::PlanarArm(p.links, p.plane, p.gravity); });
+  return p;
+}
+
+ControllerSpec read_controller(const Reader& r, const YAML::Node& n, const std::string& key, int dof) {
+  r.only_keys(n, key, {"type", "kp", "kd", "acceleration"});
+  ControllerSpec c;
+  c.type = r.choice(r.required(n, key, "type"), key + ".type", {"pdplus"});
+  c.kp = r.vector(r.required(n, key, "kp"), key + ".kp", dof, true);
+  c.kd = r.vector(r.required(n, key, "kd"), key + ".kd", dof, true);
+  for (int j = 0; j < dof; ++j) {
+    if (c.kp[j] <= 0.0) r.fail(n["kp"], key + ".kp", "K_p must be positive definite: joint " + std::to_string(j + 1) + " has " + fmt_double(c.kp[j]) + " (need > 0)");
+    if (c.kd[j] <= 0.0) r.fail(n["kd"], key + ".kd", "K_d must be positive definite: joint " + std::to_string(j + 1) + " has " + fmt_double(c.kd[j]) + " (need > 0)");
+  }
+  if (n["acceleration"].IsDefined()) {
+    c.acceleration = r.choice(n["acceleration"], key + ".acceleration", {"implicit", "previous"}) == "previous"
+                         ? control::AccelerationSource::Previous
+                         : control::AccelerationSource::Implicit;
+  }
+  return c;
+}
+
+const std::regex& id_pattern() {
+  static const std::regex re("[A-Za-z][A-Za-z0-9_-]{0,30}");
+  return re;
+}
+
+void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  const YAML::Node defaults = root["defaults"];
+  if (defaults.IsDefined()) r.only_keys(defaults, "defaults", {"plant", "controller", "initial"});
+  const YAML::Node robots = r.required(root, "", "robots");
+  if (!robots.IsSequence() || robots.size() == 0) r.fail(robots, "robots", "expected a non-empty list of robots");
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    const std::string key = "robots[" + std::to_string(i) + "]";
+    const YAML::Node n = robots[i];
+    r.only_keys(n, key, {"id", "plant", "controller", "initial"});
+    RobotSpec robot;
+    const YAML::Node idn = r.required(n, key, "id");
+    robot.id = r.text(idn, key + ".id");
+    if (!std::regex_match(robot.id, id_pattern())) {
+      r.fail(idn, key + ".id", "'" + robot.id + "' is not a valid robot id (a letter, then up to 30 letters, digits, '_' or '-')");
+    }
+    if (robot.id == transport::SimNetwork::kCoordinatorId) r.fail(idn, key + ".id", "'coordinator' is reserved");
+    if (!seen.insert(robot.id).second) r.fail(idn, key + ".id", "duplicate robot id '" + robot.id + "'");
+
+    // A robot's section replaces the default's as a whole (no deep merge: what you read is what runs).
+    auto section = [&](const char* name) -> std::pair<YAML::Node, std::string> {
+      if (n[name].IsDefined()) return {n[name], key + "." + name};
+      if (defaults.IsDefined() && defaults[name].IsDefined()) return {defaults[name], std::string("defaults.") + name};
+      r.fail(n, key + "." + name, "missing (and no defaults." + std::string(name) + ")");
+    };
+    const auto [pn, pk] = section("plant");
+    robot.plant = read_plant(r, pn, pk);
+    const int dof = static_cast<int>(robot.plant.links.size());
+    if (!s.robots.empty() && dof != s.dof()) {
+      r.fail(pn, pk, "has " + std::to_string(dof) + " joints but robots[0] has " + std::to_string(s.dof()) +
+                         ": a joint-space swarm couples robots with the same number of joints");
+    }
+    const auto [cn, ck] = section("controller");
+    robot.controller = read_controller(r, cn, ck, dof);
+    const auto [in, ik] = section("initial");
+    r.only_keys(in, ik, {"q", "qd"});
+    robot.q0 = r.vector(r.required(in, ik, "q"), ik + ".q", dof, true);
+    robot.qd0 = in["qd"].IsDefined() ? r.vector(in["qd"], ik + ".qd", dof, true) : Vector::Zero(dof);
+    r.check(cn, ck, [&] { (void)make_controller(robot); });
+    s.robots.push_back(std::move(robot));
+  }
+}
+
+void read_coupling(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  const YAML::Node n = r.required(root, "", "coupling");
+  const std::string key = "coupling";
+  r.only_keys(n, key, {"topology", "gain", "center", "edges", "missing_peer"});
+  auto& c = s.coupling;
+  const int dof = s.dof();
+  c.topology = r.choice(r.required(n, key, "topology"), key + ".topology", {"all-to-all", "ring", "star", "explicit", "none"});
+  auto check_gain = [&](const YAML::Node& g, const std::string& gk) {
+    Vector v = r.vector(g, gk, dof, true);
+    for (int j = 0; j < dof; ++j) {
+      if (v[j] <= 0.0) {
+        r.fail(g, gk, "coupling gains K_ij must be positive definite: joint " + std::to_string(j + 1) + " has " +
+                          fmt_double(v[j]) + " (need > 0; leave the edge out for no coupling)");
+      }
+    }
+    return v;
+  };
+  if (c.topology == "explicit") {
+    if (n["gain"].IsDefined()) r.fail(n["gain"], key + ".gain", "not used by topology explicit: give a gain per edge");
+    const YAML::Node edges = r.required(n, key, "edges");
+    if (!edges.IsSequence()) r.fail(edges, key + ".edges", "expected a list of {robot, peer, gain}");
+    for (std::size_t i = 0; i < edges.size(); ++i) {
+      const std::string ek = key + ".edges[" + std::to_string(i) + "]";
+      r.only_keys(edges[i], ek, {"robot", "peer", "gain"});
+      CouplingSpec::Edge e;
+      for (auto [field, dst] : {std::pair{"robot", &e.robot}, std::pair{"peer", &e.peer}}) {
+        const YAML::Node idn = r.required(edges[i], ek, field);
+        *dst = r.text(idn, ek + "." + field);
+        if (s.index_of(*dst) < 0) r.fail(idn, ek + "." + field, "no robot with id '" + *dst + "'");
+      }
+      if (e.robot == e.peer) r.fail(edges[i], ek, "a robot cannot be coupled to itself");
+      e.gain = check_gain(r.required(edges[i], ek, "gain"), ek + ".gain");
+      c.edges.push_back(std::move(e));
+    }
+  } else if (c.topology != "none") {
+    c.gain = check_gain(r.required(n, key, "gain"), key + ".gain");
+    if (c.topology == "star") {
+      const YAML::Node cn = r.required(n, key, "center");
+      c.center = r.text(cn, key + ".center");
+      if (s.index_of(c.center) < 0) r.fail(cn, key + ".center", "no robot with id '" + c.center + "'");
+    }
+  }
+  for (const char* k : {"center", "edges"}) {
+    if (n[k].IsDefined() && !((std::string(k) == "center" && c.topology == "star") ||
+                              (std::string(k) == "edges" && c.topology == "explicit"))) {
+      r.fail(n[k], key + "." + k, std::string("not used by topology ") + c.topology);
+    }
+  }
+  if (n["missing_peer"].IsDefined()) {
+    c.missing_peer = r.choice(n["missing_peer"], key + ".missing_peer", {"drop", "preserve-total"}) == "drop"
+                         ? control::MissingPeerPolicy::Drop
+                         : control::MissingPeerPolicy::PreserveTotal;
+  }
+  r.check(n, key, [&] { make_coupling_graph(s).validate(); });
+}
+
+void read_trajectory(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  const YAML::Node n = r.required(root, "", "trajectory");
+  const std::string key = "trajectory";
+  auto& t = s.trajectory;
+  const int dof = s.dof();
+  r.expect_map(n, key);
+  t.type = r.choice(r.required(n, key, "type"), key + ".type", {"sinusoid", "quintic", "hold"});
+  if (t.type == "sinusoid") {
+    r.only_keys(n, key, {"type", "offset", "amplitude", "frequency", "phase"});
+    t.offset = n["offset"].IsDefined() ? r.vector(n["offset"], key + ".offset", dof, true) : Vector::Zero(dof);
+    t.amplitude = r.vector(r.required(n, key, "amplitude"), key + ".amplitude", dof, true);
+    t.frequency = r.vector(r.required(n, key, "frequency"), key + ".frequency", dof, true);
+    t.phase = n["phase"].IsDefined() ? r.vector(n["phase"], key + ".phase", dof, true) : Vector::Zero(dof);
+  } else if (t.type == "quintic") {
+    r.only_keys(n, key, {"type", "start", "goal", "move_time"});
+    t.start = r.vector(r.required(n, key, "start"), key + ".start", dof, true);
+    t.goal = r.vector(r.required(n, key, "goal"), key + ".goal", dof, true);
+    t.move_time = r.number(r.required(n, key, "move_time"), key + ".move_time", 0.0, 1e6, true);
+  } else {
+    r.only_keys(n, key, {"type", "start"});
+    t.start = r.vector(r.required(n, key, "start"), key + ".start", dof, true);
+  }
+  r.check(n, key, [&] { (void)make_trajectory(t, dof); });
+}
+
+transport::LinkImpairment read_link(const Reader& r, const YAML::Node& n, const std::string& key,
+                                    const std::vector<std::string>& extra_keys, transport::LinkImpairment base) {
+  std::vector<std::string> keys{"delay", "jitter", "loss", "reorder"};
+  keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
+  r.only_keys(n, key, keys);
+  base.delay_s = r.number_or(n, key, "delay", base.delay_s, 0.0, 60.0);
+  base.jitter_s = r.number_or(n, key, "jitter", base.jitter_s, 0.0, 60.0);
+  base.loss = r.number_or(n, key, "loss", base.loss, 0.0, 1.0);
+  if (n["reorder"].IsDefined()) base.reorder = r.boolean(n["reorder"], key + ".reorder");
+  return base;
+}
+
+void read_network(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  const YAML::Node n = root["network"];
+  if (!n.IsDefined()) return;
+  const std::string key = "network";
+  r.only_keys(n, key, {"lease", "default", "links", "dropouts"});
+  auto& net = s.network;
+  net.lease_s = r.number_or(n, key, "lease", net.lease_s, 0.0, 3600.0, true);
+  if (n["default"].IsDefined()) net.default_link = read_link(r, n["default"], key + ".default", {}, {});
+  auto endpoint = [&](const YAML::Node& parent, const std::string& pk, const char* field) {
+    const YAML::Node idn = r.required(parent, pk, field);
+    const auto id = r.text(idn, pk + "." + field);
+    if (id != transport::SimNetwork::kCoordinatorId && s.index_of(id) < 0) {
+      r.fail(idn, pk + "." + field, "no robot with id '" + id + "' (nor 'coordinator')");
+    }
+    return id;
+  };
+  if (const YAML::Node links = n["links"]; links.IsDefined()) {
+    if (!links.IsSequence()) r.fail(links, key + ".links", "expected a list of {from, to, delay, jitter, loss, reorder}");
+    for (std::size_t i = 0; i < links.size(); ++i) {
+      const std::string lk = key + ".links[" + std::to_string(i) + "]";
+      LinkOverride o;
+      o.impairment = read_link(r, links[i], lk, {"from", "to"}, net.default_link);
+      o.from = endpoint(links[i], lk, "from");
+      o.to = endpoint(links[i], lk, "to");
+      if (o.from == o.to) r.fail(links[i], lk, "a link joins two different ends");
+      net.links.push_back(o);
+    }
+  }
+  if (const YAML::Node drops = n["dropouts"]; drops.IsDefined()) {
+    if (!drops.IsSequence()) r.fail(drops, key + ".dropouts", "expected a list of {robot, from, to}");
+    for (std::size_t i = 0; i < drops.size(); ++i) {
+      const std::string dk = key + ".dropouts[" + std::to_string(i) + "]";
+      r.only_keys(drops[i], dk, {"robot", "from", "to"});
+      Dropout d;
+      d.robot = endpoint(drops[i], dk, "robot");
+      if (d.robot == transport::SimNetwork::kCoordinatorId) r.fail(drops[i]["robot"], dk + ".robot", "name a robot");
+      d.from_s = r.number(r.required(drops[i], dk, "from"), dk + ".from", 0.0, 1e9);
+      d.to_s = r.number(r.required(drops[i], dk, "to"), dk + ".to", 0.0, 1e9);
+      if (d.to_s <= d.from_s) r.fail(drops[i], dk, "'to' must be later than 'from'");
+      net.dropouts.push_back(d);
+    }
+  }
+}
+
+void read_agent(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  const YAML::Node n = root["agent"];
+  if (!n.IsDefined()) return;
+  const std::string key = "agent";
+  r.only_keys(n, key, {"peer_timeout", "future_tolerance", "rejoin_blend", "extrapolate_peers", "desired_timeout"});
+  auto& a = s.agent;
+  a.peer_timeout_s = r.number_or(n, key, "peer_timeout", a.peer_timeout_s, 0.0, 3600.0, true);
+  a.future_tolerance_s = r.number_or(n, key, "future_tolerance", a.future_tolerance_s, 0.0, 3600.0);
+  a.rejoin_blend_s = r.number_or(n, key, "rejoin_blend", a.rejoin_blend_s, 0.0, 3600.0);
+  if (n["extrapolate_peers"].IsDefined()) a.extrapolate_peers = r.boolean(n["extrapolate_peers"], key + ".extrapolate_peers");
+  a.desired_timeout_s = r.number_or(n, key, "desired_timeout", a.desired_timeout_s, 0.0, 3600.0, true);
+}
+
+SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
+  const Reader r(source_name);
+  if (!root.IsDefined() || root.IsNull()) throw SwarmFileError(source_name, 0, 0, "", "the file is empty");
+  r.only_keys(root, "", {"name", "control_period", "duration", "integration_substeps", "seed", "log_every", "defaults",
+                         "robots", "coupling", "trajectory", "agent", "network"});
+  SwarmSpec s;
+  s.source = source_name;
+  const YAML::Node name = r.required(root, "", "name");
+  s.name = r.text(name, "name");
+  if (!std::regex_match(s.name, id_pattern())) {
+    r.fail(name, "name", "'" + s.name + "' is not a valid swarm name (a letter, then up to 30 letters, digits, '_' or '-')");
+  }
+  s.control_period_s = r.number(r.required(root, "", "control_period"), "control_period", 1e-6, 10.0);
+  s.duration_s = r.number(r.required(root, "", "duration"), "duration", 0.0, 1e6, true);
+  if (root["integration_substeps"].IsDefined()) {
+    s.integration_substeps = static_cast<int>(r.integer(root["integration_substeps"], "integration_substeps", 1, 1000));
+  }
+  if (root["seed"].IsDefined()) s.seed = static_cast<std::uint64_t>(r.integer(root["seed"], "seed", 0, 1L << 62));
+  if (root["log_every"].IsDefined()) s.log_every = static_cast<int>(r.integer(root["log_every"], "log_every", 1, 1000000));
+  read_robots(r, root, s);
+  read_coupling(r, root, s);
+  read_trajectory(r, root, s);
+  read_agent(r, root, s);
+  read_network(r, root, s);
+  return s;
+}
+
+}  // namespace
+
+SwarmSpec load_swarm_text(const std::string& text, const std::string& source_name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw SwarmFileError(source_name, e.mark.line + 1, e.mark.column + 1, "", "not valid YAML: " + e.msg);
+  }
+  return parse(root, source_name);
+}
+
+SwarmSpec load_swarm_file(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw SwarmFileError(path.string(), 0, 0, "", "cannot open the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  SwarmSpec s = load_swarm_text(ss.str(), path.string());
+  s.source = path;
+  return s;
+}
+
+}  // namespace robosync::cli

@@ -1,0 +1,356 @@
+#include "robosync/transport/sim_transport.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace robosync::transport {
+
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27U)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31U);
+}
+
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : s) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+// Our own uniform draw: std::uniform_real_distribution is implementation-defined, and runs must
+// reproduce bit for bit wherever the same seed is used.
+double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11U) * 0x1.0p-53; }
+
+/// A pool of in-flight samples. Slots are reused, so after the first few periods sending and
+/// delivering copy into existing storage and allocate nothing.
+template <class Message>
+struct InFlightPool {
+  struct Entry {
+    bool used = false;
+    TimeNs arrival = 0;
+    std::uint64_t order = 0;
+    Message msg;
+  };
+  std::vector<Entry> entries;
+
+  Entry& acquire() {
+    for (auto& e : entries) {
+      if (!e.used) return e;
+    }
+    entries.emplace_back();
+    return entries.back();
+  }
+};
+
+}  // namespace
+
+void validate(const LinkImpairment& link, const std::string& where) {
+  auto check = [&](double v, const char* name) {
+    if (!std::isfinite(v) || v < 0.0) {
+      throw std::invalid_argument(where + ": " + name + " must be a finite number >= 0, got " + std::to_string(v));
+    }
+  };
+  check(link.delay_s, "delay");
+  check(link.jitter_s, "jitter");
+  check(link.loss, "loss");
+  if (link.loss > 1.0) {
+    throw std::invalid_argument(where + ": loss is a probability in [0, 1], got " + std::to_string(link.loss));
+  }
+}
+
+struct SimNetwork::Link {
+  LinkImpairment impairment;
+  std::mt19937_64 rng;
+  TimeNs last_arrival = 0;
+  std::uint64_t next_order = 0;
+  LinkStats stats;
+
+  /// Draws the fate of one sample sent at `now`: false when lost, else its arrival time.
+  bool schedule(TimeNs now, TimeNs& arrival) {
+    ++stats.sent;
+    // Both draws are made for every sample so that one setting does not shift the other's stream.
+    const double u_loss = uniform01(rng);
+    const double u_jitter = uniform01(rng);
+    if (u_loss < impairment.loss) {
+      ++stats.lost;
+      return false;
+    }
+    arrival = now + from_seconds(impairment.delay_s + impairment.jitter_s * u_jitter);
+    if (!impairment.reorder) arrival = std::max(arrival, last_arrival);
+    last_arrival = arrival;
+    return true;
+  }
+};
+
+struct SimNetwork::Node {
+  std::string id;
+  std::vector<std::string> peers;
+  bool offline = false;
+  std::uint64_t published = 0;
+
+  // Mailboxes, one per peer slot.
+  std::vector<StateMessage> mailbox;
+  std::vector<bool> has_mail;
+  std::vector<TimeNs> last_arrival;
+  std::vector<bool> up;
+  DesiredMessage desired;
+  bool has_desired = false;
+
+  // Liveliness events: a ring buffer sized once; on overflow the oldest event is overwritten.
+  std::vector<PeerEvent> events;
+  std::size_t event_head = 0;
+  std::size_t event_count = 0;
+
+  // Where this node's samples go: (receiver, slot there, link).
+  struct Route {
+    Node* to;
+    std::size_t slot;
+    Link* link;
+    InFlightPool<StateMessage>* pool;
+  };
+  std::vector<Route> routes;
+  // Samples in flight towards this node, per slot, and the desired samples.
+  std::vector<InFlightPool<StateMessage>> inbound;
+  std::vector<Link*> inbound_link;  // nullptr until the peer has connected
+  InFlightPool<DesiredMessage> inbound_desired;
+  Link* desired_link = nullptr;
+
+  void push_event(const PeerEvent& e) {
+    if (event_count == events.size()) {
+      event_head = (event_head + 1) % events.size();
+      --event_count;
+    }
+    events[(event_head + event_count) % events.size()] = e;
+    ++event_count;
+  }
+};
+
+class SimNetwork::Coordinator final : public DesiredPublisher {
+ public:
+  explicit Coordinator(SimNetwork& net) : net_(net) {}
+  void publish_desired(const DesiredMessage& sample) noexcept override {
+    for (auto& node : net_.nodes_) {
+      Link& l = *node->desired_link;
+      if (node->offline) {
+        ++l.stats.sent;
+        ++l.stats.dropped_offline;
+        continue;
+      }
+      TimeNs arrival = 0;
+      if (!l.schedule(net_.now_, arrival)) continue;
+      auto& e = node->inbound_desired.acquire();
+      e.used = true;
+      e.arrival = arrival;
+      e.order = l.next_order++;
+      e.msg = sample;
+    }
+  }
+
+ private:
+  SimNetwork& net_;
+};
+
+class SimEndpoint final : public Transport {
+ public:
+  SimEndpoint(SimNetwork& net, SimNetwork::Node& node) : net_(net), node_(node) {}
+
+  [[nodiscard]] const std::string& robot_id() const noexcept override { return node_.id; }
+  [[nodiscard]] std::span<const std::string> peer_ids() const noexcept override { return node_.peers; }
+
+  void publish_state(const StateMessage& state) noexcept override { net_.send_state(node_, state); }
+
+  bool latest_peer_state(std::size_t slot, StateMessage& out) noexcept override {
+    if (slot >= node_.mailbox.size() || !node_.has_mail[slot]) return false;
+    out = node_.mailbox[slot];
+    return true;
+  }
+
+  bool poll_peer_event(PeerEvent& out) noexcept override {
+    if (node_.event_count == 0) return false;
+    out = node_.events[node_.event_head];
+    node_.event_head = (node_.event_head + 1) % node_.events.size();
+    --node_.event_count;
+    return true;
+  }
+
+  bool latest_desired(DesiredMessage& out) noexcept override {
+    if (!node_.has_desired) return false;
+    out = node_.desired;
+    return true;
+  }
+
+ private:
+  SimNetwork& net_;
+  SimNetwork::Node& node_;
+};
+
+SimNetwork::SimNetwork(std::uint64_t seed, double lease_s, LinkImpairment default_link)
+    : seed_(seed), lease_(from_seconds(lease_s)), default_link_(default_link),
+      coordinator_(std::make_unique<Coordinator>(*this)) {
+  if (!std::isfinite(lease_s) || lease_s <= 0.0) {
+    throw std::invalid_argument("network lease must be a finite number > 0 s, got " + std::to_string(lease_s));
+  }
+  validate(default_link, "network default link");
+}
+
+SimNetwork::~SimNetwork() = default;
+
+void SimNetwork::set_link(const std::string& from, const std::string& to, const LinkImpairment& l) {
+  validate(l, "network link " + from + " -> " + to);
+  overrides_[{from, to}] = l;
+  if (auto it = links_.find({from, to}); it != links_.end()) it->second->impairment = l;
+}
+
+SimNetwork::Link& SimNetwork::link(const std::string& from, const std::string& to) {
+  auto& slot = links_[{from, to}];
+  if (!slot) {
+    slot = std::make_unique<Link>();
+    auto it = overrides_.find({from, to});
+    slot->impairment = it != overrides_.end() ? it->second : default_link_;
+    slot->rng.seed(splitmix64(seed_ ^ fnv1a(from + "->" + to)));
+  }
+  return *slot;
+}
+
+std::unique_ptr<Transport> SimNetwork::connect(const std::string& id, std::vector<std::string> peers) {
+  if (id == kCoordinatorId) throw std::invalid_argument("robot id '" + id + "' is reserved for the coordinator");
+  for (const auto& n : nodes_) {
+    if (n->id == id) throw std::invalid_argument("robot id '" + id + "' is connected twice");
+  }
+  auto node = std::make_unique<Node>();
+  node->id = id;
+  node->peers = std::move(peers);
+  const std::size_t slots = node->peers.size();
+  node->mailbox.resize(slots);
+  node->has_mail.assign(slots, false);
+  node->last_arrival.assign(slots, 0);
+  node->up.assign(slots, false);
+  node->inbound.resize(slots);
+  node->inbound_link.assign(slots, nullptr);
+  node->events.resize(4 * slots + 16);
+  node->desired_link = &link(kCoordinatorId, id);
+  nodes_.push_back(std::move(node));
+
+  // Rebuild every route: a new node may be a receiver of old ones and a sender to them.
+  for (auto& from : nodes_) {
+    from->routes.clear();
+    for (auto& to : nodes_) {
+      for (std::size_t s = 0; s < to->peers.size(); ++s) {
+        if (to->peers[s] == from->id) {
+          Link* l = &link(from->id, to->id);
+          from->routes.push_back({to.get(), s, l, &to->inbound[s]});
+          to->inbound_link[s] = l;
+        }
+      }
+    }
+  }
+  return std::make_unique<SimEndpoint>(*this, *nodes_.back());
+}
+
+DesiredPublisher& SimNetwork::coordinator() noexcept { return *coordinator_; }
+
+void SimNetwork::set_offline(const std::string& id, bool is_offline) {
+  for (auto& n : nodes_) {
+    if (n->id == id) {
+      n->offline = is_offline;
+      return;
+    }
+  }
+  throw std::invalid_argument("no robot '" + id + "' on the simulated network");
+}
+
+bool SimNetwork::offline(const std::string& id) const {
+  for (const auto& n : nodes_) {
+    if (n->id == id) return n->offline;
+  }
+  throw std::invalid_argument("no robot '" + id + "' on the simulated network");
+}
+
+void SimNetwork::send_state(Node& from, const StateMessage& msg) {
+  ++from.published;
+  for (auto& r : from.routes) {
+    if (from.offline) {
+      ++r.link->stats.sent;
+      ++r.link->stats.dropped_offline;
+      continue;
+    }
+    TimeNs arrival = 0;
+    if (!r.link->schedule(now_, arrival)) continue;
+    auto& e = r.pool->acquire();
+    e.used = true;
+    e.arrival = arrival;
+    e.order = r.link->next_order++;
+    e.msg = msg;
+  }
+}
+
+namespace {
+
+/// Delivers the due entries of `pool`; returns the newest-arriving one (nullptr if none) and
+/// counts the rest. An offline receiver loses what arrives.
+template <class Message, class Stats>
+const Message* deliver_due(InFlightPool<Message>& pool, TimeNs now, bool receiver_offline, Stats& stats,
+                           TimeNs& newest_arrival) {
+  const typename InFlightPool<Message>::Entry* newest = nullptr;
+  for (auto& e : pool.entries) {
+    if (!e.used || e.arrival > now) continue;
+    e.used = false;
+    if (receiver_offline) {
+      ++stats.dropped_offline;
+      continue;
+    }
+    ++stats.delivered;
+    if (newest == nullptr || e.arrival > newest->arrival ||
+        (e.arrival == newest->arrival && e.order > newest->order)) {
+      newest = &e;
+    }
+  }
+  if (newest == nullptr) return nullptr;
+  newest_arrival = newest->arrival;
+  return &newest->msg;
+}
+
+}  // namespace
+
+void SimNetwork::deliver_until(TimeNs now) {
+  now_ = now;
+  for (auto& node : nodes_) {
+    for (std::size_t s = 0; s < node->peers.size(); ++s) {
+      TimeNs arrival = 0;
+      const StateMessage* m = nullptr;
+      if (Link* l = node->inbound_link[s]) m = deliver_due(node->inbound[s], now, node->offline, l->stats, arrival);
+      if (m != nullptr) {
+        node->mailbox[s] = *m;
+        node->has_mail[s] = true;
+        node->last_arrival[s] = arrival;
+        if (!node->up[s]) {
+          node->up[s] = true;
+          node->push_event({s, PeerEventKind::Up, now});
+        }
+      }
+      if (node->up[s] && now - node->last_arrival[s] > lease_) {
+        node->up[s] = false;
+        node->push_event({s, PeerEventKind::Down, now});
+      }
+    }
+    TimeNs arrival = 0;
+    if (const DesiredMessage* d = deliver_due(node->inbound_desired, now, node->offline, node->desired_link->stats, arrival)) {
+      node->desired = *d;
+      node->has_desired = true;
+    }
+  }
+}
+
+LinkStats SimNetwork::stats(const std::string& from, const std::string& to) const {
+  auto it = links_.find({from, to});
+  return it == links_.end() ? LinkStats{} : it->second->stats;
+}
+
+}  // namespace robosync::transport
