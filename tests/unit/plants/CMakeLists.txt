@@ -1,4 +1,10 @@
 robosync_test(plants_test
-  SOURCES planar_arm_test.cpp simulator_test.cpp
+  SOURCES planar_arm_test.cpp rigid_body_model_test.cpp simulator_test.cpp
+  LIBS robosync::plants
+  LABELS unit)
+
+# Its own executable: it replaces the global operator new and interposes malloc.
+robosync_test(plants_no_allocation_test
+  SOURCES no_allocation_test.cpp
   LIBS robosync::plants
   LABELS unit)

@@ -51,15 +51,24 @@ class PlanarArm final : public RigidBodyModel {
   [[nodiscard]] std::unique_ptr<RigidBodyModel> clone() const override;
 
  private:
+  /// Sines and cosines of the absolute angles φ_s (and φ̇_s when asked) into the scratch.
+  void absolute_angles(const Vector& q) const noexcept;
+
   std::vector<PlanarLink> links_;
   Plane plane_;
   double g0_;
   Vector friction_;
   Vector input_gain_;
+  // Constants precomputed from the links (see planar_arm.cpp for the derivation):
+  Matrix coupling_;   ///< A_st = Σ_{i ≥ max(s,t)} m_i r_is r_it, symmetric
+  Vector inertia_;    ///< I_s about the centre of mass
+  Vector armature_;   ///< J_m,s (joint coordinates)
+  Vector length_;     ///< l_s
+  Vector moment_;     ///< a_s = m_s lc_s + l_s Σ_{i>s} m_i (first mass moment of the chain beyond joint s)
   // Scratch, sized once (see RigidBodyModel: one model per thread).
-  mutable Vector phi_;
-  mutable Matrix scratch_;
-  mutable std::vector<Matrix> dM_;
+  mutable Vector cos_phi_;
+  mutable Vector sin_phi_;
+  mutable Vector phid_;
 };
 
 /// The 2-DOF SCARA of seed B, Table 1: m = 10, 7 kg; l = 0.25, 0.18 m; uniform links

@@ -1,0 +1,131 @@
+// forward_dynamics / inverse_dynamics / kinetic_energy on every plant, at seeded random states.
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include "plant_models.hpp"
+#include "robosync/plants/rigid_body_model.hpp"
+
+namespace robosync::plants {
+namespace {
+
+using testing::ModelCase;
+using testing::RandomStates;
+
+constexpr int kSamples = 200;
+
+class DynamicsAlgorithms : public ::testing::TestWithParam<ModelCase> {
+ protected:
+  PlanarArm sut = GetParam().make();
+  int n = sut.dof();
+  DynamicsWorkspace ws{n};
+};
+
+TEST_P(DynamicsAlgorithms, InverseDynamicsUndoesForwardDynamics) {
+  RandomStates rnd(31);
+  for (int k = 0; k < kSamples; ++k) {
+    const Vector q = rnd.angles(n);
+    const Vector qd = rnd.velocities(n);
+    const Vector u = rnd.uniform(n, -10.0, 10.0);
+    Vector qdd(n);
+    Vector u_back(n);
+
+    forward_dynamics(sut, q, qd, u, qdd, ws);
+    inverse_dynamics(sut, q, qd, qdd, u_back, ws);
+
+    EXPECT_LT((u_back - u).norm(), 1e-9 * (1.0 + u.norm())) << "q = " << q.transpose();
+  }
+}
+
+TEST_P(DynamicsAlgorithms, ForwardDynamicsUndoesInverseDynamics) {
+  RandomStates rnd(32);
+  for (int k = 0; k < kSamples; ++k) {
+    const Vector q = rnd.angles(n);
+    const Vector qd = rnd.velocities(n);
+    const Vector qdd = rnd.uniform(n, -20.0, 20.0);
+    Vector u(n);
+    Vector qdd_back(n);
+
+    inverse_dynamics(sut, q, qd, qdd, u, ws);
+    forward_dynamics(sut, q, qd, u, qdd_back, ws);
+
+    EXPECT_LT((qdd_back - qdd).norm(), 1e-8 * (1.0 + qdd.norm())) << "q = " << q.transpose();
+  }
+}
+
+TEST_P(DynamicsAlgorithms, ForwardDynamicsSatisfiesTheEquationOfMotion) {
+  RandomStates rnd(33);
+  for (int k = 0; k < kSamples; ++k) {
+    const Vector q = rnd.angles(n);
+    const Vector qd = rnd.velocities(n);
+    const Vector u = rnd.uniform(n, -10.0, 10.0);
+    Matrix M(n, n);
+    Matrix C(n, n);
+    Vector g(n);
+    sut.mass_matrix(q, M);
+    sut.coriolis_matrix(q, qd, C);
+    sut.gravity(q, g);
+    Vector qdd(n);
+
+    forward_dynamics(sut, q, qd, u, qdd, ws);
+
+    const Vector residual = M * qdd + C * qd + g + sut.viscous_friction().cwiseProduct(qd) -
+                            sut.input_gain().cwiseProduct(u);
+    EXPECT_LT(residual.norm(), 1e-9 * (1.0 + u.norm() + g.norm()));
+  }
+}
+
+TEST_P(DynamicsAlgorithms, KineticEnergyIsHalfTheMassMatrixQuadraticForm) {
+  RandomStates rnd(34);
+  for (int k = 0; k < kSamples; ++k) {
+    const Vector q = rnd.angles(n);
+    const Vector qd = rnd.velocities(n);
+    Matrix M(n, n);
+    sut.mass_matrix(q, M);
+
+    const double T = kinetic_energy(sut, q, qd, ws);
+
+    EXPECT_NEAR(T, 0.5 * qd.dot(M * qd), 1e-13 * (1.0 + T));
+    EXPECT_GE(T, 0.0);
+  }
+}
+
+TEST_P(DynamicsAlgorithms, ArmAtRestWithoutInputAcceleratesOnlyUnderGravity) {
+  const Vector q = RandomStates(35).angles(n);
+  const Vector zero = Vector::Zero(n);
+  Matrix M(n, n);
+  Vector g(n);
+  sut.mass_matrix(q, M);
+  sut.gravity(q, g);
+  Vector qdd(n);
+
+  forward_dynamics(sut, q, zero, zero, qdd, ws);
+
+  const Vector expected = -M.llt().solve(g);
+  EXPECT_LT((qdd - expected).norm(), 1e-12 * (1.0 + expected.norm()));
+  if (sut.plane() == Plane::Horizontal) {
+    EXPECT_EQ(qdd, zero);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryPlant, DynamicsAlgorithms, ::testing::ValuesIn(testing::all_model_cases()),
+                         testing::case_name);
+
+TEST(DynamicsWorkspace, IsSizedForTheModel) {
+  const DynamicsWorkspace sut(3);
+
+  EXPECT_EQ(sut.M.rows(), 3);
+  EXPECT_EQ(sut.M.cols(), 3);
+  EXPECT_EQ(sut.C.rows(), 3);
+  EXPECT_EQ(sut.g.size(), 3);
+  EXPECT_EQ(sut.rhs.size(), 3);
+}
+
+TEST(DynamicsWorkspace, RejectsANonPositiveSize) {
+  EXPECT_THROW(DynamicsWorkspace(0), std::invalid_argument);
+  EXPECT_THROW(DynamicsWorkspace(-2), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace robosync::plants
