@@ -110,6 +110,7 @@ PlanarArm::PlanarArm(std::vector<PlanarLink> links, Plane plane, double gravity_
   cos_phi_.setZero(n);
   sin_phi_.setZero(n);
   phid_.setZero(n);
+  angles_of_.setZero(n);
 
   // mass_beyond(s) = Σ_{i>s} m_i.
   Vector mass_beyond(n);
@@ -151,6 +152,9 @@ std::string PlanarArm::describe() const {
 }
 
 void PlanarArm::absolute_angles(const Vector& q) const noexcept {
+  if (angles_valid_ && angles_of_ == q) return;
+  angles_of_ = q;  // same size: no allocation
+  angles_valid_ = true;
   double phi = 0.0;
   for (Eigen::Index s = 0; s < q.size(); ++s) {
     phi += q(s);

@@ -26,7 +26,7 @@ void forward_dynamics(const RigidBodyModel& model, const Vector& q, const Vector
   model.coriolis_matrix(q, qd, ws.C);
   model.gravity(q, ws.g);
   // rhs = K u − C q̇ − g − B q̇
-  ws.rhs.noalias() = -ws.C * qd;
+  ws.rhs.noalias() = -ws.C.lazyProduct(qd);  // coefficient-based: no GEMV dispatch for tiny n
   ws.rhs.array() += model.input_gain().array() * u.array() - ws.g.array() -
                     model.viscous_friction().array() * qd.array();
   ws.llt.compute(ws.M);
@@ -39,8 +39,7 @@ void inverse_dynamics(const RigidBodyModel& model, const Vector& q, const Vector
   model.mass_matrix(q, ws.M);
   model.coriolis_matrix(q, qd, ws.C);
   model.gravity(q, ws.g);
-  ws.rhs.noalias() = ws.M * qdd;
-  ws.rhs.noalias() += ws.C * qd;
+  ws.rhs.noalias() = ws.M.lazyProduct(qdd) + ws.C.lazyProduct(qd);
   ws.rhs.array() += ws.g.array() + model.viscous_friction().array() * qd.array();
   u.array() = ws.rhs.array() / model.input_gain().array();
 }
@@ -48,7 +47,7 @@ void inverse_dynamics(const RigidBodyModel& model, const Vector& q, const Vector
 double kinetic_energy(const RigidBodyModel& model, const Vector& q, const Vector& qd,
                       DynamicsWorkspace& ws) noexcept {
   model.mass_matrix(q, ws.M);
-  ws.rhs.noalias() = ws.M * qd;
+  ws.rhs.noalias() = ws.M.lazyProduct(qd);
   return 0.5 * qd.dot(ws.rhs);
 }
 

@@ -51,7 +51,8 @@ class PlanarArm final : public RigidBodyModel {
   [[nodiscard]] std::unique_ptr<RigidBodyModel> clone() const override;
 
  private:
-  /// Sines and cosines of the absolute angles φ_s (and φ̇_s when asked) into the scratch.
+  /// Sines and cosines of the absolute angles φ_s into the scratch; reused while q is unchanged
+  /// (a dynamics evaluation asks for M, C and g at the same q).
   void absolute_angles(const Vector& q) const noexcept;
 
   std::vector<PlanarLink> links_;
@@ -69,6 +70,8 @@ class PlanarArm final : public RigidBodyModel {
   mutable Vector cos_phi_;
   mutable Vector sin_phi_;
   mutable Vector phid_;
+  mutable Vector angles_of_;  ///< the q that cos_phi_/sin_phi_ belong to
+  mutable bool angles_valid_ = false;
 };
 
 /// The 2-DOF SCARA of seed B, Table 1: m = 10, 7 kg; l = 0.25, 0.18 m; uniform links

@@ -1,0 +1,316 @@
+// One control step (PD+ update + one RK4 step of the plant, four dynamics evaluations) with the
+// generic n-link PlanarArm, next to a hand-written closed-form 2-link baseline doing the same
+// arithmetic with fixed-size Eigen types; plus the bare model kernels for n = 2, 3, 6.
+//
+//   robosync_bench_step --benchmark_min_time=1
+//
+// The reference is an uncoupled sinusoid (no peers: q_r = q_d), the control period and the RK4
+// step are 1 ms, the controller's model is an exact copy of the plant's.
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "robosync/control/pd_plus.hpp"
+#include "robosync/plants/planar_arm.hpp"
+#include "robosync/plants/simulator.hpp"
+
+namespace {
+
+using robosync::plants::DynamicsWorkspace;
+using robosync::plants::Matrix;
+using robosync::plants::Plane;
+using robosync::plants::PlanarArm;
+using robosync::plants::PlanarLink;
+using robosync::plants::Vector;
+
+constexpr double kDt = 1e-3;
+constexpr double kOmega = 2.0;  // rad/s of the desired sinusoid
+constexpr double kAmplitude = 0.5;
+
+/// Desired q_d(t) = A sin(ω t + j), and its derivatives, joint j.
+template <class V>
+void desired(double t, V& q, V& qd, V& qdd) {
+  for (Eigen::Index j = 0; j < q.size(); ++j) {
+    const double phase = kOmega * t + static_cast<double>(j);
+    const double s = std::sin(phase);
+    const double c = std::cos(phase);
+    q[j] = kAmplitude * s;
+    qd[j] = kAmplitude * kOmega * c;
+    qdd[j] = -kAmplitude * kOmega * kOmega * s;
+  }
+}
+
+PlanarArm two_link_vertical() {
+  // The SCARA's links standing in a vertical plane: exercises the gravity terms too.
+  const PlanarArm scara = robosync::plants::make_seed_b_scara();
+  return PlanarArm(scara.links(), Plane::Vertical, 9.81);
+}
+
+PlanarArm n_link_vertical(int n) {
+  std::vector<PlanarLink> links;
+  for (int i = 0; i < n; ++i) {
+    PlanarLink l = PlanarLink::uniform_rod(0.4 - 0.04 * i, 3.0 - 0.4 * i);
+    l.friction = 0.5;
+    l.armature = 1e-3;
+    links.push_back(l);
+  }
+  return PlanarArm(std::move(links), Plane::Vertical, 9.81);
+}
+
+/// PD gains that suit the arm at the 1 ms period: per joint, ω² M_jj and 2ζω M_jj at q = q_d(0)
+/// (ω = 20 rad/s, ζ = 1), so that no light distal link is driven past the sampled loop's
+/// stability limit. Both implementations use the same gains.
+void gains_for(const PlanarArm& arm, Vector& kp, Vector& kd) {
+  const int n = arm.dof();
+  Vector q(n), qd(n), qdd(n);
+  desired(0.0, q, qd, qdd);
+  Matrix M(n, n);
+  arm.mass_matrix(q, M);
+  constexpr double omega = 20.0;
+  kp = omega * omega * M.diagonal();
+  kd = 2.0 * omega * M.diagonal();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Generic: PdPlusController + PlantSimulator on a PlanarArm.
+
+void run_generic_step(benchmark::State& state, const PlanarArm& arm) {
+  using robosync::control::ControlInput;
+  using robosync::control::CoupledReference;
+  using robosync::control::PdPlusController;
+  const int n = arm.dof();
+  Vector kp;
+  Vector kd;
+  gains_for(arm, kp, kd);
+  PdPlusController controller(arm.clone(), kp, kd);
+  CoupledReference ref(n);
+  Vector qdd_d(n);
+  desired(0.0, ref.q, ref.qd, qdd_d);
+  robosync::plants::PlantSimulator sim(arm.clone(), {ref.q, ref.qd});
+  Vector u(n);
+  Vector qdd_expected(n);
+  double t = 0.0;
+  for (auto _ : state) {
+    desired(t, ref.q, ref.qd, ref.qdd_base);
+    ControlInput in;
+    in.t = t;
+    in.q = &sim.state().q;
+    in.qd = &sim.state().qd;
+    in.qdd_measured = &sim.acceleration();
+    in.reference = &ref;
+    benchmark::DoNotOptimize(controller.update(in, u, qdd_expected));
+    sim.advance(u, kDt);
+    benchmark::DoNotOptimize(sim.state().q.data());
+    t += kDt;
+  }
+  state.counters["tracking_error"] = (sim.state().q - ref.q).norm();
+}
+
+void BM_ControlStep_Generic_2Link_Horizontal(benchmark::State& state) {
+  run_generic_step(state, robosync::plants::make_seed_b_scara());
+}
+void BM_ControlStep_Generic_2Link_Vertical(benchmark::State& state) { run_generic_step(state, two_link_vertical()); }
+void BM_ControlStep_Generic_3Link_Horizontal(benchmark::State& state) {
+  run_generic_step(state, robosync::plants::make_seed_c_redundant_arm());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Closed-form 2-link baseline: seed B eq. (1) with armature, friction and gain, fixed-size Eigen,
+// the same PD+ law (implicit acceleration, no coupling) and RK4 inline.
+
+struct TwoLinkParams {
+  double m1, m2, l1, lc1, lc2, I1, I2, Jm1, Jm2, g0;
+  Eigen::Vector2d B, K;
+
+  static TwoLinkParams from(const PlanarArm& arm) {
+    const auto& L = arm.links();
+    TwoLinkParams p{};
+    p.m1 = L[0].mass;
+    p.m2 = L[1].mass;
+    p.l1 = L[0].length;
+    p.lc1 = L[0].com;
+    p.lc2 = L[1].com;
+    p.I1 = L[0].inertia;
+    p.I2 = L[1].inertia;
+    p.Jm1 = L[0].armature;
+    p.Jm2 = L[1].armature;
+    p.g0 = arm.plane() == Plane::Vertical ? 9.81 : 0.0;
+    p.B << L[0].friction, L[1].friction;
+    p.K << L[0].input_gain, L[1].input_gain;
+    return p;
+  }
+};
+
+template <bool Gravity>
+struct ClosedFormTwoLink {
+  TwoLinkParams p;
+
+  void terms(const Eigen::Vector2d& q, const Eigen::Vector2d& qd, Eigen::Matrix2d& M, Eigen::Matrix2d& C,
+             Eigen::Vector2d& g) const {
+    const double c2 = std::cos(q[1]);
+    const double s2 = std::sin(q[1]);
+    const double a = p.m2 * p.l1 * p.lc2;
+    const double H22 = p.m2 * p.lc2 * p.lc2 + p.I2;
+    const double H12 = a * c2 + H22;
+    const double H11 = p.m1 * p.lc1 * p.lc1 + p.I1 + p.m2 * (p.l1 * p.l1 + p.lc2 * p.lc2 + 2.0 * p.l1 * p.lc2 * c2) + p.I2;
+    M << H11 + p.Jm1, H12, H12, H22 + p.Jm2;
+    const double h = a * s2;
+    C << -h * qd[1], -h * (qd[0] + qd[1]), h * qd[0], 0.0;
+    if constexpr (Gravity) {
+      const double c1 = std::cos(q[0]);
+      const double c12 = std::cos(q[0] + q[1]);
+      g << p.g0 * ((p.m1 * p.lc1 + p.m2 * p.l1) * c1 + p.m2 * p.lc2 * c12), p.g0 * p.m2 * p.lc2 * c12;
+    } else {
+      g.setZero();
+    }
+  }
+
+  static Eigen::Vector2d solve(const Eigen::Matrix2d& M, const Eigen::Vector2d& b) {
+    const double det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
+    return Eigen::Vector2d(M(1, 1) * b[0] - M(0, 1) * b[1], M(0, 0) * b[1] - M(1, 0) * b[0]) / det;
+  }
+
+  Eigen::Vector2d forward(const Eigen::Vector2d& q, const Eigen::Vector2d& qd, const Eigen::Vector2d& u) const {
+    Eigen::Matrix2d M;
+    Eigen::Matrix2d C;
+    Eigen::Vector2d g;
+    terms(q, qd, M, C, g);
+    return solve(M, p.K.cwiseProduct(u) - C * qd - g - p.B.cwiseProduct(qd));
+  }
+};
+
+template <bool Gravity>
+void run_closed_form_step(benchmark::State& state, const PlanarArm& arm) {
+  const ClosedFormTwoLink<Gravity> model{TwoLinkParams::from(arm)};
+  Vector kp_n;
+  Vector kd_n;
+  gains_for(arm, kp_n, kd_n);
+  const Eigen::Vector2d kp = kp_n;
+  const Eigen::Vector2d kd = kd_n;
+  Eigen::Vector2d qr;
+  Eigen::Vector2d qdr;
+  Eigen::Vector2d qddr;
+  desired(0.0, qr, qdr, qddr);
+  Eigen::Vector2d q = qr;
+  Eigen::Vector2d qd = qdr;
+  double t = 0.0;
+  for (auto _ : state) {
+    desired(t, qr, qdr, qddr);
+    // PD+ (implicit acceleration with S = 0: q̈ = q̈_d + M⁻¹(−(C + B + K_d) ṡ − K_p s)).
+    Eigen::Matrix2d M;
+    Eigen::Matrix2d C;
+    Eigen::Vector2d g;
+    model.terms(q, qd, M, C, g);
+    const Eigen::Vector2d s = q - qr;
+    const Eigen::Vector2d sd = qd - qdr;
+    const Eigen::Vector2d qdd_expected =
+        qddr + model.solve(M, -(C * sd) - (model.p.B + kd).cwiseProduct(sd) - kp.cwiseProduct(s));
+    benchmark::DoNotOptimize(qdd_expected.data());
+    const Eigen::Vector2d tau =
+        M * qddr + C * qdr + g + model.p.B.cwiseProduct(qdr) - kd.cwiseProduct(sd) - kp.cwiseProduct(s);
+    const Eigen::Vector2d u = tau.cwiseQuotient(model.p.K);
+    // RK4.
+    const Eigen::Vector2d k1q = qd;
+    const Eigen::Vector2d k1v = model.forward(q, qd, u);
+    const Eigen::Vector2d k2q = qd + 0.5 * kDt * k1v;
+    const Eigen::Vector2d k2v = model.forward(q + 0.5 * kDt * k1q, k2q, u);
+    const Eigen::Vector2d k3q = qd + 0.5 * kDt * k2v;
+    const Eigen::Vector2d k3v = model.forward(q + 0.5 * kDt * k2q, k3q, u);
+    const Eigen::Vector2d k4q = qd + kDt * k3v;
+    const Eigen::Vector2d k4v = model.forward(q + kDt * k3q, k4q, u);
+    q += (kDt / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
+    qd += (kDt / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    // The simulator's acceleration at the new state (PlantSimulator::acceleration()).
+    const Eigen::Vector2d qdd = model.forward(q, qd, u);
+    benchmark::DoNotOptimize(qdd.data());
+    benchmark::DoNotOptimize(q.data());
+    t += kDt;
+  }
+  state.counters["tracking_error"] = (q - qr).norm();
+}
+
+void BM_ControlStep_ClosedForm_2Link_Horizontal(benchmark::State& state) {
+  run_closed_form_step<false>(state, robosync::plants::make_seed_b_scara());
+}
+void BM_ControlStep_ClosedForm_2Link_Vertical(benchmark::State& state) {
+  run_closed_form_step<true>(state, two_link_vertical());
+}
+
+BENCHMARK(BM_ControlStep_Generic_2Link_Horizontal);
+BENCHMARK(BM_ControlStep_ClosedForm_2Link_Horizontal);
+BENCHMARK(BM_ControlStep_Generic_2Link_Vertical);
+BENCHMARK(BM_ControlStep_ClosedForm_2Link_Vertical);
+BENCHMARK(BM_ControlStep_Generic_3Link_Horizontal);
+
+// ---------------------------------------------------------------------------------------------
+// Bare kernels of the generic arm (vertical, n uniform-ish rods).
+
+struct KernelFixture {
+  explicit KernelFixture(int n)
+      : arm(n_link_vertical(n)), q(Vector::LinSpaced(n, 0.3, 1.1)), qd(Vector::LinSpaced(n, -1.0, 1.5)),
+        u(Vector::Constant(n, 0.5)), M(n, n), C(n, n), qdd(n), ws(n) {}
+  /// A different q every iteration, so PlanarArm's cache of the link angles never hides the
+  /// trigonometry (alternates between two poses; a dynamics evaluation still shares it).
+  void next_q() noexcept { q[0] = -q[0]; }
+  PlanarArm arm;
+  Vector q, qd, u;
+  Matrix M, C;
+  Vector qdd;
+  DynamicsWorkspace ws;
+};
+
+void BM_MassMatrix(benchmark::State& state) {
+  KernelFixture f(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    f.next_q();
+    f.arm.mass_matrix(f.q, f.M);
+    benchmark::DoNotOptimize(f.M.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+void BM_CoriolisMatrix(benchmark::State& state) {
+  KernelFixture f(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    f.next_q();
+    f.arm.coriolis_matrix(f.q, f.qd, f.C);
+    benchmark::DoNotOptimize(f.C.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+void BM_ForwardDynamics(benchmark::State& state) {
+  KernelFixture f(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    f.next_q();
+    robosync::plants::forward_dynamics(f.arm, f.q, f.qd, f.u, f.qdd, f.ws);
+    benchmark::DoNotOptimize(f.qdd.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+void BM_ForwardDynamics_ClosedForm2Link(benchmark::State& state) {
+  const ClosedFormTwoLink<true> model{TwoLinkParams::from(n_link_vertical(2))};
+  const Eigen::Vector2d q(0.3, 1.1);  // the fixture's poses
+  const Eigen::Vector2d qd(-1.0, 1.5);
+  const Eigen::Vector2d u(0.5, 0.5);
+  Eigen::Vector2d q_var = q;
+  for (auto _ : state) {
+    q_var[0] = -q_var[0];
+    Eigen::Vector2d qdd = model.forward(q_var, qd, u);
+    benchmark::DoNotOptimize(qdd.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+BENCHMARK(BM_MassMatrix)->Arg(2)->Arg(3)->Arg(6);
+BENCHMARK(BM_CoriolisMatrix)->Arg(2)->Arg(3)->Arg(6);
+BENCHMARK(BM_ForwardDynamics)->Arg(2)->Arg(3)->Arg(6);
+BENCHMARK(BM_ForwardDynamics_ClosedForm2Link);
+
+}  // namespace
+
+BENCHMARK_MAIN();
