@@ -9,6 +9,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -77,36 +78,58 @@ void gains_for(const PlanarArm& arm, Vector& kp, Vector& kd) {
 // ---------------------------------------------------------------------------------------------
 // Generic: PdPlusController + PlantSimulator on a PlanarArm.
 
-void run_generic_step(benchmark::State& state, const PlanarArm& arm) {
-  using robosync::control::ControlInput;
-  using robosync::control::CoupledReference;
-  using robosync::control::PdPlusController;
-  const int n = arm.dof();
-  Vector kp;
-  Vector kd;
-  gains_for(arm, kp, kd);
-  PdPlusController controller(arm.clone(), kp, kd);
-  CoupledReference ref(n);
-  Vector qdd_d(n);
-  desired(0.0, ref.q, ref.qd, qdd_d);
-  robosync::plants::PlantSimulator sim(arm.clone(), {ref.q, ref.qd});
-  Vector u(n);
-  Vector qdd_expected(n);
-  double t = 0.0;
-  for (auto _ : state) {
-    desired(t, ref.q, ref.qd, ref.qdd_base);
-    ControlInput in;
-    in.t = t;
-    in.q = &sim.state().q;
-    in.qd = &sim.state().qd;
-    in.qdd_measured = &sim.acceleration();
-    in.reference = &ref;
-    benchmark::DoNotOptimize(controller.update(in, u, qdd_expected));
-    sim.advance(u, kDt);
-    benchmark::DoNotOptimize(sim.state().q.data());
-    t += kDt;
+/// One robot's loop: PD+ update on the (uncoupled) reference, then one simulator advance.
+class GenericLoop {
+ public:
+  explicit GenericLoop(const PlanarArm& arm)
+      : n_(arm.dof()), controller_(make_controller(arm)), ref_(n_), u_(n_), qdd_expected_(n_),
+        sim_(arm.clone(), initial(n_)) {}
+
+  void step() noexcept {
+    desired(t_, ref_.q, ref_.qd, ref_.qdd_base);
+    robosync::control::ControlInput in;
+    in.t = t_;
+    in.q = &sim_.state().q;
+    in.qd = &sim_.state().qd;
+    in.qdd_measured = &sim_.acceleration();
+    in.reference = &ref_;
+    benchmark::DoNotOptimize(controller_.update(in, u_, qdd_expected_));
+    sim_.advance(u_, kDt);
+    t_ += kDt;
   }
-  state.counters["tracking_error"] = (sim.state().q - ref.q).norm();
+  [[nodiscard]] const Vector& q() const noexcept { return sim_.state().q; }
+  [[nodiscard]] double tracking_error() const { return (sim_.state().q - ref_.q).norm(); }
+
+ private:
+  static robosync::control::PdPlusController make_controller(const PlanarArm& arm) {
+    Vector kp;
+    Vector kd;
+    gains_for(arm, kp, kd);
+    return robosync::control::PdPlusController(arm.clone(), kp, kd);
+  }
+  static robosync::plants::JointState initial(int n) {
+    robosync::plants::JointState s{Vector(n), Vector(n)};
+    Vector qdd(n);
+    desired(0.0, s.q, s.qd, qdd);
+    return s;
+  }
+
+  int n_;
+  robosync::control::PdPlusController controller_;
+  robosync::control::CoupledReference ref_;
+  Vector u_;
+  Vector qdd_expected_;
+  robosync::plants::PlantSimulator sim_;
+  double t_ = 0.0;
+};
+
+void run_generic_step(benchmark::State& state, const PlanarArm& arm) {
+  GenericLoop loop(arm);
+  for (auto _ : state) {
+    loop.step();
+    benchmark::DoNotOptimize(loop.q().data());
+  }
+  state.counters["tracking_error"] = loop.tracking_error();
 }
 
 void BM_ControlStep_Generic_2Link_Horizontal(benchmark::State& state) {
@@ -183,53 +206,81 @@ struct ClosedFormTwoLink {
 };
 
 template <bool Gravity>
-void run_closed_form_step(benchmark::State& state, const PlanarArm& arm) {
-  const ClosedFormTwoLink<Gravity> model{TwoLinkParams::from(arm)};
-  Vector kp_n;
-  Vector kd_n;
-  gains_for(arm, kp_n, kd_n);
-  const Eigen::Vector2d kp = kp_n;
-  const Eigen::Vector2d kd = kd_n;
-  Eigen::Vector2d qr;
-  Eigen::Vector2d qdr;
-  Eigen::Vector2d qddr;
-  desired(0.0, qr, qdr, qddr);
-  Eigen::Vector2d q = qr;
-  Eigen::Vector2d qd = qdr;
-  double t = 0.0;
-  for (auto _ : state) {
-    desired(t, qr, qdr, qddr);
-    // PD+ (implicit acceleration with S = 0: q̈ = q̈_d + M⁻¹(−(C + B + K_d) ṡ − K_p s)).
+class ClosedFormLoop {
+ public:
+  explicit ClosedFormLoop(const PlanarArm& arm) : model_{TwoLinkParams::from(arm)} {
+    Vector kp_n;
+    Vector kd_n;
+    gains_for(arm, kp_n, kd_n);
+    kp_ = kp_n;
+    kd_ = kd_n;
+    desired(0.0, qr_, qdr_, qddr_);
+    q_ = qr_;
+    qd_ = qdr_;
+  }
+
+  void step() noexcept {
+    desired(t_, qr_, qdr_, qddr_);
+    // PD+ (implicit acceleration with S = 0: q̈ = q̈_d + M⁻¹(−(C + B + K_d) ṡ − K_p s), which
+    // the controller publishes; without coupling q̈_r = q̈_d).
     Eigen::Matrix2d M;
     Eigen::Matrix2d C;
     Eigen::Vector2d g;
-    model.terms(q, qd, M, C, g);
-    const Eigen::Vector2d s = q - qr;
-    const Eigen::Vector2d sd = qd - qdr;
+    model_.terms(q_, qd_, M, C, g);
+    const Eigen::Vector2d s = q_ - qr_;
+    const Eigen::Vector2d sd = qd_ - qdr_;
     const Eigen::Vector2d qdd_expected =
-        qddr + model.solve(M, -(C * sd) - (model.p.B + kd).cwiseProduct(sd) - kp.cwiseProduct(s));
+        qddr_ + model_.solve(M, -(C * sd) - (model_.p.B + kd_).cwiseProduct(sd) - kp_.cwiseProduct(s));
     benchmark::DoNotOptimize(qdd_expected.data());
     const Eigen::Vector2d tau =
-        M * qddr + C * qdr + g + model.p.B.cwiseProduct(qdr) - kd.cwiseProduct(sd) - kp.cwiseProduct(s);
-    const Eigen::Vector2d u = tau.cwiseQuotient(model.p.K);
+        M * qddr_ + C * qdr_ + g + model_.p.B.cwiseProduct(qdr_) - kd_.cwiseProduct(sd) - kp_.cwiseProduct(s);
+    const Eigen::Vector2d u = tau.cwiseQuotient(model_.p.K);
     // RK4.
-    const Eigen::Vector2d k1q = qd;
-    const Eigen::Vector2d k1v = model.forward(q, qd, u);
-    const Eigen::Vector2d k2q = qd + 0.5 * kDt * k1v;
-    const Eigen::Vector2d k2v = model.forward(q + 0.5 * kDt * k1q, k2q, u);
-    const Eigen::Vector2d k3q = qd + 0.5 * kDt * k2v;
-    const Eigen::Vector2d k3v = model.forward(q + 0.5 * kDt * k2q, k3q, u);
-    const Eigen::Vector2d k4q = qd + kDt * k3v;
-    const Eigen::Vector2d k4v = model.forward(q + kDt * k3q, k4q, u);
-    q += (kDt / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
-    qd += (kDt / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    const Eigen::Vector2d k1q = qd_;
+    const Eigen::Vector2d k1v = model_.forward(q_, qd_, u);
+    const Eigen::Vector2d k2q = qd_ + 0.5 * kDt * k1v;
+    const Eigen::Vector2d k2v = model_.forward(q_ + 0.5 * kDt * k1q, k2q, u);
+    const Eigen::Vector2d k3q = qd_ + 0.5 * kDt * k2v;
+    const Eigen::Vector2d k3v = model_.forward(q_ + 0.5 * kDt * k2q, k3q, u);
+    const Eigen::Vector2d k4q = qd_ + kDt * k3v;
+    const Eigen::Vector2d k4v = model_.forward(q_ + kDt * k3q, k4q, u);
+    q_ += (kDt / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
+    qd_ += (kDt / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
     // The simulator's acceleration at the new state (PlantSimulator::acceleration()).
-    const Eigen::Vector2d qdd = model.forward(q, qd, u);
+    const Eigen::Vector2d qdd = model_.forward(q_, qd_, u);
     benchmark::DoNotOptimize(qdd.data());
-    benchmark::DoNotOptimize(q.data());
-    t += kDt;
+    t_ += kDt;
   }
-  state.counters["tracking_error"] = (q - qr).norm();
+  [[nodiscard]] const Eigen::Vector2d& q() const noexcept { return q_; }
+  [[nodiscard]] double tracking_error() const { return (q_ - qr_).norm(); }
+
+ private:
+  ClosedFormTwoLink<Gravity> model_;
+  Eigen::Vector2d kp_, kd_, qr_, qdr_, qddr_, q_, qd_;
+  double t_ = 0.0;
+};
+
+template <bool Gravity>
+void run_closed_form_step(benchmark::State& state, const PlanarArm& arm) {
+  {
+    // Not timed: the baseline must compute what the generic path computes (same trajectory).
+    GenericLoop generic(arm);
+    ClosedFormLoop<Gravity> closed(arm);
+    double diff = 0.0;
+    for (int k = 0; k < 2000; ++k) {
+      generic.step();
+      closed.step();
+      diff = std::max(diff, (generic.q() - closed.q()).cwiseAbs().maxCoeff());
+    }
+    state.counters["max_q_diff_vs_generic"] = diff;
+    if (!(diff < 1e-9)) state.SkipWithError("closed-form baseline disagrees with the generic arm");
+  }
+  ClosedFormLoop<Gravity> loop(arm);
+  for (auto _ : state) {
+    loop.step();
+    benchmark::DoNotOptimize(loop.q().data());
+  }
+  state.counters["tracking_error"] = loop.tracking_error();
 }
 
 void BM_ControlStep_ClosedForm_2Link_Horizontal(benchmark::State& state) {

@@ -275,6 +275,35 @@ TEST_P(PlanarArmProperties, CloneComputesTheSameTerms) {
   EXPECT_EQ(copy->describe(), sut.describe());
 }
 
+TEST_P(PlanarArmProperties, KernelsFollowAJointVectorChangedInPlace) {
+  // The arm reuses its link angles while q is unchanged: a q edited in place must not be stale.
+  RandomStates rnd(20);
+  Vector q = rnd.angles(n);
+  const Vector qd = rnd.velocities(n);
+  const Matrix M_before = mass(q);
+  const Vector2 x_before = sut.end_effector(q);
+
+  q(n - 1) += 0.5;
+  Matrix M(n, n);
+  sut.mass_matrix(q, M);
+  const Vector2 x_after = sut.end_effector(q);
+
+  const PlanarArm fresh = GetParam().make();
+  Matrix M_fresh(n, n);
+  fresh.mass_matrix(q, M_fresh);
+  EXPECT_EQ(M, M_fresh);
+  EXPECT_EQ(x_after, fresh.end_effector(q));
+  EXPECT_NE(x_after, x_before);
+  if (n > 1) {
+    EXPECT_NE(M, M_before);
+  }
+  Matrix C(n, n);
+  Matrix C_fresh(n, n);
+  sut.coriolis_matrix(q, qd, C);
+  fresh.coriolis_matrix(q, qd, C_fresh);
+  EXPECT_EQ(C, C_fresh);
+}
+
 INSTANTIATE_TEST_SUITE_P(EveryPlant, PlanarArmProperties, ::testing::ValuesIn(testing::all_model_cases()),
                          testing::case_name);
 

@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +20,12 @@ namespace {
 
 using testing::ModelCase;
 using testing::RandomStates;
+
+std::string scientific(double x) {
+  std::ostringstream os;
+  os << std::scientific << std::setprecision(3) << x;
+  return os.str();
+}
 
 std::unique_ptr<RigidBodyModel> own(const PlanarArm& arm) { return std::make_unique<PlanarArm>(arm); }
 
@@ -63,7 +71,7 @@ TEST_P(SimulatorOnEveryPlant, ConservesEnergyWithoutInputOrFrictionInAHorizontal
   for (unsigned seed : {44U, 45U, 46U}) {
     const double drift = energy_drift(sut, random_state(n, seed), 3.0);
 
-    RecordProperty("drift_seed_" + std::to_string(seed), std::to_string(drift));
+    RecordProperty("drift_seed_" + std::to_string(seed), scientific(drift));
     EXPECT_LT(drift, kEnergyDriftBoundHorizontal) << "seed " << seed;
   }
 }
@@ -73,7 +81,7 @@ TEST_P(SimulatorOnEveryPlant, ConservesEnergyWithoutInputOrFrictionUnderGravity)
   for (unsigned seed : {44U, 45U, 46U}) {
     const double drift = energy_drift(sut, random_state(n, seed), 3.0);
 
-    RecordProperty("drift_seed_" + std::to_string(seed), std::to_string(drift));
+    RecordProperty("drift_seed_" + std::to_string(seed), scientific(drift));
     EXPECT_LT(drift, kEnergyDriftBoundVertical) << "seed " << seed;
   }
 }
@@ -113,7 +121,7 @@ TEST_P(SimulatorOnEveryPlant, HalvingTheStepDividesTheErrorBySixteen) {
   const double fine = (run(2e-3) - reference).norm();
 
   const double ratio = coarse / fine;
-  RecordProperty("ratio", std::to_string(ratio));
+  RecordProperty("ratio", scientific(ratio));
   EXPECT_GT(ratio, 14.0) << "errors " << coarse << " " << fine;
   EXPECT_LT(ratio, 18.0) << "errors " << coarse << " " << fine;
 }
