@@ -89,7 +89,7 @@ ControlStatus PdPlusController::update(const ControlInput& in, Vector& u, Vector
   if (source_ == AccelerationSource::Implicit) {
     // M s̈ = −(C + B + K_d) ṡ − K_p s with s̈ = q̈ − q̈_r = (I + S) q̈ − qdd_base:
     //   q̈ = (I + S)⁻¹ [qdd_base + M⁻¹(−(C + B + K_d) ṡ − K_p s)].
-    tmp_.noalias() = -(ws_.C * sd_);
+    tmp_.noalias() = -ws_.C * sd_;  // (-C) ṡ: a scaled GEMV, no temporary
     tmp_.array() -= (B.array() + kd_.array()) * sd_.array() + kp_.array() * s_.array();
     ws_.llt.compute(ws_.M);
     ws_.llt.solveInPlace(tmp_);
