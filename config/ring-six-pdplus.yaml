@@ -41,7 +41,7 @@ trajectory:
 agent:
   peer_timeout: 0.05
   rejoin_blend: 0.2
-  extrapolate_peers: true
+  peer_prediction: reference
 
 network:
   lease: 0.1

@@ -71,12 +71,59 @@ Agent::Agent(const transport::Clock& clock, transport::Transport& net,
   own_.q.setZero(dof_);
   own_.qd.setZero(dof_);
   own_.qdd.setZero(dof_);
+  if (options.history_steps < 1) throw std::invalid_argument("agent option history_steps must be >= 1");
+  history_.time.assign(static_cast<std::size_t>(options.history_steps), 0);
+  history_.q.setZero(dof_, options.history_steps);
+  history_.qd.setZero(dof_, options.history_steps);
+  history_.qdd.setZero(dof_, options.history_steps);
+  desired_q_then_.setZero(dof_);
+  desired_qd_then_.setZero(dof_);
+  desired_qdd_then_.setZero(dof_);
   record_.desired_q.setZero(dof_);
   record_.desired_qd.setZero(dof_);
   record_.desired_qdd.setZero(dof_);
   record_.reference_q.setZero(dof_);
   record_.u.setZero(dof_);
   record_.qdd_expected.setZero(dof_);
+}
+
+void Agent::History::push(TimeNs t, const Vector& q_now, const Vector& qd_now, const Vector& qdd_now) noexcept {
+  const auto h = static_cast<Eigen::Index>(head);
+  time[head] = t;
+  q.col(h) = q_now;
+  qd.col(h) = qd_now;
+  qdd.col(h) = qdd_now;
+  head = (head + 1) % time.size();
+  size = std::min(size + 1, time.size());
+}
+
+bool Agent::History::at(TimeNs t, Vector& q_then, Vector& qd_then, Vector& qdd_then) const noexcept {
+  if (size == 0) return false;
+  const std::size_t cap = time.size();
+  auto idx = [&](std::size_t back) { return static_cast<Eigen::Index>((head + cap - 1 - back) % cap); };
+  auto take = [&](Eigen::Index i) {
+    q_then = q.col(i);
+    qd_then = qd.col(i);
+    qdd_then = qdd.col(i);
+  };
+  if (t >= time[static_cast<std::size_t>(idx(0))]) {
+    take(idx(0));
+    return true;
+  }
+  for (std::size_t back = 1; back < size; ++back) {
+    const Eigen::Index o = idx(back);
+    const auto to = time[static_cast<std::size_t>(o)];
+    if (to <= t) {
+      const Eigen::Index n = idx(back - 1);
+      const double w = static_cast<double>(t - to) / static_cast<double>(time[static_cast<std::size_t>(n)] - to);
+      q_then = (1.0 - w) * q.col(o) + w * q.col(n);
+      qd_then = (1.0 - w) * qd.col(o) + w * qd.col(n);
+      qdd_then = (1.0 - w) * qdd.col(o) + w * qdd.col(n);
+      return true;
+    }
+  }
+  take(idx(size - 1));
+  return true;
 }
 
 const std::string& Agent::id() const noexcept { return net_.robot_id(); }
@@ -140,15 +187,24 @@ void Agent::update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept {
                  ? std::min(1.0, transport::to_seconds(now - p.joined_at) / options_.rejoin_blend_s)
                  : 1.0;
   p.used_age = age;
-  if (options_.extrapolate_peers) {
-    const double dt = std::max(0.0, transport::to_seconds(age));
-    p.q = p.accepted.q + dt * p.accepted.qd + (0.5 * dt * dt) * p.accepted.qdd;
-    p.qd = p.accepted.qd + dt * p.accepted.qdd;
-  } else {
-    p.q = p.accepted.q;
-    p.qd = p.accepted.qd;
-  }
+  const double dt = std::max(0.0, transport::to_seconds(age));
+  p.q = p.accepted.q;
+  p.qd = p.accepted.qd;
   p.qdd = p.accepted.qdd;
+  switch (options_.peer_prediction) {
+    case PeerPrediction::None:
+      break;
+    case PeerPrediction::Taylor:
+      p.q += dt * p.accepted.qd + (0.5 * dt * dt) * p.accepted.qdd;
+      break;
+    case PeerPrediction::Reference:
+      if (history_.at(p.accepted.source_time, desired_q_then_, desired_qd_then_, desired_qdd_then_)) {
+        p.q += record_.desired_q - desired_q_then_;
+        p.qd += record_.desired_qd - desired_qd_then_;
+        p.qdd += record_.desired_qdd - desired_qdd_then_;
+      }
+      break;
+  }
 }
 
 void Agent::update_desired(TimeNs now) noexcept {
@@ -171,8 +227,10 @@ void Agent::update_desired(TimeNs now) noexcept {
   }
   const double age = transport::to_seconds(now - desired_msg_.source_time);
   if (has_desired_ && age <= options_.desired_timeout_s && age >= -options_.future_tolerance_s) {
-    record_.desired_q = desired_msg_.q;
-    record_.desired_qd = desired_msg_.qd;
+    // The sample was meant for its source time: carry it to now along its own derivatives
+    // (q_d is exogenous, so unlike a peer's state this closes no loop).
+    record_.desired_q = desired_msg_.q + age * desired_msg_.qd + (0.5 * age * age) * desired_msg_.qdd;
+    record_.desired_qd = desired_msg_.qd + age * desired_msg_.qdd;
     record_.desired_qdd = desired_msg_.qdd;
   } else if (local_trajectory_) {
     local_trajectory_->evaluate(transport::to_seconds(now - trajectory_start_), local_sample_);
@@ -202,6 +260,9 @@ StepStatus Agent::step(const Measurement& m, Vector& u) noexcept {
   while (net_.poll_peer_event(ev)) {
     if (ev.slot < peers_.size()) peers_[ev.slot].transport_up = ev.kind == transport::PeerEventKind::Up;
   }
+  // q_d first: the reference prediction of the peers uses the current q_d.
+  update_desired(now);
+  history_.push(now, record_.desired_q, record_.desired_qd, record_.desired_qdd);
   int used = 0;
   for (std::size_t k = 0; k < peers_.size(); ++k) {
     Peer& p = peers_[k];
@@ -209,7 +270,6 @@ StepStatus Agent::step(const Measurement& m, Vector& u) noexcept {
     inputs_[k] = p.in_use ? control::PeerInput{&p.q, &p.qd, &p.qdd, p.weight} : control::PeerInput{};
     used += p.in_use ? 1 : 0;
   }
-  update_desired(now);
 
   builder_.compute(record_.desired_q, record_.desired_qd, record_.desired_qdd, *m.q, *m.qd, inputs_, reference_);
 

@@ -46,6 +46,11 @@ int run_sim(const std::string& file, const std::string& out, std::optional<std::
                r.steps, r.wall_s, r.simulated_s / std::max(r.wall_s, 1e-9), r.max_final_sync_error,
                r.max_final_tracking_error);
   std::cout << "results: " << std::filesystem::absolute(out).string() << " (summary.json and one CSV per robot)\n";
+  if (r.diverged) {
+    spdlog::error("sim: the swarm diverged: {}'s state went non-finite at t = {:.3f} s; the run stopped there",
+                  r.diverged_robot, r.diverged_at_s);
+    return 3;
+  }
   return 0;
 }
 

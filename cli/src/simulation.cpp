@@ -4,7 +4,9 @@
 #include <fmt/os.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -140,10 +142,22 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     }
     if (k == last_step) break;
     for (auto& r : rt) r.plant->advance(r.u, swarm.control_period_s);
+    for (int i = 0; i < p && !result.diverged; ++i) {
+      const auto& s = rt[static_cast<std::size_t>(i)].plant->state();
+      if (!s.q.allFinite() || !s.qd.allFinite()) {
+        result.diverged = true;
+        result.diverged_at_s = transport::to_seconds((k + 1) * period);
+        result.diverged_robot = swarm.robots[static_cast<std::size_t>(i)].id;
+      }
+    }
+    if (result.diverged) {
+      result.steps = k + 1;
+      break;
+    }
   }
 
-  result.steps = last_step + 1;
-  result.simulated_s = transport::to_seconds(last_step * period);
+  if (!result.diverged) result.steps = last_step + 1;
+  result.simulated_s = transport::to_seconds((result.steps - 1) * period);
   for (int i = 0; i < p; ++i) {
     RobotResult rr;
     const auto& spec = swarm.robots[static_cast<std::size_t>(i)];
@@ -156,6 +170,9 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
       rr.samples_sent += st.sent;
       rr.samples_delivered += st.delivered;
       rr.samples_lost += st.lost + st.dropped_offline;
+    }
+    if (result.diverged) {
+      rr.sync.final = rr.tracking.final = std::numeric_limits<double>::quiet_NaN();
     }
     result.max_final_sync_error = std::max(result.max_final_sync_error, rr.sync.final);
     result.max_final_tracking_error = std::max(result.max_final_tracking_error, rr.tracking.final);
@@ -170,15 +187,17 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
 void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::filesystem::path& file) {
   using nlohmann::json;
   json robots = json::object();
+  // JSON has no NaN: a diverged run reports null errors and says where it diverged.
+  auto num = [&](double v) { return std::isfinite(v) && !result.diverged ? json(v) : json(nullptr); };
   for (const auto& r : result.robots) {
     const auto& c = r.counters;
     robots[r.id] = {
-        {"final_sync_error", r.sync.final},
-        {"max_sync_error", r.sync.max},
-        {"rms_sync_error", r.sync.rms()},
-        {"final_tracking_error", r.tracking.final},
-        {"max_tracking_error", r.tracking.max},
-        {"rms_tracking_error", r.tracking.rms()},
+        {"final_sync_error", num(r.sync.final)},
+        {"max_sync_error", num(r.sync.max)},
+        {"rms_sync_error", num(r.sync.rms())},
+        {"final_tracking_error", num(r.tracking.final)},
+        {"max_tracking_error", num(r.tracking.max)},
+        {"rms_tracking_error", num(r.tracking.rms())},
         {"samples_received", c.samples_accepted},
         {"samples_lost", r.samples_lost},
         {"samples_sent_by_peers", r.samples_sent},
@@ -205,12 +224,18 @@ void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::f
       {"duration", swarm.duration_s},
       {"seed", swarm.seed},
       {"steps", result.steps},
-      {"max_final_sync_error", result.max_final_sync_error},
-      {"max_final_tracking_error", result.max_final_tracking_error},
+      {"max_final_sync_error", num(result.max_final_sync_error)},
+      {"max_final_tracking_error", num(result.max_final_tracking_error)},
+      {"diverged", result.diverged},
       {"robots", robots},
   };
+  json full = summary;
+  if (result.diverged) {
+    full["diverged_at"] = result.diverged_at_s;
+    full["diverged_robot"] = result.diverged_robot;
+  }
   std::ofstream out(file);
-  out << summary.dump(2) << '\n';
+  out << full.dump(2) << '\n';
   if (!out) throw std::runtime_error("cannot write " + file.string());
 }
 

@@ -422,13 +422,20 @@ void read_agent(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node n = root["agent"];
   if (!n.IsDefined()) return;
   const std::string key = "agent";
-  r.only_keys(n, key, {"peer_timeout", "future_tolerance", "rejoin_blend", "extrapolate_peers", "desired_timeout"});
+  r.only_keys(n, key, {"peer_timeout", "future_tolerance", "rejoin_blend", "peer_prediction", "history_steps",
+                       "desired_timeout"});
   auto& a = s.agent;
   a.peer_timeout_s = r.number_or(n, key, "peer_timeout", a.peer_timeout_s, 0.0, 3600.0, true);
   a.future_tolerance_s = r.number_or(n, key, "future_tolerance", a.future_tolerance_s, 0.0, 3600.0);
   a.rejoin_blend_s = r.number_or(n, key, "rejoin_blend", a.rejoin_blend_s, 0.0, 3600.0);
-  if (n["extrapolate_peers"].IsDefined()) a.extrapolate_peers = r.boolean(n["extrapolate_peers"], key + ".extrapolate_peers");
+  if (n["peer_prediction"].IsDefined()) {
+    const auto v = r.choice(n["peer_prediction"], key + ".peer_prediction", {"none", "taylor", "reference"});
+    a.peer_prediction = v == "none" ? agent::PeerPrediction::None
+                        : v == "taylor" ? agent::PeerPrediction::Taylor
+                                        : agent::PeerPrediction::Reference;
+  }
   a.desired_timeout_s = r.number_or(n, key, "desired_timeout", a.desired_timeout_s, 0.0, 3600.0, true);
+  if (n["history_steps"].IsDefined()) a.history_steps = static_cast<int>(r.integer(n["history_steps"], key + ".history_steps", 1, 1 << 20));
 }
 
 SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {

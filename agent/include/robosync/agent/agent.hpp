@@ -13,7 +13,24 @@
 namespace robosync::agent {
 
 using Vector = Eigen::VectorXd;
+using Matrix = Eigen::MatrixXd;
 using transport::TimeNs;
+
+/// How a peer's sample is predicted to "now" (its age Δ is at least one control period).
+/// See docs/agent.md for the measurements behind the default.
+enum class PeerPrediction {
+  /// Use the sample as received: the reference then lags by Δ, which biases tracking by about
+  /// K S q̇_d Δ in position and S q̈_d Δ in velocity.
+  None,
+  /// q̂_j = q_j + q̇_j Δ + ½ q̈_j Δ² (position only). Extrapolating q̇_j with q̈_j would close a
+  /// loop peer q̈ -> K_d ṡ_i -> own q̈ -> peer with gain ~ K_d S Δ / λ_min(M), unstable for light
+  /// arms at a few ms.
+  Taylor,
+  /// Assume the peer's error from q_d stays what it was: q̂_j = q_j + q_d(t) − q_d(t_j), and
+  /// likewise for q̇_j and q̈_j. q_d is exogenous, so this closes no loop, and a peer that
+  /// tracks q_d is predicted exactly.
+  Reference,
+};
 
 /// How an agent treats its peers' samples and the desired trajectory.
 struct AgentOptions {
@@ -25,9 +42,11 @@ struct AgentOptions {
   /// A peer that (re)joins enters the coupling with a weight ramped linearly from 0 to 1 over
   /// this time, so the coupled reference does not jump (0: immediately).
   double rejoin_blend_s = 0.2;
-  /// Predict each peer sample to the current instant with its own q̇ and q̈
-  /// (q_j + q̇_j Δ + ½ q̈_j Δ², q̇_j + q̈_j Δ): removes the bias a sample's age puts into q_r.
-  bool extrapolate_peers = true;
+  /// How a peer sample of age Δ is carried to the current instant before it enters q_ri:
+  PeerPrediction peer_prediction = PeerPrediction::Reference;
+  /// How far back the history of q_d reaches, in control steps (for PeerPrediction::Reference;
+  /// older samples are carried from the oldest entry). Preallocated.
+  int history_steps = 512;
   /// The streamed desired sample is used while it is at most this old; past that the agent
   /// evaluates its own copy of the trajectory (if it has one), else holds the last sample.
   double desired_timeout_s = 0.01;
@@ -113,7 +132,18 @@ class Agent {
     TimeNs joined_at = 0;
     double weight = 0.0;
     TimeNs used_age = -1;
-    Vector q, qd, qdd;  // the (extrapolated) state handed to the coupling
+    Vector q, qd, qdd;  // the predicted state handed to the coupling
+  };
+
+  /// q_d, q̇_d and q̈_d at past control instants, a ring buffer sized once.
+  struct History {
+    std::vector<TimeNs> time;
+    Matrix q, qd, qdd;
+    std::size_t head = 0;  // next slot to write
+    std::size_t size = 0;
+    void push(TimeNs t, const Vector& q_now, const Vector& qd_now, const Vector& qdd_now) noexcept;
+    /// Linear interpolation at t (clamped to the stored span); false when empty.
+    bool at(TimeNs t, Vector& q_then, Vector& qd_then, Vector& qdd_then) const noexcept;
   };
 
   void update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept;
@@ -137,6 +167,8 @@ class Agent {
   std::uint64_t rejected_desired_sequence_ = 0;
   control::TrajectorySample local_sample_;
   transport::StateMessage own_;
+  History history_;
+  Vector desired_q_then_, desired_qd_then_, desired_qdd_then_;
   AgentCounters counters_;
   StepRecord record_;
 };

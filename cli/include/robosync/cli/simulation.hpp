@@ -29,6 +29,10 @@ struct SimResult {
   std::vector<RobotResult> robots;
   double max_final_sync_error = 0.0;
   double max_final_tracking_error = 0.0;
+  /// A plant state went non-finite: the run stopped there and the errors are NaN.
+  bool diverged = false;
+  double diverged_at_s = 0.0;
+  std::string diverged_robot;
 };
 
 struct SimOptions {
