@@ -2,3 +2,9 @@ robosync_test(agent_test
   SOURCES agent_test.cpp
   LIBS robosync::agent
   LABELS unit)
+
+# Replaces the global allocation functions to count them: an executable of its own.
+robosync_test(agent_no_allocation_test
+  SOURCES no_allocation_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp
+  LIBS robosync::agent
+  LABELS unit)

@@ -1,0 +1,82 @@
+// A whole control period of a swarm allocates nothing once warmed up: network delivery, every
+// agent's step (validation, prediction, coupled reference, PD+, publishing) and the plants.
+
+#include <gtest/gtest.h>
+
+#include "robosync/agent/agent.hpp"
+#include "robosync/control/pd_plus.hpp"
+#include "robosync/plants/planar_arm.hpp"
+#include "robosync/plants/simulator.hpp"
+#include "robosync/transport/sim_transport.hpp"
+#include "support/allocation_counter.hpp"
+
+namespace robosync::agent {
+namespace {
+
+using Vector = Eigen::VectorXd;
+
+plants::PlanarArm arm() {
+  return plants::PlanarArm({plants::PlanarLink::uniform_rod(0.5, 2.0), plants::PlanarLink::uniform_rod(0.4, 1.5)},
+                           plants::Plane::Vertical);
+}
+
+TEST(AgentStep, AllocatesNothingOnceWarmedUp) {
+  transport::SimNetwork net(1, 0.1, transport::LinkImpairment{0.002, 0.001, 0.05, true});
+  transport::ManualClock clock;
+  const std::vector<std::string> ids{"a", "b", "c"};
+  std::vector<std::unique_ptr<transport::Transport>> eps;
+  std::vector<std::unique_ptr<Agent>> agents;
+  std::vector<std::unique_ptr<plants::PlantSimulator>> plants_;
+  control::SinusoidTrajectory traj(Vector::Zero(2), Vector::Constant(2, 0.3), Vector::Constant(2, 0.5), Vector::Zero(2));
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    std::vector<std::string> peers;
+    for (const auto& id : ids) {
+      if (id != ids[i]) peers.push_back(id);
+    }
+    eps.push_back(net.connect(ids[i], peers));
+    auto ctl = std::make_unique<control::PdPlusController>(std::make_unique<plants::PlanarArm>(arm()),
+                                                           Vector::Constant(2, 100.0), Vector::Constant(2, 20.0));
+    agents.push_back(std::make_unique<Agent>(clock, *eps.back(), std::move(ctl), std::vector<Vector>(2, Vector::Ones(2)),
+                                             AgentOptions{}, traj.clone(), 0));
+    plants_.push_back(std::make_unique<plants::PlantSimulator>(
+        std::make_unique<plants::PlanarArm>(arm()), plants::JointState{Vector::Constant(2, 0.1 * static_cast<double>(i)), Vector::Zero(2)}, 2));
+  }
+  auto sample = traj.make_sample();
+  transport::DesiredMessage d;
+  d.q = d.qd = d.qdd = Vector::Zero(2);
+  Vector u = Vector::Zero(2);
+  auto period = [&](long k) {
+    const transport::TimeNs now = k * 1'000'000;
+    clock.set(now);
+    traj.evaluate(transport::to_seconds(now), sample);
+    d.sequence = static_cast<std::uint64_t>(k + 1);
+    d.source_time = now;
+    d.q = sample.pos;
+    d.qd = sample.vel;
+    d.qdd = sample.acc;
+    net.coordinator().publish_desired(d);
+    net.deliver_until(now);
+    for (std::size_t i = 0; i < agents.size(); ++i) {
+      const auto& s = plants_[i]->state();
+      agents[i]->step(Measurement{&s.q, &s.qd, &plants_[i]->acceleration()}, u);
+      plants_[i]->advance(u, 0.001);
+    }
+  };
+  for (long k = 0; k < 500; ++k) period(k);  // in-flight pools reach their steady size
+
+  const long before = robosync::testing::allocation_count();
+  for (long k = 500; k < 3000; ++k) period(k);
+  const long after = robosync::testing::allocation_count();
+
+  EXPECT_EQ(after - before, 0) << "allocations in 2500 control periods of 3 agents";
+  EXPECT_GT(agents[0]->counters().samples_accepted, 2000U);  // the loop really exchanged samples
+}
+
+TEST(AllocationCounter, SeesAnAllocation) {
+  const long before = robosync::testing::allocation_count();
+  auto v = std::make_unique<Vector>(Vector::Zero(100));
+  EXPECT_GT(robosync::testing::allocation_count(), before);
+}
+
+}  // namespace
+}  // namespace robosync::agent
