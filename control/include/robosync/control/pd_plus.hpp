@@ -15,6 +15,8 @@ enum class AccelerationSource {
   Implicit,
   /// Use the last measured acceleration. Introduces the discrete recursion
   /// q̈_i[k] ≈ −S q̈_i[k−1] + …, which is stable only while every diagonal entry of S is < 1.
+  /// Sampled at dt the limit is S < (2 − δ)/(2 + δ), δ = dt λ_max(M⁻¹(B + K_d)); in a swarm whose
+  /// peers' q̈ are one step old it applies to λ_max of the coupling Laplacian (docs/control.md §3).
   Previous,
 };
 
@@ -33,6 +35,8 @@ class PdPlusController final : public JointController {
 
   [[nodiscard]] int dof() const noexcept override;
   [[nodiscard]] std::string describe() const override;
+  /// Returns NonFiniteOutput, with u and qdd_expected zeroed, when u is not finite or a needed
+  /// input pointer (q, qd, reference; qdd_measured in Previous mode) is null.
   ControlStatus update(const ControlInput& in, Vector& u, Vector& qdd_expected) noexcept override;
 
   [[nodiscard]] AccelerationSource acceleration_source() const noexcept { return source_; }
