@@ -349,6 +349,11 @@ void read_trajectory(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
     t.offset = n["offset"].IsDefined() ? r.vector(n["offset"], key + ".offset", dof, true) : Vector::Zero(dof);
     t.amplitude = r.vector(r.required(n, key, "amplitude"), key + ".amplitude", dof, true);
     t.frequency = r.vector(r.required(n, key, "frequency"), key + ".frequency", dof, true);
+    for (int j = 0; j < dof; ++j) {
+      if (t.frequency[j] < 0.0) {
+        r.fail(n["frequency"], key + ".frequency", "joint " + std::to_string(j + 1) + ": " + fmt_double(t.frequency[j]) + " Hz must be >= 0");
+      }
+    }
     t.phase = n["phase"].IsDefined() ? r.vector(n["phase"], key + ".phase", dof, true) : Vector::Zero(dof);
   } else if (t.type == "quintic") {
     r.only_keys(n, key, {"type", "start", "goal", "move_time"});

@@ -1,0 +1,4 @@
+robosync_test(swarm_loader_test
+  SOURCES swarm_loader_test.cpp
+  LIBS robosync::swarm
+  LABELS unit)

@@ -1,0 +1,173 @@
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "robosync/cli/swarm_spec.hpp"
+
+namespace robosync::cli {
+namespace {
+
+// A small valid swarm; each bad case below edits one line of it.
+const std::string kValid = R"(name: test-swarm
+control_period: 0.001
+duration: 1.0
+defaults:
+  plant:
+    type: planar
+    plane: vertical
+    links:
+      - {length: 0.5, mass: 2.0}
+      - {length: 0.4, mass: 1.5, com: 0.2, inertia: 0.02}
+  controller: {type: pdplus, kp: [100, 100], kd: 20}
+robots:
+  - id: arm1
+    initial: {q: [0.1, 0.2]}
+  - id: arm2
+    initial: {q: [0.0, 0.0]}
+coupling:
+  topology: all-to-all
+  gain: 1.0
+trajectory:
+  type: sinusoid
+  amplitude: [0.5, 0.3]
+  frequency: 0.25
+network:
+  default: {delay: 0.001}
+)";
+
+std::string edit(const std::string& from, const std::string& to) {
+  std::string s = kValid;
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return s.replace(pos, from.size(), to);
+}
+
+TEST(SwarmLoader, AValidFileGivesWhatItSays) {
+  const SwarmSpec s = load_swarm_text(kValid, "valid.yaml");
+
+  EXPECT_EQ(s.name, "test-swarm");
+  ASSERT_EQ(s.robots.size(), 2U);
+  EXPECT_EQ(s.robots[1].id, "arm2");
+  EXPECT_EQ(s.dof(), 2);
+  EXPECT_DOUBLE_EQ(s.robots[0].plant.links[0].com, 0.25);  // uniform rod by default
+  EXPECT_DOUBLE_EQ(s.robots[0].plant.links[0].inertia, 2.0 * 0.25 / 12.0);
+  EXPECT_EQ(s.robots[0].controller.kd, Eigen::VectorXd::Constant(2, 20.0));  // scalar broadcast
+  EXPECT_EQ(s.robots[0].qd0, Eigen::VectorXd::Zero(2));
+  EXPECT_EQ(s.coupling.gain, Eigen::VectorXd::Constant(2, 1.0));
+  EXPECT_DOUBLE_EQ(s.network.default_link.delay_s, 0.001);
+  EXPECT_EQ(make_coupling_graph(s).edges().size(), 2U);
+}
+
+struct BadCase {
+  std::string name;
+  std::string from, to;  // the edit applied to kValid
+  int line;
+  std::string key;
+  std::string reason;  // a substring of the reason
+};
+
+class SwarmLoaderRefuses : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(SwarmLoaderRefuses, ABadFileWithFileLineKeyAndReason) {
+  const auto& c = GetParam();
+  try {
+    (void)load_swarm_text(edit(c.from, c.to), "bad.yaml");
+    FAIL() << "accepted";
+  } catch (const SwarmFileError& e) {
+    EXPECT_EQ(e.file(), "bad.yaml");
+    EXPECT_EQ(e.line(), c.line) << e.what();
+    EXPECT_EQ(e.key(), c.key) << e.what();
+    EXPECT_NE(e.reason().find(c.reason), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.yaml:" + std::to_string(c.line) + ":"), std::string::npos) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Files, SwarmLoaderRefuses,
+    ::testing::Values(
+        BadCase{"NotYaml", "  gain: 1.0", "  gain: [1.0", 20, "", "not valid YAML"},
+        BadCase{"MisspeltKey", "  gain: 1.0", "  gian: 1.0", 19, "coupling.gian", "unknown key"},
+        BadCase{"MissingKey", "duration: 1.0\n", "", 1, "duration", "missing required key"},
+        BadCase{"NotANumber", "duration: 1.0", "duration: soon", 3, "duration", "expected a number, got 'soon'"},
+        BadCase{"NegativeDuration", "duration: 1.0", "duration: -1", 3, "duration", "out of range"},
+        BadCase{"WrongLength", "kp: [100, 100]", "kp: [100, 100, 100]", 11, "defaults.controller.kp",
+                "expected 2 numbers (one per joint), got 3"},
+        BadCase{"NegativeKp", "kp: [100, 100]", "kp: [100, -5]", 11, "defaults.controller.kp",
+                "K_p must be positive definite: joint 2"},
+        BadCase{"ZeroKd", "kd: 20", "kd: 0", 11, "defaults.controller.kd", "K_d must be positive definite: joint 1"},
+        BadCase{"UnknownController", "type: pdplus", "type: pid", 11, "defaults.controller.type",
+                "'pid' is not one of: pdplus"},
+        BadCase{"ComPastTheLink", "com: 0.2", "com: 0.5", 10, "defaults.plant.links[1].com", "out of range"},
+        BadCase{"ZeroMass", "{length: 0.5, mass: 2.0}", "{length: 0.5, mass: 0}", 9, "defaults.plant.links[0].mass",
+                "out of range"},
+        BadCase{"DuplicateId", "  - id: arm2", "  - id: arm1", 15, "robots[1].id", "duplicate robot id 'arm1'"},
+        BadCase{"BadId", "  - id: arm2", "  - id: 2arm", 15, "robots[1].id", "not a valid robot id"},
+        BadCase{"InitialWrongLength", "{q: [0.0, 0.0]}", "{q: [0.0, 0.0, 0.0]}", 16, "robots[1].initial.q",
+                "expected 2 numbers"},
+        BadCase{"NegativeCouplingGain", "  gain: 1.0", "  gain: -1.0", 19, "coupling.gain",
+                "coupling gains K_ij must be positive definite"},
+        BadCase{"UnknownTopology", "topology: all-to-all", "topology: mesh", 18, "coupling.topology",
+                "'mesh' is not one of"},
+        BadCase{"StarWithoutCenter", "topology: all-to-all", "topology: star", 18, "coupling.center",
+                "missing required key"},
+        BadCase{"LossAboveOne", "{delay: 0.001}", "{delay: 0.001, loss: 1.5}", 25, "network.default.loss",
+                "out of range"},
+        BadCase{"NegativeFrequency", "frequency: 0.25", "frequency: -0.25", 23, "trajectory.frequency",
+                "must be >= 0"}),
+    [](const auto& param_info) { return param_info.param.name; });
+
+TEST(SwarmLoader, MixedJointCountsAreRefused) {
+  const std::string text = edit("  - id: arm2\n", "  - id: arm2\n    plant: {type: seed_c_redundant}\n");
+  try {
+    (void)load_swarm_text(text, "mixed.yaml");
+    FAIL() << "accepted";
+  } catch (const SwarmFileError& e) {
+    EXPECT_EQ(e.key(), "robots[1].plant");
+    EXPECT_NE(e.reason().find("has 3 joints but robots[0] has 2"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SwarmLoader, AnExplicitGraphNamesOnlyKnownRobots) {
+  const std::string text =
+      edit("  topology: all-to-all\n  gain: 1.0\n",
+           "  topology: explicit\n  edges:\n    - {robot: arm1, peer: arm2, gain: 1.0}\n    - {robot: arm2, peer: arm9, gain: 1.0}\n");
+  try {
+    (void)load_swarm_text(text, "explicit.yaml");
+    FAIL() << "accepted";
+  } catch (const SwarmFileError& e) {
+    EXPECT_EQ(e.line(), 21);
+    EXPECT_EQ(e.key(), "coupling.edges[1].peer");
+    EXPECT_NE(e.reason().find("no robot with id 'arm9'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SwarmLoader, AMissingFileIsNamed) {
+  try {
+    (void)load_swarm_file("/nonexistent/swarm.yaml");
+    FAIL() << "accepted";
+  } catch (const SwarmFileError& e) {
+    EXPECT_EQ(e.file(), "/nonexistent/swarm.yaml");
+    EXPECT_NE(e.reason().find("cannot open"), std::string::npos);
+  }
+}
+
+TEST(SwarmLoader, AnEmptyFileIsRefused) { EXPECT_THROW((void)load_swarm_text("", "empty.yaml"), SwarmFileError); }
+
+/// Every example swarm that ships in config/ loads.
+TEST(SwarmLoader, EveryShippedConfigLoads) {
+  const char* src = std::getenv("ROBOSYNC_SOURCE_DIR");
+  ASSERT_NE(src, nullptr) << "ROBOSYNC_SOURCE_DIR not set (ctest sets it)";
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(src) / "config")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW((void)load_swarm_file(entry.path()));
+    ++n;
+  }
+  EXPECT_GE(n, 2);
+}
+
+}  // namespace
+}  // namespace robosync::cli
