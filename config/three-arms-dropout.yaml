@@ -1,4 +1,4 @@
-# The three-arm swarm on an impaired network: 5 ms delay with 2 ms jitter and reordering on
+# The three-arm swarm on an impaired network: 5 ms delay with 4 ms jitter and reordering on
 # every link, 10 % loss into arm3, and arm2 cut off from the network between 4 s and 6 s.
 # While it is gone arm1 and arm3 drop it from their coupling and arm2 tracks its own copy of
 # q_d; when it returns it is blended back in over rejoin_blend.
@@ -44,7 +44,7 @@ agent:
 
 network:
   lease: 0.05
-  default: {delay: 0.005, jitter: 0.002, reorder: true}
+  default: {delay: 0.005, jitter: 0.004, reorder: true}
   links:
     - {from: arm1, to: arm3, loss: 0.1}
     - {from: arm2, to: arm3, loss: 0.1}

@@ -157,10 +157,8 @@ TEST(SwarmLoader, AnEmptyFileIsRefused) { EXPECT_THROW((void)load_swarm_text("",
 
 /// Every example swarm that ships in config/ loads.
 TEST(SwarmLoader, EveryShippedConfigLoads) {
-  const char* src = std::getenv("ROBOSYNC_SOURCE_DIR");
-  ASSERT_NE(src, nullptr) << "ROBOSYNC_SOURCE_DIR not set (ctest sets it)";
   int n = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(src) / "config")) {
+  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(ROBOSYNC_SOURCE_DIR) / "config")) {
     if (entry.path().extension() != ".yaml") continue;
     SCOPED_TRACE(entry.path().string());
     EXPECT_NO_THROW((void)load_swarm_file(entry.path()));

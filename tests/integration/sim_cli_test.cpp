@@ -1,0 +1,195 @@
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path source_dir() { return ROBOSYNC_SOURCE_DIR; }
+
+struct Run {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Run run(const std::string& args) {
+  Run r;
+  const std::string cmd = std::string(ROBOSYNC_BIN) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) r.output += buf;
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("robosync-it-" + std::to_string(::getpid()) + "-" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+nlohmann::json summary(const fs::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  return nlohmann::json::parse(in);
+}
+
+std::string slurp(const fs::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// (t, sync_error) columns of a robot's CSV.
+std::vector<std::pair<double, double>> sync_series(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  {
+    std::stringstream ss(line);
+    std::string col;
+    while (std::getline(ss, col, ',')) header.push_back(col);
+  }
+  const auto sync_col = static_cast<std::size_t>(std::find(header.begin(), header.end(), "sync_error") - header.begin());
+  std::vector<std::pair<double, double>> out;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string cell;
+    std::vector<double> v;
+    while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+    out.emplace_back(v.at(0), v.at(sync_col));
+  }
+  return out;
+}
+
+TEST(SimCli, ThreeArmsPdPlusSynchronizesAndTracks) {
+  const auto out = fresh_dir("three");
+  const auto r = run("sim " + (source_dir() / "config/three-arms-pdplus.yaml").string() + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  const auto s = summary(out);
+  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-4);
+  EXPECT_LT(s["max_final_tracking_error"].get<double>(), 1e-3);
+  EXPECT_EQ(s["steps"].get<long>(), 10001);
+  for (const char* id : {"arm1", "arm2", "arm3"}) {
+    ASSERT_TRUE(s["robots"].contains(id)) << id;
+    EXPECT_GT(s["robots"][id]["max_sync_error"].get<double>(), 0.1) << "the initial states differ";
+    EXPECT_TRUE(fs::exists(out / (std::string(id) + ".csv")));
+  }
+  const auto series = sync_series(out / "arm1.csv");
+  ASSERT_EQ(series.size(), 1001U);  // log_every: 10, plus the last step
+  EXPECT_DOUBLE_EQ(series.back().first, 10.0);
+  EXPECT_NE(r.output.find("results: "), std::string::npos);
+}
+
+TEST(SimCli, TheSameSeedGivesIdenticalFilesAndAnotherSeedOthers) {
+  const auto cfg = (source_dir() / "config/three-arms-dropout.yaml").string();
+  const auto a = fresh_dir("det-a");
+  const auto b = fresh_dir("det-b");
+  const auto c = fresh_dir("det-c");
+  ASSERT_EQ(run("sim -q " + cfg + " --out " + a.string()).exit_code, 0);
+  ASSERT_EQ(run("sim -q " + cfg + " --out " + b.string()).exit_code, 0);
+  ASSERT_EQ(run("sim -q " + cfg + " --seed 99 --out " + c.string()).exit_code, 0);
+
+  for (const char* f : {"arm1.csv", "arm2.csv", "arm3.csv", "summary.json"}) {
+    EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
+  }
+  EXPECT_NE(slurp(a / "arm3.csv"), slurp(c / "arm3.csv"));
+}
+
+TEST(SimCli, ADroppedPeerLeavesTheSumWithoutUpsettingTheSwarmAndRejoins) {
+  const auto out = fresh_dir("dropout");
+  const auto r = run("sim -q " + (source_dir() / "config/three-arms-dropout.yaml").string() + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = summary(out);
+
+  // arm2 is offline from 4 s to 6 s: its peers drop it and take it back, it tracks its own q_d.
+  for (const char* id : {"arm1", "arm3"}) {
+    EXPECT_EQ(s["robots"][id]["peers_lost"].get<int>(), 1) << id;
+    EXPECT_EQ(s["robots"][id]["peers_joined"].get<int>(), 3) << id;  // two at start, arm2 again
+  }
+  EXPECT_GT(s["robots"]["arm2"]["desired_fallbacks"].get<int>(), 1500);
+  EXPECT_GT(s["robots"]["arm1"]["dropped"]["backwards"].get<int>(), 0) << "the config reorders samples";
+
+  // No jump: after the start transient (t > 3 s) the sync error stays bounded through the drop
+  // at 4 s (arm2 then follows q_d alone, so the swarm is held together by q_d only) and the
+  // return at 6 s, and after the rejoin blend it falls back to where it was before.
+  double before = 0.0;
+  double around = 0.0;
+  double after = 0.0;
+  for (const auto& [t, e] : sync_series(out / "arm1.csv")) {
+    if (t > 3.0 && t < 4.0) before = std::max(before, e);
+    if (t >= 4.0 && t < 7.0) around = std::max(around, e);
+    if (t >= 8.0) after = std::max(after, e);
+  }
+  EXPECT_LT(around, 1e-3);
+  EXPECT_LT(after, 10 * before + 1e-6) << "before " << before << ", around " << around;
+  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-4);
+  EXPECT_LT(s["max_final_tracking_error"].get<double>(), 1e-3);
+}
+
+TEST(SimCli, ABadFileIsRefusedWithFileLineKeyAndReasonAndNothingIsWritten) {
+  const auto dir = fresh_dir("bad");
+  fs::create_directories(dir);
+  const auto bad = dir / "bad.yaml";
+  std::string text = slurp(source_dir() / "config/three-arms-pdplus.yaml");
+  text.replace(text.find("kd: [20, 20]"), 12, "kd: [20, -1]");
+  std::ofstream(bad) << text;
+
+  const auto out = dir / "out";
+  const auto r = run("sim " + bad.string() + " --out " + out.string());
+
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(bad.string() + ":"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("defaults.controller.kd"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("positive definite"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out)) << "a refused file must not produce results";
+}
+
+TEST(SimCli, ValidateDescribesAGoodFile) {
+  const auto r = run("validate " + (source_dir() / "config/ring-six-pdplus.yaml").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("6 robots"), std::string::npos) << r.output;
+}
+
+/// Every example swarm in config/ runs to its end and synchronizes.
+class EveryConfig : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EveryConfig, RunsAndSynchronizes) {
+  const auto out = fresh_dir("cfg-" + GetParam());
+  const auto r = run("sim -q " + (source_dir() / "config" / (GetParam() + ".yaml")).string() + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = summary(out);
+  EXPECT_FALSE(s["diverged"].get<bool>());
+  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3);
+  EXPECT_LT(s["max_final_tracking_error"].get<double>(), 1e-2);
+}
+
+std::vector<std::string> configs() {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(source_dir() / "config")) {
+    if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Configs, EveryConfig, ::testing::ValuesIn(configs()), [](const auto& param_info) {
+  std::string n = param_info.param;
+  std::replace(n.begin(), n.end(), '-', '_');
+  return n;
+});
+
+}  // namespace
