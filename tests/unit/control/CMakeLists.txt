@@ -5,6 +5,6 @@ robosync_test(control_test
 
 # Replaces the global operator new to count allocations, so it gets an executable of its own.
 robosync_test(control_no_allocation_test
-  SOURCES no_allocation_test.cpp
+  SOURCES no_allocation_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp
   LIBS robosync::control
   LABELS unit)

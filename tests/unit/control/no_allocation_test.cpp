@@ -4,10 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <functional>
-#include <new>
 #include <span>
 #include <string>
 #include <vector>
@@ -17,47 +14,7 @@
 #include "robosync/control/trajectory.hpp"
 #include "robosync/plants/planar_arm.hpp"
 
-// Our operator delete frees what our operator new got from malloc; GCC cannot see the pairing.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-// Eigen allocates with std::malloc, not operator new: interpose malloc/calloc/realloc too
-// (glibc: forward to __libc_malloc & co.), so an Eigen temporary is counted as well.
-extern "C" {
-void* __libc_malloc(std::size_t size);  // NOLINT(bugprone-reserved-identifier)
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* ptr, std::size_t size);
-}
-
-namespace {
-std::atomic<long> g_allocations{0};
-void count() { g_allocations.fetch_add(1, std::memory_order_relaxed); }
-}  // namespace
-
-extern "C" {
-void* malloc(std::size_t size) {
-  count();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  count();
-  return __libc_calloc(n, size);
-}
-void* realloc(void* ptr, std::size_t size) {
-  count();
-  return __libc_realloc(ptr, size);
-}
-}
-
-void* operator new(std::size_t size) {
-  count();
-  if (void* p = __libc_malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "support/allocation_counter.hpp"
 
 namespace robosync::control {
 namespace {
@@ -105,7 +62,7 @@ TEST_P(ControlStepAllocation, UpdateAllocatesNothing) {
   ControlStatus status = ControlStatus::Ok;
 
   // Act
-  const long before = g_allocations.load();
+  const long before = robosync::testing::allocation_count();
   for (int k = 0; k < 100; ++k) {
     const double t = 0.01 * k;
     desired.evaluate(t, d);
@@ -116,7 +73,7 @@ TEST_P(ControlStepAllocation, UpdateAllocatesNothing) {
     const ControlInput in{t, &q, &qd, &qdd, &ref};
     status = sut.update(in, u, qdd_expected);
   }
-  const long after = g_allocations.load();
+  const long after = robosync::testing::allocation_count();
 
   // Assert
   EXPECT_EQ(status, ControlStatus::Ok);
@@ -124,15 +81,15 @@ TEST_P(ControlStepAllocation, UpdateAllocatesNothing) {
 }
 
 TEST(AllocationCounter, SeesOperatorNewAndEigenTemporaries) {
-  long before = g_allocations.load();
+  long before = robosync::testing::allocation_count();
   std::vector<int> v;
   v.resize(static_cast<std::size_t>(before % 7 + 100));
-  EXPECT_GE(g_allocations.load() - before, 1);
+  EXPECT_GE(robosync::testing::allocation_count() - before, 1);
   EXPECT_GE(v.size(), 100u);
   const Eigen::MatrixXd a = Eigen::MatrixXd::Ones(8, 8);
-  before = g_allocations.load();
+  before = robosync::testing::allocation_count();
   const Eigen::MatrixXd b = a * a;  // a heap temporary through Eigen's aligned malloc
-  EXPECT_GE(g_allocations.load() - before, 1);
+  EXPECT_GE(robosync::testing::allocation_count() - before, 1);
   EXPECT_EQ(b(0, 0), 8.0);
 }
 

@@ -5,6 +5,6 @@ robosync_test(plants_test
 
 # Its own executable: it replaces the global operator new and interposes malloc.
 robosync_test(plants_no_allocation_test
-  SOURCES no_allocation_test.cpp
+  SOURCES no_allocation_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp
   LIBS robosync::plants
   LABELS unit)
