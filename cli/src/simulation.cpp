@@ -10,7 +10,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "robosync/cli/plot.hpp"
 #include "robosync/plants/simulator.hpp"
+#include <spdlog/spdlog.h>
 
 namespace robosync::cli {
 
@@ -42,6 +44,27 @@ class CsvLog {
  private:
   fmt::ostream out_;
 };
+
+/// The logged error series of one robot, kept for the figure.
+struct ErrorSeries {
+  std::vector<double> t, sync, tracking;
+};
+
+void write_error_plot(const SwarmSpec& swarm, const std::vector<ErrorSeries>& series, const std::filesystem::path& png) {
+  Panel sync{"synchronization error (max over the robot's edges of |q_i - q_j|)", "t [s]", "rad", false, true, {}};
+  Panel track{"tracking error |q_i - q_d|", "t [s]", "rad", false, true, {}};
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    const auto& id = swarm.robots[i].id;
+    // A log axis cannot show an exact 0 (identical arms become bit-identical): floor it at 1e-16.
+    auto floored = [](std::vector<double> v) {
+      for (auto& x : v) x = std::max(x, 1e-16);
+      return v;
+    };
+    sync.series.push_back({id, series[i].t, floored(series[i].sync), "lines"});
+    track.series.push_back({id, series[i].t, floored(series[i].tracking), "lines"});
+  }
+  write_png({sync, track}, png);
+}
 
 struct RobotRuntime {
   std::unique_ptr<transport::Transport> endpoint;
@@ -89,6 +112,7 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
   }
 
   control::SwarmMetrics metrics(graph);
+  std::vector<ErrorSeries> series(static_cast<std::size_t>(p));
   std::vector<Vector> q(static_cast<std::size_t>(p), Vector::Zero(n));
   std::vector<Vector> desired(static_cast<std::size_t>(p), Vector::Zero(n));
   control::TrajectorySample truth = trajectory->make_sample();
@@ -135,6 +159,10 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
           r.log->row(t, r.plant->state(), r.plant->acceleration(), r.agent->last_step(), r.tau, metrics.last_sync(i),
                      metrics.last_tracking(i));
         }
+        auto& es = series[static_cast<std::size_t>(i)];
+        es.t.push_back(t);
+        es.sync.push_back(metrics.last_sync(i));
+        es.tracking.push_back(metrics.last_tracking(i));
       }
     }
     if (options.progress && k > 0 && (k % progress_every == 0 || k == last_step)) {
@@ -180,7 +208,16 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
   }
   rt.clear();  // flushes the CSV files
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  if (!options.out_dir.empty()) write_summary(swarm, result, options.out_dir / "summary.json");
+  if (!options.out_dir.empty()) {
+    write_summary(swarm, result, options.out_dir / "summary.json");
+    if (options.plots) {
+      if (gnuplot_available()) {
+        write_error_plot(swarm, series, options.out_dir / "errors.png");
+      } else {
+        spdlog::warn("sim: gnuplot (Debian's gnuplot-nox) is missing: no errors.png");
+      }
+    }
+  }
   return result;
 }
 

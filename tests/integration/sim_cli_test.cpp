@@ -92,6 +92,7 @@ TEST(SimCli, ThreeArmsPdPlusSynchronizesAndTracks) {
   ASSERT_EQ(series.size(), 1001U);  // log_every: 10, plus the last step
   EXPECT_DOUBLE_EQ(series.back().first, 10.0);
   EXPECT_NE(r.output.find("results: "), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "errors.png"));
 }
 
 TEST(SimCli, TheSameSeedGivesIdenticalFilesAndAnotherSeedOthers) {

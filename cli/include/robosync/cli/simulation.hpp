@@ -37,6 +37,9 @@ struct SimResult {
 
 struct SimOptions {
   std::filesystem::path out_dir;  ///< where <id>.csv and summary.json go; empty: write nothing
+  /// Also render DIR/errors.png (sync and tracking error against time, per robot) with gnuplot;
+  /// skipped with a warning where gnuplot is missing.
+  bool plots = true;
   /// Called about every 10 % of the run with (simulated time, duration, swarm sync error now).
   std::function<void(double, double, double)> progress;
 };

@@ -1,0 +1,21 @@
+#pragma once
+
+// Each robosync subcommand lives in its own file and registers itself here, so adding a command
+// (an experiment, launch, compose, ...) touches main.cpp in one line.
+
+#include <CLI/CLI.hpp>
+
+namespace robosync::cli::commands {
+
+/// Where a command leaves its exit status (0 ok, 1 failure, 2 refused input, 3 diverged run).
+struct Result {
+  int exit_code = 0;
+};
+
+void add_validate(CLI::App& app, Result& result);
+void add_sim(CLI::App& app, Result& result);
+/// `robosync experiment <name>`: paper reproductions and studies; returns the group so each
+/// experiment can add itself.
+CLI::App& experiment_group(CLI::App& app);
+
+}  // namespace robosync::cli::commands
