@@ -68,6 +68,7 @@ Agent::Agent(const transport::Clock& clock, transport::Transport& net,
   local_sample_.vel.setZero(dof_);
   local_sample_.acc.setZero(dof_);
   own_.robot_id = net.robot_id();
+  own_.incarnation = options.incarnation;
   own_.q.setZero(dof_);
   own_.qd.setZero(dof_);
   own_.qdd.setZero(dof_);
@@ -131,7 +132,8 @@ const std::string& Agent::id() const noexcept { return net_.robot_id(); }
 void Agent::update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept {
   if (net_.latest_peer_state(slot, p.inbox)) {
     const auto& m = p.inbox;
-    const bool fresh = !p.has_accepted || m.sequence > p.accepted.sequence;
+    const bool restarted = p.has_accepted && m.incarnation != p.accepted.incarnation;
+    const bool fresh = !p.has_accepted || restarted || m.sequence > p.accepted.sequence;
     const bool seen = m.sequence == p.last_rejected_sequence && p.last_rejected_sequence != 0;
     if (fresh && !seen) {
       bool ok = true;
@@ -149,6 +151,16 @@ void Agent::update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept {
         ok = false;
       }
       if (ok) {
+        if (restarted) {
+          // A new process behind the same id: its state may be anywhere, so it rejoins through
+          // the blend like any returning peer instead of jumping into the sum.
+          ++counters_.peers_restarted;
+          if (p.in_use) {
+            p.in_use = false;
+            ++counters_.peers_lost;
+          }
+        }
+        p.accepted.incarnation = m.incarnation;
         p.accepted.sequence = m.sequence;
         p.accepted.source_time = m.source_time;
         p.accepted.q = m.q;

@@ -51,6 +51,9 @@ struct AgentOptions {
   /// evaluates its own copy of the trajectory (if it has one), else holds the last sample.
   double desired_timeout_s = 0.01;
   control::MissingPeerPolicy missing_peer_policy = control::MissingPeerPolicy::Drop;
+  /// Stamped on every published sample; a distributed agent draws it at random at start-up, so
+  /// peers see a restarted agent as a new source (its sequence numbers start over).
+  std::uint64_t incarnation = 0;
 };
 
 /// Counters of what the agent accepted, refused and did. Monotonic over a run.
@@ -65,6 +68,7 @@ struct AgentCounters {
   std::uint64_t stale_peer_steps = 0;   ///< peer-steps in which a known peer was too old to use
   std::uint64_t peers_lost = 0;         ///< a used peer left the coupling
   std::uint64_t peers_joined = 0;       ///< a peer (re)entered the coupling
+  std::uint64_t peers_restarted = 0;    ///< a peer came back with a new incarnation
   std::uint64_t desired_fallbacks = 0;  ///< steps that evaluated the local trajectory
   std::uint64_t desired_missing = 0;    ///< steps with no usable desired sample at all (held)
   std::uint64_t controller_faults = 0;  ///< non-finite controller output (zero command applied)

@@ -18,7 +18,8 @@ using TimeNs = std::int64_t;
 /// and from its wire type (idl/).
 struct StateMessage {
   std::string robot_id;
-  std::uint64_t sequence = 0;  ///< increases by one per published sample
+  std::uint64_t incarnation = 0;  ///< random per agent process: a restarted agent starts over
+  std::uint64_t sequence = 0;     ///< increases by one per published sample within an incarnation
   TimeNs source_time = 0;      ///< when the state was sampled, on the sender's clock
   Vector q;
   Vector qd;
@@ -41,6 +42,35 @@ struct PeerEvent {
   std::size_t slot = 0;  ///< index into the peer list the endpoint was created with
   PeerEventKind kind = PeerEventKind::Up;
   TimeNs time = 0;
+};
+
+enum class CommandKind : std::uint8_t { Start = 1, Stop = 2 };
+
+/// The coordinator's command to the swarm.
+struct RunCommand {
+  std::uint64_t run_id = 0;  ///< changes for every new run
+  CommandKind kind = CommandKind::Start;
+  TimeNs start_time = 0;     ///< common start instant on the swarm clock
+  double duration_s = 0.0;
+  std::string trajectory_yaml;  ///< the trajectory definition (the swarm file's `trajectory:` mapping)
+};
+
+enum class AgentPhase : std::uint8_t { Waiting = 0, Ready = 1, Running = 2, Done = 3, Failed = 4 };
+
+/// What an agent reports about itself a few times per second.
+struct AgentStatus {
+  std::string robot_id;
+  std::uint64_t incarnation = 0;
+  TimeNs time = 0;
+  AgentPhase phase = AgentPhase::Waiting;
+  std::uint64_t run_id = 0;
+  std::uint32_t peers_heard = 0;  ///< peers from which a valid sample arrived
+  std::uint32_t peers_used = 0;   ///< peers in the coupling at the last step
+  std::uint64_t steps = 0;
+  std::uint64_t overruns = 0;
+  double sync_error = 0.0;        ///< the agent's own view, from its peers' samples
+  double tracking_error = 0.0;
+  bool coordinator_alive = false;
 };
 
 }  // namespace robosync::transport

@@ -2,6 +2,7 @@
 
 #include <span>
 #include <string>
+#include <vector>
 
 #include "robosync/transport/messages.hpp"
 
@@ -22,6 +23,13 @@ class ManualClock final : public Clock {
 
  private:
   TimeNs now_ = 0;
+};
+
+/// Receive-side counters of one peer slot, as the transport sees them.
+struct PeerLinkStats {
+  std::uint64_t received = 0;  ///< samples that arrived from the peer
+  std::uint64_t lost = 0;      ///< gaps in its sequence numbers (within one incarnation)
+  std::uint64_t deadline_missed = 0;
 };
 
 /// What one agent needs from the network (Drake's LcmInterface pattern: the agent depends on
@@ -47,6 +55,8 @@ class Transport {
   virtual bool poll_peer_event(PeerEvent& out) noexcept = 0;
   /// Copies the newest desired-trajectory sample into `out`; false when none ever arrived.
   virtual bool latest_desired(DesiredMessage& out) noexcept = 0;
+  /// What arrived from peer `slot` and what was lost on the way (zeros where not tracked).
+  [[nodiscard]] virtual PeerLinkStats peer_stats(std::size_t /*slot*/) const noexcept { return {}; }
 };
 
 /// The coordinator's side: distributes the desired trajectory.
@@ -54,6 +64,26 @@ class DesiredPublisher {
  public:
   virtual ~DesiredPublisher() = default;
   virtual void publish_desired(const DesiredMessage& sample) noexcept = 0;
+};
+
+
+/// An agent's side of the run protocol (distributed runs only; `robosync sim` needs none).
+class AgentChannel {
+ public:
+  virtual ~AgentChannel() = default;
+  /// Copies the newest command into `out`; false when none has arrived.
+  virtual bool latest_command(RunCommand& out) = 0;
+  virtual void publish_status(const AgentStatus& status) = 0;
+  /// Whether the coordinator's writers are alive (matched and within their lease).
+  [[nodiscard]] virtual bool coordinator_alive() const = 0;
+};
+
+/// The coordinator's side of the run protocol.
+class CoordinatorChannel : public DesiredPublisher {
+ public:
+  virtual void publish_command(const RunCommand& command) = 0;
+  /// The newest status of every agent heard from, in no particular order.
+  [[nodiscard]] virtual std::vector<AgentStatus> statuses() = 0;
 };
 
 }  // namespace robosync::transport
