@@ -5,6 +5,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Every executable in one folder, so `robosync launch` finds robosync-agent and
+# robosync-coordinator next to itself.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
@@ -30,6 +33,7 @@ if(NOT ROBOSYNC_CORE_ONLY)
   add_subdirectory(transport)
   add_subdirectory(agent)
   add_subdirectory(cli)
+  add_subdirectory(coordinator)
 endif()
 
 if(ROBOSYNC_BUILD_TESTS)

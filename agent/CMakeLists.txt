@@ -1,3 +1,9 @@
 robosync_module(agent
-  SOURCES src/agent.cpp
+  SOURCES src/agent.cpp src/realtime.cpp
   PUBLIC_DEPS robosync::control robosync::transport)
+
+if(ROBOSYNC_WITH_FASTDDS)
+  add_executable(robosync-agent src/agent_main.cpp)
+  target_link_libraries(robosync-agent PRIVATE robosync_swarm robosync_transport_fastdds CLI11::CLI11 spdlog::spdlog
+                        fmt::fmt nlohmann_json::nlohmann_json robosync_warnings)
+endif()

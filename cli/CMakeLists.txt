@@ -1,7 +1,7 @@
 # The edge of the system: the swarm file format and the in-process simulation live here, so the
 # math core never sees YAML or files.
 robosync_module(swarm
-  SOURCES src/swarm_loader.cpp src/swarm_builder.cpp src/simulation.cpp src/plot.cpp
+  SOURCES src/swarm_loader.cpp src/swarm_builder.cpp src/simulation.cpp src/plot.cpp src/run_outputs.cpp
   PUBLIC_DEPS robosync::agent robosync::plants robosync::control robosync::transport
   PRIVATE_DEPS yaml-cpp fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json)
 

@@ -69,6 +69,7 @@ Agent::Agent(const transport::Clock& clock, transport::Transport& net,
   local_sample_.acc.setZero(dof_);
   own_.robot_id = net.robot_id();
   own_.incarnation = options.incarnation;
+  own_.sequence = options.initial_sequence;
   own_.q.setZero(dof_);
   own_.qd.setZero(dof_);
   own_.qdd.setZero(dof_);

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "robosync/cli/plot.hpp"
+#include "robosync/cli/run_outputs.hpp"
 #include "robosync/plants/simulator.hpp"
 #include <spdlog/spdlog.h>
 
@@ -20,57 +21,11 @@ namespace {
 
 using transport::TimeNs;
 
-/// One CSV file per robot. fmt's buffered file keeps the per-row cost low.
-class CsvLog {
- public:
-  CsvLog(const std::filesystem::path& file, int n) : out_(fmt::output_file(file.string())) {
-    std::string header = "t";
-    for (const char* col : {"q", "dq", "ddq", "qdes", "qref", "tau"}) {
-      for (int j = 1; j <= n; ++j) header += fmt::format(",{}{}", col, j);
-    }
-    header += ",sync_error,tracking_error\n";
-    out_.print("{}", header);
-  }
-
-  void row(double t, const plants::JointState& s, const Vector& qdd, const agent::StepRecord& rec, const Vector& tau,
-           double sync, double tracking) {
-    out_.print("{:.6f}", t);
-    for (const Vector* v : {&s.q, &s.qd, &qdd, &rec.desired_q, &rec.reference_q, &tau}) {
-      for (Eigen::Index j = 0; j < v->size(); ++j) out_.print(",{:.17g}", (*v)[j]);
-    }
-    out_.print(",{:.17g},{:.17g}\n", sync, tracking);
-  }
-
- private:
-  fmt::ostream out_;
-};
-
-/// The logged error series of one robot, kept for the figure.
-struct ErrorSeries {
-  std::vector<double> t, sync, tracking;
-};
-
-void write_error_plot(const SwarmSpec& swarm, const std::vector<ErrorSeries>& series, const std::filesystem::path& png) {
-  Panel sync{"synchronization error (max over the robot's edges of |q_i - q_j|)", "t [s]", "rad", false, true, {}};
-  Panel track{"tracking error |q_i - q_d|", "t [s]", "rad", false, true, {}};
-  for (std::size_t i = 0; i < series.size(); ++i) {
-    const auto& id = swarm.robots[i].id;
-    // A log axis cannot show an exact 0 (identical arms become bit-identical): floor it at 1e-16.
-    auto floored = [](std::vector<double> v) {
-      for (auto& x : v) x = std::max(x, 1e-16);
-      return v;
-    };
-    sync.series.push_back({id, series[i].t, floored(series[i].sync), "lines"});
-    track.series.push_back({id, series[i].t, floored(series[i].tracking), "lines"});
-  }
-  write_png({sync, track}, png);
-}
-
 struct RobotRuntime {
   std::unique_ptr<transport::Transport> endpoint;
   std::unique_ptr<plants::PlantSimulator> plant;
   std::unique_ptr<agent::Agent> agent;
-  std::unique_ptr<CsvLog> log;
+  std::unique_ptr<StateCsv> log;
   Vector u;
   Vector tau;
 };
@@ -108,11 +63,12 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
                                              trajectory->clone(), 0);
     r.u = Vector::Zero(n);
     r.tau = Vector::Zero(n);
-    if (!options.out_dir.empty()) r.log = std::make_unique<CsvLog>(options.out_dir / (spec.id + ".csv"), n);
+    if (!options.out_dir.empty()) r.log = std::make_unique<StateCsv>(options.out_dir / (spec.id + ".csv"), n);
   }
 
   control::SwarmMetrics metrics(graph);
   std::vector<ErrorSeries> series(static_cast<std::size_t>(p));
+  for (int i = 0; i < p; ++i) series[static_cast<std::size_t>(i)].id = swarm.robots[static_cast<std::size_t>(i)].id;
   std::vector<Vector> q(static_cast<std::size_t>(p), Vector::Zero(n));
   std::vector<Vector> desired(static_cast<std::size_t>(p), Vector::Zero(n));
   control::TrajectorySample truth = trajectory->make_sample();
@@ -156,7 +112,9 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
       for (int i = 0; i < p; ++i) {
         auto& r = rt[static_cast<std::size_t>(i)];
         if (r.log) {
-          r.log->row(t, r.plant->state(), r.plant->acceleration(), r.agent->last_step(), r.tau, metrics.last_sync(i),
+          const auto& st = r.plant->state();
+          const auto& rec = r.agent->last_step();
+          r.log->row(t, st.q, st.qd, r.plant->acceleration(), rec.desired_q, rec.reference_q, r.tau, metrics.last_sync(i),
                      metrics.last_tracking(i));
         }
         auto& es = series[static_cast<std::size_t>(i)];
@@ -212,7 +170,7 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     write_summary(swarm, result, options.out_dir / "summary.json");
     if (options.plots) {
       if (gnuplot_available()) {
-        write_error_plot(swarm, series, options.out_dir / "errors.png");
+        write_error_plot(series, options.out_dir / "errors.png");
       } else {
         spdlog::warn("sim: gnuplot (Debian's gnuplot-nox) is missing: no errors.png");
       }

@@ -337,11 +337,9 @@ void read_coupling(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   r.check(n, key, [&] { make_coupling_graph(s).validate(); });
 }
 
-void read_trajectory(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
-  const YAML::Node n = r.required(root, "", "trajectory");
+TrajectorySpec read_trajectory_node(const Reader& r, const YAML::Node& n, int dof) {
   const std::string key = "trajectory";
-  auto& t = s.trajectory;
-  const int dof = s.dof();
+  TrajectorySpec t;
   r.expect_map(n, key);
   t.type = r.choice(r.required(n, key, "type"), key + ".type", {"sinusoid", "quintic", "hold"});
   if (t.type == "sinusoid") {
@@ -365,6 +363,46 @@ void read_trajectory(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
     t.start = r.vector(r.required(n, key, "start"), key + ".start", dof, true);
   }
   r.check(n, key, [&] { (void)make_trajectory(t, dof); });
+  return t;
+}
+
+void read_trajectory(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  s.trajectory = read_trajectory_node(r, r.required(root, "", "trajectory"), s.dof());
+}
+
+void read_dds(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  const YAML::Node n = root["dds"];
+  if (!n.IsDefined()) return;
+  const std::string key = "dds";
+  r.only_keys(n, key, {"domain", "lease", "deadline", "transports", "loopback_only"});
+  auto& d = s.dds;
+  if (n["domain"].IsDefined()) d.domain = static_cast<int>(r.integer(n["domain"], key + ".domain", 0, 232));
+  d.lease_s = r.number_or(n, key, "lease", d.lease_s, 0.0, 3600.0, true);
+  d.deadline_s = r.number_or(n, key, "deadline", d.deadline_s, 0.0, 3600.0);
+  if (n["transports"].IsDefined()) d.transports = r.choice(n["transports"], key + ".transports", {"udp", "shm", "builtin"});
+  if (n["loopback_only"].IsDefined()) d.loopback_only = r.boolean(n["loopback_only"], key + ".loopback_only");
+}
+
+void read_realtime(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  const YAML::Node n = root["realtime"];
+  if (!n.IsDefined()) return;
+  const std::string key = "realtime";
+  r.only_keys(n, key, {"fifo_priority", "lock_memory", "cpu"});
+  auto& rt = s.realtime;
+  if (n["fifo_priority"].IsDefined()) rt.fifo_priority = static_cast<int>(r.integer(n["fifo_priority"], key + ".fifo_priority", 0, 99));
+  if (n["lock_memory"].IsDefined()) rt.lock_memory = r.boolean(n["lock_memory"], key + ".lock_memory");
+  if (n["cpu"].IsDefined()) rt.cpu = static_cast<int>(r.integer(n["cpu"], key + ".cpu", -1, 4095));
+}
+
+void read_runtime(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  const YAML::Node n = root["runtime"];
+  if (!n.IsDefined()) return;
+  const std::string key = "runtime";
+  r.only_keys(n, key, {"ready_timeout", "start_delay", "status_period"});
+  auto& rt = s.runtime;
+  rt.ready_timeout_s = r.number_or(n, key, "ready_timeout", rt.ready_timeout_s, 0.0, 86400.0, true);
+  rt.start_delay_s = r.number_or(n, key, "start_delay", rt.start_delay_s, 0.0, 3600.0);
+  rt.status_period_s = r.number_or(n, key, "status_period", rt.status_period_s, 0.0, 60.0, true);
 }
 
 transport::LinkImpairment read_link(const Reader& r, const YAML::Node& n, const std::string& key,
@@ -447,7 +485,7 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   const Reader r(source_name);
   if (!root.IsDefined() || root.IsNull()) throw SwarmFileError(source_name, 0, 0, "", "the file is empty");
   r.only_keys(root, "", {"name", "control_period", "duration", "integration_substeps", "seed", "log_every", "defaults",
-                         "robots", "coupling", "trajectory", "agent", "network"});
+                         "robots", "coupling", "trajectory", "agent", "network", "dds", "realtime", "runtime"});
   SwarmSpec s;
   s.source = source_name;
   const YAML::Node name = r.required(root, "", "name");
@@ -467,6 +505,9 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   read_trajectory(r, root, s);
   read_agent(r, root, s);
   read_network(r, root, s);
+  read_dds(r, root, s);
+  read_realtime(r, root, s);
+  read_runtime(r, root, s);
   return s;
 }
 
@@ -480,6 +521,41 @@ SwarmSpec load_swarm_text(const std::string& text, const std::string& source_nam
     throw SwarmFileError(source_name, e.mark.line + 1, e.mark.column + 1, "", "not valid YAML: " + e.msg);
   }
   return parse(root, source_name);
+}
+
+std::string trajectory_to_yaml(const TrajectorySpec& t) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  auto vec = [&](const char* name, const Vector& v) {
+    out << YAML::Key << name << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (Eigen::Index i = 0; i < v.size(); ++i) out << v[i];
+    out << YAML::EndSeq;
+  };
+  out << YAML::BeginMap << YAML::Key << "type" << YAML::Value << t.type;
+  if (t.type == "sinusoid") {
+    vec("offset", t.offset);
+    vec("amplitude", t.amplitude);
+    vec("frequency", t.frequency);
+    vec("phase", t.phase);
+  } else if (t.type == "quintic") {
+    vec("start", t.start);
+    vec("goal", t.goal);
+    out << YAML::Key << "move_time" << YAML::Value << t.move_time;
+  } else {
+    vec("start", t.start);
+  }
+  out << YAML::EndMap;
+  return out.c_str();
+}
+
+TrajectorySpec parse_trajectory_yaml(const std::string& text, int dof, const std::string& source_name) {
+  YAML::Node n;
+  try {
+    n = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw SwarmFileError(source_name, e.mark.line + 1, e.mark.column + 1, "", "not valid YAML: " + e.msg);
+  }
+  return read_trajectory_node(Reader(source_name), n, dof);
 }
 
 SwarmSpec load_swarm_file(const std::filesystem::path& path) {

@@ -54,6 +54,9 @@ struct AgentOptions {
   /// Stamped on every published sample; a distributed agent draws it at random at start-up, so
   /// peers see a restarted agent as a new source (its sequence numbers start over).
   std::uint64_t incarnation = 0;
+  /// The sequence number already used before this Agent took over publishing (e.g. by a
+  /// process's pre-run announcements), so its first sample continues the count.
+  std::uint64_t initial_sequence = 0;
 };
 
 /// Counters of what the agent accepted, refused and did. Monotonic over a run.
@@ -124,6 +127,11 @@ class Agent {
   /// Age (receive instant minus source stamp) of the peer sample used in the last step, in ns;
   /// negative when the peer was not used.
   [[nodiscard]] TimeNs peer_age(std::size_t slot) const { return peers_.at(slot).used_age; }
+  /// The predicted position of peer `slot` used in the last step; nullptr when it was not used.
+  [[nodiscard]] const Vector* peer_position(std::size_t slot) const {
+    const Peer& p = peers_.at(slot);
+    return p.in_use ? &p.q : nullptr;
+  }
 
  private:
   struct Peer {

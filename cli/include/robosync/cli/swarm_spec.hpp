@@ -97,6 +97,30 @@ struct NetworkSpec {
   std::vector<Dropout> dropouts;
 };
 
+/// DDS settings of distributed runs (`robosync-agent`, `robosync-coordinator`, `launch`).
+struct DdsSpec {
+  int domain = 0;
+  double lease_s = 0.5;        ///< liveliness lease of state writers and participants
+  double deadline_s = 0.0;     ///< deadline QoS of the state topic (0: none)
+  std::string transports = "udp";  ///< udp | shm | builtin
+  bool loopback_only = true;   ///< keep all traffic on 127.0.0.1
+};
+
+/// What a distributed agent asks of the operating system (each is tried, and a clear warning
+/// printed when the system refuses).
+struct RealtimeSpec {
+  int fifo_priority = 0;   ///< SCHED_FIFO priority 1..99; 0: normal scheduling
+  bool lock_memory = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE)
+  int cpu = -1;            ///< pin the control thread to this CPU; -1: no affinity
+};
+
+/// Timing of the run protocol.
+struct RuntimeSpec {
+  double ready_timeout_s = 30.0;  ///< the coordinator waits this long for every agent to be ready
+  double start_delay_s = 0.5;     ///< the common start is this far after the start command
+  double status_period_s = 0.1;   ///< agents report their status this often
+};
+
 /// Everything a swarm file says, validated: every robot's plant and controller could be built,
 /// the coupling graph is valid and its M_c well conditioned, sizes agree.
 struct SwarmSpec {
@@ -112,6 +136,9 @@ struct SwarmSpec {
   TrajectorySpec trajectory;
   agent::AgentOptions agent;
   NetworkSpec network;
+  DdsSpec dds;
+  RealtimeSpec realtime;
+  RuntimeSpec runtime;
 
   [[nodiscard]] int dof() const { return robots.empty() ? 0 : static_cast<int>(robots.front().q0.size()); }
   [[nodiscard]] int index_of(const std::string& id) const;  ///< -1 when absent
@@ -122,6 +149,11 @@ struct SwarmSpec {
 [[nodiscard]] SwarmSpec load_swarm_file(const std::filesystem::path& path);
 /// Same, from text (`source_name` is what errors call the file).
 [[nodiscard]] SwarmSpec load_swarm_text(const std::string& text, const std::string& source_name);
+
+/// The trajectory as the YAML mapping of a swarm file's `trajectory:` (what the coordinator sends).
+[[nodiscard]] std::string trajectory_to_yaml(const TrajectorySpec& spec);
+/// Parses such a mapping back; throws SwarmFileError naming `source_name`.
+[[nodiscard]] TrajectorySpec parse_trajectory_yaml(const std::string& text, int dof, const std::string& source_name);
 
 // Builders: the spec was validated, so these only throw on programming errors.
 [[nodiscard]] std::unique_ptr<plants::RigidBodyModel> make_plant(const PlantSpec& spec);

@@ -1,0 +1,35 @@
+#pragma once
+
+// What a real-time control loop needs from the operating system, in one place.
+
+#include <string>
+#include <vector>
+
+#include "robosync/transport/transport.hpp"
+
+namespace robosync::agent {
+
+/// CLOCK_MONOTONIC: one time base for every process on a host (and every container on it).
+class SteadyClock final : public transport::Clock {
+ public:
+  [[nodiscard]] transport::TimeNs now() const noexcept override;
+};
+
+[[nodiscard]] transport::TimeNs steady_now() noexcept;
+
+/// Sleeps until the absolute instant `t` on CLOCK_MONOTONIC (resumes after signals unless
+/// `interrupted` turns true).
+void sleep_until(transport::TimeNs t, const volatile bool* interrupted = nullptr) noexcept;
+
+struct RealtimeRequest {
+  int fifo_priority = 0;  ///< 1..99: SCHED_FIFO; 0: leave the scheduler alone
+  bool lock_memory = false;
+  int cpu = -1;           ///< pin the calling thread; -1: leave it
+};
+
+/// Applies what it can of `request` to the calling thread and process. Returns one line per
+/// thing the system refused, saying what and why (EPERM: needs CAP_SYS_NICE / RLIMIT_RTPRIO ...);
+/// empty when all of it took effect.
+[[nodiscard]] std::vector<std::string> apply_realtime(const RealtimeRequest& request);
+
+}  // namespace robosync::agent

@@ -1,0 +1,299 @@
+// robosync-agent: one robot of a swarm as its own process. It simulates its arm, publishes its
+// state on DDS, waits for the coordinator's start command, then runs the same Agent step as
+// `robosync sim` at the swarm's control period on absolute deadlines of the steady clock.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+
+#include "robosync/agent/agent.hpp"
+#include "robosync/agent/realtime.hpp"
+#include "robosync/cli/run_outputs.hpp"
+#include "robosync/cli/dds_config.hpp"
+#include "robosync/cli/swarm_spec.hpp"
+#include "robosync/plants/simulator.hpp"
+#include "robosync/transport/fastdds.hpp"
+
+namespace {
+
+using robosync::transport::TimeNs;
+namespace rs = robosync;
+
+volatile bool g_stop = false;  // set from the signal handler; read by the loop (sig_atomic use)
+void on_signal(int) { g_stop = true; }
+
+struct Args {
+  std::string swarm;
+  std::string robot;
+  std::string out = ".";
+  std::optional<int> domain;
+  std::optional<double> lease;
+  double wait_timeout_s = 120.0;
+};
+
+std::uint64_t random_incarnation() {
+  std::random_device rd;
+  return (static_cast<std::uint64_t>(rd()) << 32U) ^ rd() ^ static_cast<std::uint64_t>(::getpid());
+}
+
+/// Percentile of a sample (sorted in place); 0 for an empty one.
+double percentile(std::vector<double>& v, double p) {
+  if (v.empty()) return 0.0;
+  const auto k = static_cast<std::size_t>(std::clamp(p * static_cast<double>(v.size() - 1), 0.0, static_cast<double>(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+nlohmann::json distribution_us(std::vector<double>& ns) {
+  if (ns.empty()) return {{"p50", nullptr}, {"p99", nullptr}, {"max", nullptr}, {"count", 0}};
+  const double mx = *std::max_element(ns.begin(), ns.end());
+  return {{"p50", percentile(ns, 0.50) / 1e3}, {"p99", percentile(ns, 0.99) / 1e3}, {"max", mx / 1e3}, {"count", ns.size()}};
+}
+
+int run(const Args& a) {
+  rs::cli::SwarmSpec spec = rs::cli::load_swarm_file(a.swarm);
+  if (a.domain) spec.dds.domain = *a.domain;
+  if (a.lease) spec.dds.lease_s = *a.lease;
+  const int me = spec.index_of(a.robot);
+  if (me < 0) {
+    std::string ids;
+    for (const auto& r : spec.robots) ids += (ids.empty() ? "" : ", ") + r.id;
+    spdlog::error("agent: no robot '{}' in {} (robots: {})", a.robot, a.swarm, ids);
+    return 2;
+  }
+  const auto& robot = spec.robots[static_cast<std::size_t>(me)];
+  const int n = spec.dof();
+  const auto graph = rs::cli::make_coupling_graph(spec);
+  std::vector<std::string> peer_ids;
+  std::vector<rs::agent::Vector> gains;
+  for (const int j : graph.peers_of(me)) {
+    peer_ids.push_back(spec.robots[static_cast<std::size_t>(j)].id);
+    gains.push_back(*graph.gain(me, j));
+  }
+  const std::string tag = "agent " + robot.id;
+
+  auto endpoint = rs::transport::make_fastdds_agent(rs::cli::dds_config(spec), robot.id, peer_ids);
+  const std::uint64_t incarnation = random_incarnation();
+  spdlog::info("{}: pid {} on DDS domain {} partition '{}', {} peers, incarnation {:016x}", tag, ::getpid(),
+               spec.dds.domain, spec.name, peer_ids.size(), incarnation);
+
+  // Wait for the start command, announcing ourselves so peers hear us before the run.
+  rs::plants::PlantSimulator plant(rs::cli::make_plant(robot.plant), rs::plants::JointState{robot.q0, robot.qd0},
+                                   spec.integration_substeps);
+  rs::transport::StateMessage hold;
+  hold.robot_id = robot.id;
+  hold.incarnation = incarnation;
+  rs::transport::AgentStatus status;
+  status.robot_id = robot.id;
+  status.incarnation = incarnation;
+  rs::transport::RunCommand cmd;
+  const TimeNs waited_from = rs::agent::steady_now();
+  while (true) {
+    if (g_stop) return 0;
+    const TimeNs now = rs::agent::steady_now();
+    hold.sequence += 1;
+    hold.source_time = now;
+    hold.q = plant.state().q;
+    hold.qd = plant.state().qd;
+    hold.qdd = rs::agent::Vector::Zero(n);
+    endpoint->publish_state(hold);
+    // A peer that has never been heard from is not matched yet: "ready" means every peer's
+    // samples reach us, so the coupling can start complete.
+    std::uint32_t heard = 0;
+    for (std::size_t k = 0; k < peer_ids.size(); ++k) heard += endpoint->peer_stats(k).received > 0 ? 1 : 0;
+    status.time = now;
+    status.phase = heard == peer_ids.size() ? rs::transport::AgentPhase::Ready : rs::transport::AgentPhase::Waiting;
+    status.coordinator_alive = endpoint->coordinator_alive();
+    endpoint->publish_status(status);
+    if (endpoint->latest_command(cmd) && cmd.kind == rs::transport::CommandKind::Start) break;
+    if (rs::transport::to_seconds(now - waited_from) > a.wait_timeout_s) {
+      spdlog::error("{}: no start command from the coordinator within {} s (domain {}, swarm '{}')", tag,
+                    a.wait_timeout_s, spec.dds.domain, spec.name);
+      return 4;
+    }
+    rs::agent::sleep_until(now + 20'000'000, &g_stop);
+  }
+
+  rs::cli::TrajectorySpec traj_spec = spec.trajectory;
+  if (!cmd.trajectory_yaml.empty()) {
+    traj_spec = rs::cli::parse_trajectory_yaml(cmd.trajectory_yaml, n, "the coordinator's start command");
+  }
+  const double duration_s = cmd.duration_s > 0.0 ? cmd.duration_s : spec.duration_s;
+  rs::agent::AgentOptions options = spec.agent;
+  options.incarnation = incarnation;
+  options.initial_sequence = hold.sequence;
+  rs::agent::SteadyClock clock;
+  rs::agent::Agent agent(clock, *endpoint, rs::cli::make_controller(robot), gains, options,
+                         rs::cli::make_trajectory(traj_spec, n), cmd.start_time);
+
+  const auto warnings = rs::agent::apply_realtime({spec.realtime.fifo_priority, spec.realtime.lock_memory, spec.realtime.cpu});
+  for (const auto& w : warnings) spdlog::warn("{}: {}", tag, w);
+
+  const TimeNs period = rs::transport::from_seconds(spec.control_period_s);
+  const long last = std::lround(duration_s / spec.control_period_s);
+  const TimeNs now0 = rs::agent::steady_now();
+  const long first = now0 > cmd.start_time ? static_cast<long>((now0 - cmd.start_time + period - 1) / period) : 0;
+  if (first > last) {
+    spdlog::error("{}: run {} already ended", tag, cmd.run_id);
+    return 4;
+  }
+  if (first > 0) spdlog::info("{}: joining run {} under way at step {} (t = {:.3f} s)", tag, cmd.run_id, first, static_cast<double>(first) * spec.control_period_s);
+
+  std::filesystem::create_directories(a.out);
+  rs::cli::StateCsv csv(std::filesystem::path(a.out) / (robot.id + ".csv"), n);
+  const auto steps = static_cast<std::size_t>(last - first + 1);
+  std::vector<double> lateness_ns;
+  lateness_ns.reserve(steps);
+  std::vector<double> age_ns;
+  age_ns.reserve(steps * std::max<std::size_t>(1, peer_ids.size()));
+  std::uint64_t overruns = 0, late_wakeups = 0, coordinator_lost = 0;
+  bool coordinator_alive = true;
+  rs::agent::Vector u = rs::agent::Vector::Zero(n);
+  rs::agent::Vector tau = rs::agent::Vector::Zero(n);
+  const long status_every = std::max(1L, std::lround(spec.runtime.status_period_s / spec.control_period_s));
+  status.run_id = cmd.run_id;
+  status.phase = rs::transport::AgentPhase::Running;
+  rs::transport::RunCommand latest;
+  long k = first;
+  for (; k <= last && !g_stop; ++k) {
+    const TimeNs deadline = cmd.start_time + k * period;
+    rs::agent::sleep_until(deadline, &g_stop);
+    const TimeNs wake = rs::agent::steady_now();
+    lateness_ns.push_back(static_cast<double>(wake - deadline));
+    if (wake - deadline > period / 5) ++late_wakeups;
+
+    const auto& s = plant.state();
+    agent.step(rs::agent::Measurement{&s.q, &s.qd, &plant.acceleration()}, u);
+    tau = plant.model().input_gain().cwiseProduct(u);
+    const auto& rec = agent.last_step();
+    double sync = 0.0;
+    for (std::size_t j = 0; j < agent.peer_count(); ++j) {
+      if (const auto* qj = agent.peer_position(j)) {
+        sync = std::max(sync, (s.q - *qj).norm());
+        age_ns.push_back(static_cast<double>(agent.peer_age(j)));
+      }
+    }
+    const double tracking = (s.q - rec.desired_q).norm();
+    if ((k - first) % spec.log_every == 0 || k == last) {
+      csv.row(static_cast<double>(k) * spec.control_period_s, s.q, s.qd, plant.acceleration(), rec.desired_q,
+              rec.reference_q, tau, sync, tracking);
+    }
+    plant.advance(u, spec.control_period_s);
+
+    if ((k - first) % status_every == 0) {
+      const bool alive = endpoint->coordinator_alive();
+      if (alive != coordinator_alive) {
+        coordinator_alive = alive;
+        if (!alive) ++coordinator_lost;
+        if (alive) {
+          spdlog::info("{}: coordinator back", tag);
+        } else {
+          spdlog::warn("{}: coordinator lost at t = {:.3f} s: following the trajectory it gave", tag,
+                       static_cast<double>(k) * spec.control_period_s);
+        }
+      }
+      status.time = wake;
+      status.steps = agent.counters().steps;
+      status.overruns = overruns;
+      status.peers_used = static_cast<std::uint32_t>(rec.peers_used);
+      status.sync_error = sync;
+      status.tracking_error = tracking;
+      status.coordinator_alive = alive;
+      endpoint->publish_status(status);
+      if (endpoint->latest_command(latest) && latest.run_id == cmd.run_id && latest.kind == rs::transport::CommandKind::Stop) {
+        spdlog::info("{}: stop command at t = {:.3f} s", tag, static_cast<double>(k) * spec.control_period_s);
+        ++k;
+        break;
+      }
+    }
+    if (rs::agent::steady_now() > deadline + period) ++overruns;
+  }
+  csv.flush();
+  status.phase = rs::transport::AgentPhase::Done;
+  status.steps = agent.counters().steps;
+  status.overruns = overruns;
+  for (int i = 0; i < 3; ++i) endpoint->publish_status(status);
+
+  const auto& c = agent.counters();
+  std::uint64_t received = 0, lost = 0, deadline_missed = 0;
+  for (std::size_t j = 0; j < peer_ids.size(); ++j) {
+    const auto st = endpoint->peer_stats(j);
+    received += st.received;
+    lost += st.lost;
+    deadline_missed += st.deadline_missed;
+  }
+  nlohmann::json out = {
+      {"robot", robot.id},
+      {"pid", ::getpid()},
+      {"incarnation", fmt::format("{:016x}", incarnation)},
+      {"run_id", cmd.run_id},
+      {"start_time_ns", cmd.start_time},
+      {"first_step", first},
+      {"steps", c.steps},
+      {"completed", k > last},
+      {"overruns", overruns},
+      {"late_wakeups", late_wakeups},
+      {"wakeup_lateness_us", distribution_us(lateness_ns)},
+      {"peer_age_us", distribution_us(age_ns)},
+      {"samples_received", received},
+      {"samples_lost", lost},
+      {"samples_accepted", c.samples_accepted},
+      {"deadline_missed", deadline_missed},
+      {"dropped",
+       {{"nonfinite", c.dropped_nonfinite},
+        {"dimension", c.dropped_dimension},
+        {"wrong_id", c.dropped_wrong_id},
+        {"future", c.dropped_future},
+        {"backwards", c.dropped_backwards},
+        {"unknown_robot", endpoint->dropped_unknown_robot()}}},
+      {"stale_peer_steps", c.stale_peer_steps},
+      {"peers_lost", c.peers_lost},
+      {"peers_joined", c.peers_joined},
+      {"peers_restarted", c.peers_restarted},
+      {"desired_fallbacks", c.desired_fallbacks},
+      {"desired_missing", c.desired_missing},
+      {"controller_faults", c.controller_faults},
+      {"coordinator_lost", coordinator_lost},
+      {"realtime_warnings", warnings},
+  };
+  std::ofstream(std::filesystem::path(a.out) / (robot.id + ".json")) << out.dump(2) << '\n';
+  spdlog::info("{}: {} steps, {} overruns, {} late wake-ups, {} samples received, {} lost", tag, c.steps, overruns,
+               late_wakeups, received, lost);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"robosync-agent: one robot of a swarm, in its own process on DDS"};
+  Args a;
+  app.add_option("--swarm", a.swarm, "swarm YAML file")->required()->check(CLI::ExistingFile);
+  app.add_option("--robot", a.robot, "this robot's id in the swarm file")->required();
+  app.add_option("--out", a.out, "where <id>.csv and <id>.json go")->capture_default_str();
+  app.add_option("--domain", a.domain, "override the swarm file's DDS domain")->check(CLI::Range(0, 232));
+  app.add_option("--lease", a.lease, "override the swarm file's liveliness lease [s]")->check(CLI::PositiveNumber);
+  app.add_option("--wait-timeout", a.wait_timeout_s, "give up waiting for the start command after [s]")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  try {
+    return run(a);
+  } catch (const rs::cli::SwarmFileError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("agent {}: {}", a.robot, e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,183 @@
+// robosync-coordinator: waits until every agent of the swarm is up and hears its peers, sends the
+// start command (common start time and the trajectory's definition), streams q_d every control
+// period, watches the agents' status and ends the run at its duration.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <map>
+#include <optional>
+#include <random>
+#include <set>
+
+#include "robosync/agent/realtime.hpp"
+#include "robosync/cli/dds_config.hpp"
+#include "robosync/cli/swarm_spec.hpp"
+#include "robosync/transport/fastdds.hpp"
+
+namespace {
+
+using robosync::transport::TimeNs;
+namespace rs = robosync;
+
+volatile bool g_stop = false;
+void on_signal(int) { g_stop = true; }
+
+struct Args {
+  std::string swarm;
+  std::optional<int> domain;
+  std::optional<double> lease;
+  std::optional<double> ready_timeout;
+};
+
+/// Who is not ready yet, and why, in words.
+std::string missing(const rs::cli::SwarmSpec& spec, const std::vector<rs::transport::AgentStatus>& statuses,
+                    const rs::control::CouplingGraph& graph) {
+  std::string out;
+  for (std::size_t i = 0; i < spec.robots.size(); ++i) {
+    const auto& id = spec.robots[i].id;
+    const auto it = std::find_if(statuses.begin(), statuses.end(), [&](const auto& s) { return s.robot_id == id; });
+    const auto peers = graph.peers_of(static_cast<int>(i)).size();
+    std::string why;
+    if (it == statuses.end()) {
+      why = "not heard from";
+    } else if (it->phase == rs::transport::AgentPhase::Waiting) {
+      why = fmt::format("hears {} of its {} peers", it->peers_heard, peers);
+    }
+    if (!why.empty()) out += (out.empty() ? "" : ", ") + id + " (" + why + ")";
+  }
+  return out;
+}
+
+int run(const Args& a) {
+  rs::cli::SwarmSpec spec = rs::cli::load_swarm_file(a.swarm);
+  if (a.domain) spec.dds.domain = *a.domain;
+  if (a.lease) spec.dds.lease_s = *a.lease;
+  if (a.ready_timeout) spec.runtime.ready_timeout_s = *a.ready_timeout;
+  const auto graph = rs::cli::make_coupling_graph(spec);
+  const int n = spec.dof();
+  auto channel = rs::transport::make_fastdds_coordinator(rs::cli::dds_config(spec));
+  spdlog::info("coordinator: pid {}, swarm '{}' ({} robots) on DDS domain {}", ::getpid(), spec.name,
+               spec.robots.size(), spec.dds.domain);
+
+  // 1. Every agent up and hearing all its peers.
+  const TimeNs t0 = rs::agent::steady_now();
+  TimeNs last_report = t0;
+  while (true) {
+    if (g_stop) return 130;
+    const auto statuses = channel->statuses();
+    const std::string waiting = missing(spec, statuses, graph);
+    if (waiting.empty()) break;
+    const TimeNs now = rs::agent::steady_now();
+    if (rs::transport::to_seconds(now - t0) > spec.runtime.ready_timeout_s) {
+      spdlog::error("coordinator: agents not ready after {} s: {}", spec.runtime.ready_timeout_s, waiting);
+      return 4;
+    }
+    if (now - last_report > 2'000'000'000) {
+      spdlog::info("coordinator: waiting for {}", waiting);
+      last_report = now;
+    }
+    rs::agent::sleep_until(now + 20'000'000, &g_stop);
+  }
+  spdlog::info("coordinator: all {} agents ready after {:.3f} s", spec.robots.size(),
+               rs::transport::to_seconds(rs::agent::steady_now() - t0));
+
+  // 2. The start command: a common start time and the trajectory's definition.
+  std::random_device rd;
+  rs::transport::RunCommand cmd;
+  cmd.run_id = (static_cast<std::uint64_t>(rd()) << 32U) | rd();
+  cmd.kind = rs::transport::CommandKind::Start;
+  cmd.start_time = rs::agent::steady_now() + rs::transport::from_seconds(spec.runtime.start_delay_s);
+  cmd.duration_s = spec.duration_s;
+  cmd.trajectory_yaml = rs::cli::trajectory_to_yaml(spec.trajectory);
+  channel->publish_command(cmd);
+  spdlog::info("coordinator: run {:016x} starts in {} s for {} s", cmd.run_id, spec.runtime.start_delay_s, spec.duration_s);
+
+  // 3. Stream q_d and watch the swarm.
+  const auto trajectory = rs::cli::make_trajectory(spec.trajectory, n);
+  auto sample = trajectory->make_sample();
+  rs::transport::DesiredMessage d;
+  const TimeNs period = rs::transport::from_seconds(spec.control_period_s);
+  const long last = std::lround(spec.duration_s / spec.control_period_s);
+  const long report_every = std::max(1L, std::lround(1.0 / spec.control_period_s));
+  std::set<std::string> lost;
+  for (long k = 0; k <= last && !g_stop; ++k) {
+    const TimeNs at = cmd.start_time + k * period;
+    rs::agent::sleep_until(at, &g_stop);
+    trajectory->evaluate(static_cast<double>(k) * spec.control_period_s, sample);
+    d.sequence = static_cast<std::uint64_t>(k + 1);
+    d.source_time = at;
+    d.q = sample.pos;
+    d.qd = sample.vel;
+    d.qdd = sample.acc;
+    channel->publish_desired(d);
+    if (k % report_every == 0 && k > 0) {
+      const TimeNs now = rs::agent::steady_now();
+      double worst_sync = 0.0;
+      std::uint64_t overruns = 0;
+      int running = 0;
+      for (const auto& r : spec.robots) {
+        const auto statuses = channel->statuses();
+        const auto it = std::find_if(statuses.begin(), statuses.end(), [&](const auto& s) { return s.robot_id == r.id; });
+        const bool fresh = it != statuses.end() && rs::transport::to_seconds(now - it->time) < std::max(1.0, 3 * spec.dds.lease_s);
+        if (!fresh && lost.insert(r.id).second) spdlog::warn("coordinator: agent {} lost (no status for a while)", r.id);
+        if (fresh && lost.erase(r.id) > 0) spdlog::info("coordinator: agent {} is back", r.id);
+        if (fresh) {
+          ++running;
+          worst_sync = std::max(worst_sync, it->sync_error);
+          overruns += it->overruns;
+        }
+      }
+      spdlog::info("coordinator: t = {:6.2f} s  agents {}/{}  sync error (agents' view) {:.3e} rad  overruns {}",
+                   static_cast<double>(k) * spec.control_period_s, running, spec.robots.size(), worst_sync, overruns);
+    }
+  }
+
+  // 4. The end: wait briefly for the agents to finish, then say stop (for any that did not).
+  const TimeNs end_wait = rs::agent::steady_now() + 3'000'000'000;
+  while (!g_stop && rs::agent::steady_now() < end_wait) {
+    const auto statuses = channel->statuses();
+    const bool all_done = std::all_of(spec.robots.begin(), spec.robots.end(), [&](const auto& r) {
+      return std::any_of(statuses.begin(), statuses.end(), [&](const auto& s) {
+        return s.robot_id == r.id && s.run_id == cmd.run_id && s.phase == rs::transport::AgentPhase::Done;
+      });
+    });
+    if (all_done) break;
+    rs::agent::sleep_until(rs::agent::steady_now() + 50'000'000);
+  }
+  cmd.kind = rs::transport::CommandKind::Stop;
+  channel->publish_command(cmd);
+  spdlog::info("coordinator: run {:016x} {}", cmd.run_id, g_stop ? "interrupted: stop sent" : "complete");
+  // Reliable delivery of the stop needs the participant alive for a moment.
+  rs::agent::sleep_until(rs::agent::steady_now() + 200'000'000);
+  return g_stop ? 130 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"robosync-coordinator: starts, feeds and watches a swarm of robosync agents"};
+  Args a;
+  app.add_option("--swarm", a.swarm, "swarm YAML file")->required()->check(CLI::ExistingFile);
+  app.add_option("--domain", a.domain, "override the swarm file's DDS domain")->check(CLI::Range(0, 232));
+  app.add_option("--lease", a.lease, "override the swarm file's liveliness lease [s]")->check(CLI::PositiveNumber);
+  app.add_option("--ready-timeout", a.ready_timeout, "give up waiting for the agents after [s]")->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  try {
+    return run(a);
+  } catch (const rs::cli::SwarmFileError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("coordinator: {}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,571 @@
+// Fast DDS 2.9 backend of Transport, AgentChannel and CoordinatorChannel.
+//
+// QoS per topic (docs/dds.md explains each choice):
+//   state    keyed by robot; best effort, keep last 1 per robot, volatile: a state is overwritten
+//            every period, so a late or repeated one is worth nothing. Liveliness
+//            MANUAL_BY_TOPIC with the swarm's lease: every write asserts it, so a peer that stops
+//            writing (killed, hung) is reported not alive after one lease. Optional deadline.
+//   desired  best effort, keep last 1, volatile: the stream; the definition travels in the command.
+//   command  reliable, transient local, keep last 1: a late joiner gets the current command.
+//   status   keyed by robot; best effort, keep last 1 per robot.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include <atomic>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
+#include "robosync.h"
+#include "robosyncPubSubTypes.h"
+#include "robosync/transport/fastdds.hpp"
+
+namespace robosync::transport {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::Duration_t;
+namespace wire = robosync::wire;
+
+namespace {
+
+const auto kOk = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+
+constexpr const char* kStateTopic = "robosync_state";
+constexpr const char* kDesiredTopic = "robosync_desired";
+constexpr const char* kCommandTopic = "robosync_command";
+constexpr const char* kStatusTopic = "robosync_status";
+
+Duration_t duration(double s) {
+  const auto sec = static_cast<std::int32_t>(std::floor(s));
+  return {sec, static_cast<std::uint32_t>(std::llround((s - sec) * 1e9))};
+}
+
+template <class Seq>
+void to_eigen(const Seq& in, Vector& out) {
+  if (out.size() != static_cast<Eigen::Index>(in.size())) out.resize(static_cast<Eigen::Index>(in.size()));
+  for (std::size_t i = 0; i < in.size(); ++i) out[static_cast<Eigen::Index>(i)] = in[i];
+}
+
+template <class Seq>
+void to_wire(const Vector& in, Seq& out) {
+  out.resize(static_cast<std::size_t>(in.size()));
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = in[static_cast<Eigen::Index>(i)];
+}
+
+/// Owns a participant and deletes everything it created, in order.
+class Participant {
+ public:
+  Participant(const DdsConfig& c, const std::string& name) {
+    validate(c);
+    dds::DomainParticipantQos pqos = dds::PARTICIPANT_QOS_DEFAULT;
+    pqos.name(name);
+    auto& builtin = pqos.wire_protocol().builtin;
+    // A killed process is noticed after one lease, not after Fast DDS's default 20 s.
+    builtin.discovery_config.leaseDuration = duration(c.lease_s);
+    builtin.discovery_config.leaseDuration_announcementperiod = duration(c.lease_s / 3.0);
+    if (c.transports != DdsTransports::Builtin) {
+      pqos.transport().use_builtin_transports = false;
+      if (c.transports == DdsTransports::Udp) {
+        auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+        if (c.loopback_only) udp->interfaceWhiteList.emplace_back("127.0.0.1");
+        pqos.transport().user_transports.push_back(udp);
+      } else {
+        pqos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+        // Discovery still needs a UDP path; keep it on loopback.
+        auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+        udp->interfaceWhiteList.emplace_back("127.0.0.1");
+        pqos.transport().user_transports.push_back(udp);
+      }
+    }
+    participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(
+        static_cast<dds::DomainId_t>(c.domain_id), pqos, nullptr, dds::StatusMask::none());
+    if (participant_ == nullptr) {
+      throw std::runtime_error("Fast DDS refused to create a participant on domain " + std::to_string(c.domain_id));
+    }
+    dds::PublisherQos pub = dds::PUBLISHER_QOS_DEFAULT;
+    dds::SubscriberQos sub = dds::SUBSCRIBER_QOS_DEFAULT;
+    if (!c.partition.empty()) {
+      pub.partition().push_back(c.partition.c_str());
+      sub.partition().push_back(c.partition.c_str());
+    }
+    publisher_ = participant_->create_publisher(pub);
+    subscriber_ = participant_->create_subscriber(sub);
+    if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("Fast DDS refused a publisher or subscriber");
+  }
+
+  ~Participant() {
+    if (participant_ == nullptr) return;
+    participant_->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  template <class PubSubType>
+  dds::Topic* topic(const char* name) {
+    dds::TypeSupport type(new PubSubType());
+    type.register_type(participant_);
+    dds::Topic* t = participant_->create_topic(name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) throw std::runtime_error(std::string("Fast DDS refused topic ") + name);
+    return t;
+  }
+
+  dds::DataWriter* writer(dds::Topic* t, const dds::DataWriterQos& q) {
+    dds::DataWriter* w = publisher_->create_datawriter(t, q);
+    if (w == nullptr) throw std::runtime_error("Fast DDS refused a writer on " + t->get_name());
+    return w;
+  }
+
+  dds::DataReader* reader(dds::Topic* t, const dds::DataReaderQos& q, dds::DataReaderListener* l) {
+    dds::DataReader* r = subscriber_->create_datareader(t, q, l, dds::StatusMask::all());
+    if (r == nullptr) throw std::runtime_error("Fast DDS refused a reader on " + t->get_name());
+    return r;
+  }
+
+ private:
+  dds::DomainParticipant* participant_ = nullptr;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+};
+
+// QoS profiles (one place, so the agent and coordinator sides always match).
+dds::DataWriterQos stream_writer_qos(const DdsConfig& c, bool with_liveliness) {
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  if (with_liveliness) {
+    q.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+    q.liveliness().lease_duration = duration(c.lease_s);
+    q.liveliness().announcement_period = duration(c.lease_s / 3.0);
+    if (c.state_deadline_s > 0.0) q.deadline().period = duration(c.state_deadline_s);
+  }
+  if (c.transports == DdsTransports::Udp) q.data_sharing().off();  // else unkeyed types bypass UDP
+  return q;
+}
+
+dds::DataReaderQos stream_reader_qos(const DdsConfig& c, bool with_liveliness) {
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  if (with_liveliness) {
+    q.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+    q.liveliness().lease_duration = duration(c.lease_s);
+    if (c.state_deadline_s > 0.0) q.deadline().period = duration(c.state_deadline_s);
+  }
+  if (c.transports == DdsTransports::Udp) q.data_sharing().off();
+  return q;
+}
+
+dds::DataWriterQos command_writer_qos(const DdsConfig& c) {
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  q.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = duration(c.lease_s);
+  q.liveliness().announcement_period = duration(c.lease_s / 3.0);
+  if (c.transports == DdsTransports::Udp) q.data_sharing().off();
+  return q;
+}
+
+dds::DataReaderQos command_reader_qos(const DdsConfig& c) {
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  q.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = duration(c.lease_s);
+  if (c.transports == DdsTransports::Udp) q.data_sharing().off();
+  return q;
+}
+
+void from_wire(const wire::DesiredSample& w, DesiredMessage& m) {
+  m.sequence = w.seq();
+  m.source_time = w.source_time_ns();
+  to_eigen(w.q(), m.q);
+  to_eigen(w.qd(), m.qd);
+  to_eigen(w.qdd(), m.qdd);
+}
+
+void from_wire(const wire::AgentStatus& w, AgentStatus& s) {
+  s.robot_id = w.robot_id().to_string();
+  s.incarnation = w.incarnation();
+  s.time = w.time_ns();
+  s.phase = static_cast<AgentPhase>(w.phase());
+  s.run_id = w.run_id();
+  s.peers_heard = w.peers_heard();
+  s.peers_used = w.peers_used();
+  s.steps = w.steps();
+  s.overruns = w.overruns();
+  s.sync_error = w.sync_error();
+  s.tracking_error = w.tracking_error();
+  s.coordinator_alive = w.coordinator_alive();
+}
+
+/// Keeps the newest sample of an unkeyed topic.
+template <class Wire, class Plain>
+class LatestListener : public dds::DataReaderListener {
+ public:
+  void on_data_available(dds::DataReader* reader) override {
+    dds::SampleInfo info;
+    while (reader->take_next_sample(&sample_, &info) == kOk) {
+      if (!info.valid_data) continue;
+      std::lock_guard lock(mutex_);
+      convert(sample_, latest_);
+      has_ = true;
+    }
+  }
+  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+    matched_.store(s.current_count, std::memory_order_relaxed);
+  }
+  bool latest(Plain& out) {
+    std::lock_guard lock(mutex_);
+    if (!has_) return false;
+    out = latest_;
+    return true;
+  }
+  [[nodiscard]] int matched() const { return matched_.load(std::memory_order_relaxed); }
+
+ protected:
+  virtual void convert(const Wire& w, Plain& p) = 0;
+
+ private:
+  Wire sample_;
+  std::mutex mutex_;
+  Plain latest_;
+  bool has_ = false;
+  std::atomic<int> matched_{0};
+};
+
+class DesiredListener final : public LatestListener<wire::DesiredSample, DesiredMessage> {
+  void convert(const wire::DesiredSample& w, DesiredMessage& p) override { from_wire(w, p); }
+};
+
+class CommandListener final : public LatestListener<wire::RunCommand, RunCommand> {
+  void convert(const wire::RunCommand& w, RunCommand& p) override {
+    p.run_id = w.run_id();
+    p.kind = static_cast<CommandKind>(w.kind());
+    p.start_time = w.start_time_ns();
+    p.duration_s = w.duration_s();
+    p.trajectory_yaml = w.trajectory_yaml().to_string();
+  }
+};
+
+/// The agent's state reader: sorts samples into peer slots, tracks losses and liveliness.
+class StateListener final : public dds::DataReaderListener {
+ public:
+  StateListener(std::string own_id, const std::vector<std::string>& peers)
+      : own_id_(std::move(own_id)), peers_(peers), slots_(peers.size()) {}
+
+  void on_data_available(dds::DataReader* reader) override {
+    dds::SampleInfo info;
+    while (reader->take_next_sample(&sample_, &info) == kOk) {
+      if (!info.valid_data) {
+        // No writer alive for this instance any more (liveliness lost, writer gone).
+        if (info.instance_state != dds::ALIVE_INSTANCE_STATE) mark_down(slot_of(info.instance_handle));
+        continue;
+      }
+      const std::size_t s = slot_of(sample_.robot_id().c_str());
+      if (s == npos && own_id_ == sample_.robot_id().c_str()) continue;  // our own writer, matched locally
+      if (s == npos) {
+        unknown_.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+      remember(info.instance_handle, s);
+      remember(info.publication_handle, s);
+      std::lock_guard lock(mutex_);
+      Slot& slot = slots_[s];
+      ++slot.stats.received;
+      if (slot.has && sample_.incarnation() == slot.msg.incarnation && sample_.seq() > slot.msg.sequence + 1) {
+        slot.stats.lost += sample_.seq() - slot.msg.sequence - 1;
+      }
+      StateMessage& m = slot.msg;
+      m.robot_id.assign(sample_.robot_id().c_str());
+      m.incarnation = sample_.incarnation();
+      m.sequence = sample_.seq();
+      m.source_time = sample_.source_time_ns();
+      to_eigen(sample_.q(), m.q);
+      to_eigen(sample_.qd(), m.qd);
+      to_eigen(sample_.qdd(), m.qdd);
+      slot.has = true;
+      if (!slot.up) {
+        slot.up = true;
+        events_.push_back({s, PeerEventKind::Up, m.source_time});
+      }
+    }
+  }
+
+  void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& st) override {
+    // The handle names the writer; every agent has one state writer, remembered with its slot.
+    if (st.not_alive_count_change > 0) mark_down(slot_of(st.last_publication_handle));
+  }
+
+  void on_requested_deadline_missed(dds::DataReader*, const dds::RequestedDeadlineMissedStatus& st) override {
+    const std::size_t s = slot_of(st.last_instance_handle);
+    if (s == npos) return;
+    std::lock_guard lock(mutex_);
+    ++slots_[s].stats.deadline_missed;
+  }
+
+  bool latest(std::size_t s, StateMessage& out) {
+    std::lock_guard lock(mutex_);
+    if (s >= slots_.size() || !slots_[s].has) return false;
+    out = slots_[s].msg;
+    return true;
+  }
+
+  bool pop_event(PeerEvent& out) {
+    std::lock_guard lock(mutex_);
+    if (events_.empty()) return false;
+    out = events_.front();
+    events_.pop_front();
+    return true;
+  }
+
+  PeerLinkStats stats(std::size_t s) {
+    std::lock_guard lock(mutex_);
+    return s < slots_.size() ? slots_[s].stats : PeerLinkStats{};
+  }
+
+  std::uint32_t heard() {
+    std::lock_guard lock(mutex_);
+    std::uint32_t n = 0;
+    for (const auto& s : slots_) n += s.has ? 1 : 0;
+    return n;
+  }
+
+  [[nodiscard]] std::uint64_t unknown() const { return unknown_.load(std::memory_order_relaxed); }
+
+ private:
+  static constexpr std::size_t npos = static_cast<std::size_t>(-1);
+  struct Slot {
+    StateMessage msg;
+    bool has = false;
+    bool up = false;
+    PeerLinkStats stats;
+  };
+
+  std::size_t slot_of(const char* id) const {
+    for (std::size_t i = 0; i < peers_.size(); ++i) {
+      if (peers_[i] == id) return i;
+    }
+    return npos;
+  }
+  std::size_t slot_of(const dds::InstanceHandle_t& h) {
+    std::lock_guard lock(handles_mutex_);
+    for (const auto& [handle, slot] : handles_) {
+      if (handle == h) return slot;
+    }
+    return npos;
+  }
+  void remember(const dds::InstanceHandle_t& h, std::size_t s) {
+    std::lock_guard lock(handles_mutex_);
+    for (const auto& [handle, slot] : handles_) {
+      if (handle == h) return;
+    }
+    handles_.emplace_back(h, s);
+  }
+  void mark_down(std::size_t s) {
+    if (s == npos) return;
+    std::lock_guard lock(mutex_);
+    if (!slots_[s].up) return;
+    slots_[s].up = false;
+    events_.push_back({s, PeerEventKind::Down, 0});
+  }
+
+  std::string own_id_;
+  const std::vector<std::string>& peers_;
+  wire::JointState sample_;
+  std::mutex mutex_;
+  std::vector<Slot> slots_;
+  std::deque<PeerEvent> events_;
+  std::mutex handles_mutex_;
+  std::vector<std::pair<dds::InstanceHandle_t, std::size_t>> handles_;
+  std::atomic<std::uint64_t> unknown_{0};
+};
+
+class FastDdsAgent final : public AgentEndpoint {
+ public:
+  FastDdsAgent(const DdsConfig& c, std::string id, std::vector<std::string> peers)
+      : id_(std::move(id)), peers_(std::move(peers)), state_listener_(id_, peers_), dds_(c, "robosync-agent-" + id_) {
+    dds::Topic* state = dds_.topic<wire::JointStatePubSubType>(kStateTopic);
+    dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesiredTopic);
+    dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommandTopic);
+    dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatusTopic);
+    state_writer_ = dds_.writer(state, stream_writer_qos(c, true));
+    status_writer_ = dds_.writer(status, stream_writer_qos(c, false));
+    state_reader_ = dds_.reader(state, stream_reader_qos(c, true), &state_listener_);
+    desired_reader_ = dds_.reader(desired, stream_reader_qos(c, false), &desired_listener_);
+    command_reader_ = dds_.reader(command, command_reader_qos(c), &command_listener_);
+    (void)state_reader_;
+    (void)desired_reader_;
+    (void)command_reader_;
+  }
+
+  [[nodiscard]] const std::string& robot_id() const noexcept override { return id_; }
+  [[nodiscard]] std::span<const std::string> peer_ids() const noexcept override { return peers_; }
+
+  void publish_state(const StateMessage& s) noexcept override {
+    out_.robot_id(s.robot_id.c_str());
+    out_.incarnation(s.incarnation);
+    out_.seq(s.sequence);
+    out_.source_time_ns(s.source_time);
+    to_wire(s.q, out_.q());
+    to_wire(s.qd, out_.qd());
+    to_wire(s.qdd, out_.qdd());
+    state_writer_->write(&out_);
+  }
+
+  bool latest_peer_state(std::size_t slot, StateMessage& out) noexcept override {
+    return state_listener_.latest(slot, out);
+  }
+  bool poll_peer_event(PeerEvent& out) noexcept override { return state_listener_.pop_event(out); }
+  bool latest_desired(DesiredMessage& out) noexcept override { return desired_listener_.latest(out); }
+  [[nodiscard]] PeerLinkStats peer_stats(std::size_t slot) const noexcept override {
+    return state_listener_.stats(slot);
+  }
+
+  bool latest_command(RunCommand& out) override { return command_listener_.latest(out); }
+  void publish_status(const AgentStatus& s) override {
+    wire::AgentStatus w;
+    w.robot_id(s.robot_id.c_str());
+    w.incarnation(s.incarnation);
+    w.time_ns(s.time);
+    w.phase(static_cast<std::uint8_t>(s.phase));
+    w.run_id(s.run_id);
+    w.peers_heard(state_listener_.heard());
+    w.peers_used(s.peers_used);
+    w.steps(s.steps);
+    w.overruns(s.overruns);
+    w.sync_error(s.sync_error);
+    w.tracking_error(s.tracking_error);
+    w.coordinator_alive(s.coordinator_alive);
+    status_writer_->write(&w);
+  }
+  [[nodiscard]] bool coordinator_alive() const override { return command_listener_.matched() > 0; }
+  [[nodiscard]] std::uint64_t dropped_unknown_robot() const noexcept override { return state_listener_.unknown(); }
+
+ private:
+  std::string id_;
+  std::vector<std::string> peers_;
+  // The listeners outlive the participant (members die in reverse order): Fast DDS may still
+  // call them while it deletes the readers.
+  mutable StateListener state_listener_;
+  DesiredListener desired_listener_;
+  mutable CommandListener command_listener_;
+  Participant dds_;
+  dds::DataWriter* state_writer_ = nullptr;
+  dds::DataWriter* status_writer_ = nullptr;
+  dds::DataReader* state_reader_ = nullptr;
+  dds::DataReader* desired_reader_ = nullptr;
+  dds::DataReader* command_reader_ = nullptr;
+  wire::JointState out_;
+};
+
+class StatusListener final : public dds::DataReaderListener {
+ public:
+  void on_data_available(dds::DataReader* reader) override {
+    dds::SampleInfo info;
+    while (reader->take_next_sample(&sample_, &info) == kOk) {
+      if (!info.valid_data) continue;
+      AgentStatus s;
+      from_wire(sample_, s);
+      std::lock_guard lock(mutex_);
+      latest_[s.robot_id] = s;
+    }
+  }
+  std::vector<AgentStatus> all() {
+    std::lock_guard lock(mutex_);
+    std::vector<AgentStatus> out;
+    for (const auto& [id, s] : latest_) out.push_back(s);
+    return out;
+  }
+
+ private:
+  wire::AgentStatus sample_;
+  std::mutex mutex_;
+  std::map<std::string, AgentStatus> latest_;
+};
+
+class FastDdsCoordinator final : public CoordinatorChannel {
+ public:
+  explicit FastDdsCoordinator(const DdsConfig& c) : dds_(c, "robosync-coordinator") {
+    dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesiredTopic);
+    dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommandTopic);
+    dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatusTopic);
+    desired_writer_ = dds_.writer(desired, stream_writer_qos(c, false));
+    command_writer_ = dds_.writer(command, command_writer_qos(c));
+    status_reader_ = dds_.reader(status, stream_reader_qos(c, false), &status_listener_);
+    (void)status_reader_;
+  }
+
+  void publish_desired(const DesiredMessage& d) noexcept override {
+    desired_.seq(d.sequence);
+    desired_.source_time_ns(d.source_time);
+    to_wire(d.q, desired_.q());
+    to_wire(d.qd, desired_.qd());
+    to_wire(d.qdd, desired_.qdd());
+    desired_writer_->write(&desired_);
+  }
+  void publish_command(const RunCommand& c) override {
+    wire::RunCommand w;
+    w.run_id(c.run_id);
+    w.kind(static_cast<std::uint8_t>(c.kind));
+    w.start_time_ns(c.start_time);
+    w.duration_s(c.duration_s);
+    if (c.trajectory_yaml.size() > 8192) throw std::invalid_argument("trajectory definition over 8192 bytes");
+    w.trajectory_yaml(c.trajectory_yaml.c_str());
+    command_writer_->write(&w);
+  }
+  std::vector<AgentStatus> statuses() override { return status_listener_.all(); }
+
+ private:
+  StatusListener status_listener_;  // outlives the participant, see FastDdsAgent
+  Participant dds_;
+  dds::DataWriter* desired_writer_ = nullptr;
+  dds::DataWriter* command_writer_ = nullptr;
+  dds::DataReader* status_reader_ = nullptr;
+  wire::DesiredSample desired_;
+};
+
+}  // namespace
+
+void validate(const DdsConfig& c) {
+  if (c.domain_id < 0 || c.domain_id > 232) {
+    throw std::invalid_argument("dds domain " + std::to_string(c.domain_id) + " is out of range [0, 232]");
+  }
+  if (!std::isfinite(c.lease_s) || c.lease_s <= 0.0) {
+    throw std::invalid_argument("dds lease must be > 0 s, got " + std::to_string(c.lease_s));
+  }
+  if (!std::isfinite(c.state_deadline_s) || c.state_deadline_s < 0.0) {
+    throw std::invalid_argument("dds state deadline must be >= 0 s, got " + std::to_string(c.state_deadline_s));
+  }
+}
+
+std::unique_ptr<AgentEndpoint> make_fastdds_agent(const DdsConfig& config, const std::string& robot_id,
+                                                  std::vector<std::string> peers) {
+  return std::make_unique<FastDdsAgent>(config, robot_id, std::move(peers));
+}
+
+std::unique_ptr<CoordinatorChannel> make_fastdds_coordinator(const DdsConfig& config) {
+  return std::make_unique<FastDdsCoordinator>(config);
+}
+
+}  // namespace robosync::transport
