@@ -5,5 +5,7 @@ robosync_module(swarm
   PUBLIC_DEPS robosync::agent robosync::plants robosync::control robosync::transport
   PRIVATE_DEPS yaml-cpp fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json)
 
-add_executable(robosync src/main.cpp src/commands/validate.cpp src/commands/sim.cpp src/commands/experiment_group.cpp)
-target_link_libraries(robosync PRIVATE robosync::swarm CLI11::CLI11 spdlog::spdlog fmt::fmt robosync_warnings)
+add_executable(robosync src/main.cpp src/commands/validate.cpp src/commands/sim.cpp src/commands/experiment_group.cpp
+  src/commands/launch.cpp)
+target_link_libraries(robosync PRIVATE robosync::swarm CLI11::CLI11 spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
+                      robosync_warnings)

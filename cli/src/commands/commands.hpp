@@ -14,6 +14,7 @@ struct Result {
 
 void add_validate(CLI::App& app, Result& result);
 void add_sim(CLI::App& app, Result& result);
+void add_launch(CLI::App& app, Result& result);
 /// `robosync experiment <name>`: paper reproductions and studies; returns the group so each
 /// experiment can add itself.
 CLI::App& experiment_group(CLI::App& app);

@@ -1,0 +1,278 @@
+// robosync launch: the coordinator and one agent process per robot on this machine, supervised;
+// their per-robot outputs merged into the same files `robosync sim` writes.
+#include <fcntl.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+
+#include "commands.hpp"
+#include "robosync/cli/plot.hpp"
+#include "robosync/cli/run_outputs.hpp"
+#include "robosync/cli/swarm_spec.hpp"
+#include "robosync/control/metrics.hpp"
+
+namespace robosync::cli::commands {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+volatile sig_atomic_t g_interrupted = 0;
+void on_sigint(int) { g_interrupted = 1; }
+
+struct LaunchArgs {
+  std::string file;
+  std::string out;
+  std::optional<int> domain;
+  bool no_plots = false;
+};
+
+struct Child {
+  std::string name;  // robot id or "coordinator"
+  pid_t pid = -1;
+  bool running = false;
+  int status = 0;
+};
+
+fs::path own_dir() { return fs::read_symlink("/proc/self/exe").parent_path(); }
+
+/// fork + exec with the child in its own process group (Ctrl-C reaches only `launch`, which
+/// forwards it) and a parent-death signal (a killed `launch` leaves no orphans).
+pid_t spawn(const fs::path& exe, const std::vector<std::string>& args, const std::optional<fs::path>& log) {
+  std::vector<std::string> argv_s{exe.string()};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(127);
+    if (log) {
+      const int fd = ::open(log->c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        ::dup2(fd, 1);
+        ::dup2(fd, 2);
+        ::close(fd);
+      }
+    }
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+std::string describe_exit(int status) {
+  if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return std::string("was killed by signal ") + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+  return "ended";
+}
+
+void signal_all(std::vector<Child>& children, int sig) {
+  for (auto& c : children) {
+    if (c.running) ::kill(c.pid, sig);
+  }
+}
+
+/// Waits for every child, forwarding Ctrl-C. Returns false when one failed (already reported).
+bool supervise(std::vector<Child>& children, const fs::path& out, double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  bool forwarded = false;
+  bool ok = true;
+  while (std::any_of(children.begin(), children.end(), [](const Child& c) { return c.running; })) {
+    if (g_interrupted && !forwarded) {
+      spdlog::warn("launch: interrupted: stopping every process");
+      signal_all(children, SIGINT);
+      forwarded = true;
+    }
+    if (std::chrono::steady_clock::now() > deadline) {
+      spdlog::error("launch: the run did not end within {:.0f} s: terminating it", timeout_s);
+      signal_all(children, SIGTERM);
+      std::this_thread::sleep_for(std::chrono::seconds(2));
+      signal_all(children, SIGKILL);
+      ok = false;
+    }
+    for (auto& c : children) {
+      if (!c.running) continue;
+      int status = 0;
+      if (::waitpid(c.pid, &status, WNOHANG) == c.pid) {
+        c.running = false;
+        c.status = status;
+        const bool clean = WIFEXITED(status) && (WEXITSTATUS(status) == 0 || (forwarded && WEXITSTATUS(status) == 130));
+        if (!clean && ok) {
+          spdlog::error("launch: {} (pid {}) {}; see {}", c.name, c.pid, describe_exit(status),
+                        c.name == "coordinator" ? std::string("the output above") : (out / (c.name + ".log")).string());
+          ok = false;
+          signal_all(children, SIGTERM);
+        }
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return ok && !g_interrupted;
+}
+
+/// Reads every agent's CSV and JSON, recomputes the swarm's errors on the common time grid and
+/// writes summary.json (the fields of `robosync sim` plus the per-process ones) and errors.png.
+json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>& children, bool plots) {
+  const int n = spec.dof();
+  const std::size_t p = spec.robots.size();
+  std::vector<StateLog> logs;
+  std::vector<json> reports;
+  for (const auto& r : spec.robots) {
+    logs.push_back(read_state_csv(out / (r.id + ".csv"), n));
+    std::ifstream in(out / (r.id + ".json"));
+    reports.push_back(in ? json::parse(in) : json::object());
+  }
+  // Every agent logs at t = k·period on the shared start: rows match by their step index.
+  const double T = spec.control_period_s;
+  std::vector<std::map<long, std::size_t>> row_of(p);
+  for (std::size_t i = 0; i < p; ++i) {
+    for (std::size_t k = 0; k < logs[i].t.size(); ++k) row_of[i][std::lround(logs[i].t[k] / T)] = k;
+  }
+  const auto graph = make_coupling_graph(spec);
+  control::SwarmMetrics metrics(graph);
+  const auto trajectory = make_trajectory(spec.trajectory, n);
+  auto truth = trajectory->make_sample();
+  std::vector<Vector> q(p), desired(p);
+  std::vector<ErrorSeries> series(p);
+  long common = 0;
+  for (const auto& [step, row0] : row_of[0]) {
+    (void)row0;
+    bool everywhere = true;
+    for (std::size_t i = 0; i < p && everywhere; ++i) everywhere = row_of[i].count(step) > 0;
+    if (!everywhere) continue;
+    const double t = static_cast<double>(step) * T;
+    trajectory->evaluate(t, truth);
+    for (std::size_t i = 0; i < p; ++i) {
+      q[i] = logs[i].q[row_of[i].at(step)];
+      desired[i] = truth.pos;
+    }
+    metrics.add(q, desired);
+    for (std::size_t i = 0; i < p; ++i) {
+      series[i].t.push_back(t);
+      series[i].sync.push_back(metrics.last_sync(static_cast<int>(i)));
+      series[i].tracking.push_back(metrics.last_tracking(static_cast<int>(i)));
+    }
+    ++common;
+  }
+  if (common == 0) throw std::runtime_error("launch: the agents' logs share no common instant: nothing to compare");
+
+  json robots = json::object();
+  double max_sync = 0.0, max_track = 0.0;
+  for (std::size_t i = 0; i < p; ++i) {
+    const auto& id = spec.robots[i].id;
+    const auto& rep = reports[i];
+    const auto child = std::find_if(children.begin(), children.end(), [&](const Child& c) { return c.name == id; });
+    json r = rep;
+    r["pid"] = child != children.end() ? child->pid : -1;
+    r["final_sync_error"] = metrics.sync(static_cast<int>(i)).final;
+    r["max_sync_error"] = metrics.sync(static_cast<int>(i)).max;
+    r["rms_sync_error"] = metrics.sync(static_cast<int>(i)).rms();
+    r["final_tracking_error"] = metrics.tracking(static_cast<int>(i)).final;
+    r["max_tracking_error"] = metrics.tracking(static_cast<int>(i)).max;
+    r["rms_tracking_error"] = metrics.tracking(static_cast<int>(i)).rms();
+    r.erase("robot");
+    robots[id] = r;
+    max_sync = std::max(max_sync, metrics.sync(static_cast<int>(i)).final);
+    max_track = std::max(max_track, metrics.tracking(static_cast<int>(i)).final);
+    series[i].id = id;
+  }
+  json summary = {{"swarm", spec.name},
+                  {"source", spec.source.string()},
+                  {"mode", "launch"},
+                  {"units", "rad"},
+                  {"control_period", spec.control_period_s},
+                  {"duration", spec.duration_s},
+                  {"dds_domain", spec.dds.domain},
+                  {"steps", std::lround(spec.duration_s / T) + 1},
+                  {"compared_instants", common},
+                  {"max_final_sync_error", max_sync},
+                  {"max_final_tracking_error", max_track},
+                  {"diverged", !std::isfinite(max_sync) || !std::isfinite(max_track)},
+                  {"robots", robots}};
+  std::ofstream(out / "summary.json") << summary.dump(2) << '\n';
+  if (plots && gnuplot_available()) write_error_plot(series, out / "errors.png");
+  return summary;
+}
+
+int run(const LaunchArgs& a) {
+  SwarmSpec spec = load_swarm_file(a.file);
+  if (a.domain) spec.dds.domain = *a.domain;
+  const fs::path out = fs::absolute(a.out);
+  fs::create_directories(out);
+  for (const auto& r : spec.robots) {
+    fs::remove(out / (r.id + ".csv"));
+    fs::remove(out / (r.id + ".json"));
+  }
+  const fs::path bin = own_dir();
+  const fs::path agent_exe = bin / "robosync-agent";
+  const fs::path coordinator_exe = bin / "robosync-coordinator";
+  for (const auto& exe : {agent_exe, coordinator_exe}) {
+    if (!fs::exists(exe)) throw std::runtime_error("launch: " + exe.string() + " is missing (build it: it sits next to robosync)");
+  }
+  std::vector<std::string> common{"--swarm", fs::absolute(a.file).string(), "--domain", std::to_string(spec.dds.domain)};
+
+  struct sigaction sa {};
+  sa.sa_handler = on_sigint;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  std::vector<Child> children;
+  for (const auto& r : spec.robots) {
+    auto args = common;
+    args.insert(args.end(), {"--robot", r.id, "--out", out.string()});
+    children.push_back({r.id, spawn(agent_exe, args, out / (r.id + ".log")), true, 0});
+  }
+  children.push_back({"coordinator", spawn(coordinator_exe, common, std::nullopt), true, 0});
+  spdlog::info("launch: swarm '{}': coordinator and {} agents started on DDS domain {} (logs in {})", spec.name,
+               spec.robots.size(), spec.dds.domain, out.string());
+
+  const double timeout = spec.runtime.ready_timeout_s + spec.runtime.start_delay_s + spec.duration_s + 30.0;
+  const bool ok = supervise(children, out, timeout);
+  if (!ok) {
+    spdlog::error("launch: the run failed{}", g_interrupted ? " (interrupted)" : "");
+    return g_interrupted ? 130 : 1;
+  }
+  const json s = merge(spec, out, children, !a.no_plots);
+  for (const auto& r : spec.robots) {
+    const auto& j = s["robots"][r.id];
+    spdlog::info("launch: {:>12}  final sync {:.3e}  final tracking {:.3e} rad  overruns {}  peer age p99 {} us", r.id,
+                 j["final_sync_error"].get<double>(), j["final_tracking_error"].get<double>(),
+                 j.value("overruns", 0), j["peer_age_us"].value("p99", 0.0));
+  }
+  spdlog::info("launch: max final sync error {:.3e} rad, max final tracking error {:.3e} rad",
+               s["max_final_sync_error"].get<double>(), s["max_final_tracking_error"].get<double>());
+  std::cout << "results: " << out.string() << " (summary.json, errors.png, and per robot <id>.csv, <id>.json, <id>.log)\n";
+  return 0;
+}
+
+}  // namespace
+
+void add_launch(CLI::App& app, Result& result) {
+  auto a = std::make_shared<LaunchArgs>();
+  auto* cmd = app.add_subcommand("launch", "run the swarm as separate processes on DDS: a coordinator and one agent per robot");
+  cmd->add_option("swarm", a->file, "swarm YAML file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", a->out, "output directory")->required();
+  cmd->add_option("--domain", a->domain, "override the swarm file's DDS domain")->check(CLI::Range(0, 232));
+  cmd->add_flag("--no-plots", a->no_plots, "do not render DIR/errors.png");
+  cmd->callback([a, &result] { result.exit_code = run(*a); });
+}
+
+}  // namespace robosync::cli::commands
