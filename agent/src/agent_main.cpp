@@ -154,6 +154,9 @@ int run(const Args& a) {
   std::vector<double> age_ns;
   age_ns.reserve(steps * std::max<std::size_t>(1, peer_ids.size()));
   std::uint64_t overruns = 0, late_wakeups = 0, coordinator_lost = 0;
+  // When each peer left or (re)entered the coupling: the fault tests read these.
+  nlohmann::json peer_events = nlohmann::json::array();
+  std::vector<bool> in_use(peer_ids.size(), false);
   bool coordinator_alive = true;
   rs::agent::Vector u = rs::agent::Vector::Zero(n);
   rs::agent::Vector tau = rs::agent::Vector::Zero(n);
@@ -175,9 +178,16 @@ int run(const Args& a) {
     const auto& rec = agent.last_step();
     double sync = 0.0;
     for (std::size_t j = 0; j < agent.peer_count(); ++j) {
-      if (const auto* qj = agent.peer_position(j)) {
+      const auto* qj = agent.peer_position(j);
+      if (qj != nullptr) {
         sync = std::max(sync, (s.q - *qj).norm());
         age_ns.push_back(static_cast<double>(agent.peer_age(j)));
+      }
+      if ((qj != nullptr) != in_use[j]) {
+        in_use[j] = qj != nullptr;
+        const double t = static_cast<double>(k) * spec.control_period_s;
+        peer_events.push_back({{"peer", peer_ids[j]}, {"event", in_use[j] ? "joined" : "left"}, {"t", t}});
+        if (k > first) spdlog::info("{}: peer {} {} the coupling at t = {:.3f} s", tag, peer_ids[j], in_use[j] ? "joined" : "left", t);
       }
     }
     const double tracking = (s.q - rec.desired_q).norm();
@@ -262,6 +272,7 @@ int run(const Args& a) {
       {"controller_faults", c.controller_faults},
       {"coordinator_lost", coordinator_lost},
       {"realtime_warnings", warnings},
+      {"peer_events", peer_events},
   };
   std::ofstream(std::filesystem::path(a.out) / (robot.id + ".json")) << out.dump(2) << '\n';
   spdlog::info("{}: {} steps, {} overruns, {} late wake-ups, {} samples received, {} lost", tag, c.steps, overruns,
