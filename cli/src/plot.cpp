@@ -64,6 +64,7 @@ void write_png(const std::vector<Panel>& panels, const std::filesystem::path& pn
     gp += fmt::format("set title {}\nset xlabel {}\nset ylabel {}\n", quoted(pan.title), quoted(pan.xlabel), quoted(pan.ylabel));
     gp += pan.log_x ? "set logscale x\nset format x \"10^{%L}\"\n" : "unset logscale x\nset format x \"% g\"\n";
     gp += pan.log_y ? "set logscale y\nset format y \"10^{%L}\"\n" : "unset logscale y\nset format y \"% g\"\n";
+    gp += pan.equal_axes ? "set size ratio -1\n" : "set size noratio\n";
     gp += "plot ";
     for (std::size_t s = 0; s < pan.series.size(); ++s) {
       gp += fmt::format("{}$d{}_{} using 1:2 with {} title {}", s == 0 ? "" : ", ", p, s, pan.series[s].style,

@@ -17,5 +17,7 @@ void add_sim(CLI::App& app, Result& result);
 /// `robosync experiment <name>`: paper reproductions and studies; returns the group so each
 /// experiment can add itself.
 CLI::App& experiment_group(CLI::App& app);
+/// `robosync experiment redundant-nullspace` (seed C).
+void add_redundant_nullspace(CLI::App& app, Result& result);
 
 }  // namespace robosync::cli::commands

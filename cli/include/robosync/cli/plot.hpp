@@ -22,6 +22,7 @@ struct Panel {
   bool log_x = false;
   bool log_y = false;
   std::vector<Series> series;
+  bool equal_axes = false;  ///< one metre is as long on x as on y (drawings of an arm in its plane)
 };
 
 /// Renders panels in a grid of `columns` (row by row) into one PNG of width_px with gnuplot
