@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "robosync/control/coupling.hpp"
+#include "robosync/control/optimal_torque.hpp"
 #include "robosync/control/pd_plus.hpp"
 #include "robosync/control/trajectory.hpp"
 #include "robosync/plants/planar_arm.hpp"
@@ -79,6 +80,46 @@ TEST_P(ControlStepAllocation, UpdateAllocatesNothing) {
   EXPECT_EQ(status, ControlStatus::Ok);
   EXPECT_EQ(after - before, 0) << "allocations in the control step";
 }
+
+class OptimalTorqueAllocation : public ::testing::TestWithParam<PlantCase> {};
+
+TEST_P(OptimalTorqueAllocation, UpdateAllocatesNothingWithOrWithoutDampingAndSaturation) {
+  // Arrange
+  const plants::PlanarArm arm = GetParam().make();
+  const int n = arm.dof();
+  OptimalTorqueParams p;
+  p.tau_max = Vector::Constant(n, 5.0);
+  p.null_space = NullSpaceSchedule{0.0, 1e-3, 20.0};
+  OptimalTorqueController sut(arm.clone(), p);
+  auto diag = sut.make_diagnostics();
+  const TrapezoidalLineTrajectory line(Vector2(0.3, 0.1), Vector2(0.3, -0.1), 0.5, 0.1);
+  TrajectorySample x = line.make_sample();
+  Vector q = Vector::Constant(n, 0.4), qd = Vector::Constant(n, 0.3), u(n);
+  int ok = 0, damped = 0, saturated = 0;
+
+  // Act: regular states, a near-singular one (the damped inverse acts) and big errors (saturation)
+  const long before = robosync::testing::allocation_count();
+  for (int k = 0; k < 100; ++k) {
+    line.evaluate(0.01 * k, x);
+    q.setConstant(k % 10 == 0 ? 1e-7 : 0.4 + 0.01 * k);
+    const TaskReference ref{x.pos, x.vel, x.acc, Vector2(0.1, 0.2)};
+    ok += sut.update(ref, q, qd, u, diag) == OptimalTorqueStatus::Ok ? 1 : 0;
+    damped += diag.damping > 0.0 ? 1 : 0;
+    saturated += diag.saturated ? 1 : 0;
+  }
+  const long after = robosync::testing::allocation_count();
+
+  // Assert
+  EXPECT_EQ(ok, 100);
+  EXPECT_GT(damped, 0) << "the near-singular branch ran";
+  EXPECT_GT(saturated, 0) << "the saturation branch ran";
+  EXPECT_EQ(after - before, 0) << "allocations in OptimalTorqueController::update";
+}
+
+INSTANTIATE_TEST_SUITE_P(Plants, OptimalTorqueAllocation,
+                         ::testing::Values(PlantCase{"SeedBScara", plants::make_seed_b_scara},
+                                           PlantCase{"ThreeLinkRedundant", plants::make_seed_c_redundant_arm}),
+                         [](const ::testing::TestParamInfo<PlantCase>& i) { return i.param.name; });
 
 TEST(AllocationCounter, SeesOperatorNewAndEigenTemporaries) {
   long before = robosync::testing::allocation_count();
