@@ -193,4 +193,18 @@ INSTANTIATE_TEST_SUITE_P(Configs, EveryConfig, ::testing::ValuesIn(configs()), [
   return n;
 });
 
+TEST(ExperimentCli, RedundantNullspaceWritesItsSummaryAndRefusesAnUnknownArm) {
+  const fs::path out = fresh_dir("redundant-nullspace");
+  const auto ok = run("experiment redundant-nullspace --out " + out.string() + " --duration 0.2 --no-plots -q");
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  const auto s = summary(out);
+  EXPECT_TRUE(s["sim1"]["ks_max"].is_number());
+  EXPECT_TRUE(s["sim2"]["max_position_error_m"].is_number());
+  EXPECT_TRUE(fs::exists(out / "sim1.csv"));
+  const auto bad = run("experiment redundant-nullspace --out " + out.string() + " --arm octopus");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("unknown arm 'octopus'"), std::string::npos) << bad.output;
+  fs::remove_all(out);
+}
+
 }  // namespace
