@@ -1,3 +1,4 @@
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <iostream>
@@ -20,8 +21,14 @@ struct Args {
   bool no_plots = false;
 };
 
+/// Progress and results go to stderr, so stdout carries only the results line.
+spdlog::logger& progress_log() {
+  static const std::shared_ptr<spdlog::logger> logger = spdlog::stderr_color_mt("redundant-nullspace");
+  return *logger;
+}
+
 void report(const experiments::NullspaceRunSummary& s) {
-  spdlog::info("redundant-nullspace: {}: K_s max {:.3f} J, final {:.3f} J; saturated {:.1f} % of steps; max position "
+  progress_log().info("redundant-nullspace: {}: K_s max {:.3f} J, final {:.3f} J; saturated {:.1f} % of steps; max position "
                "error {:.3e} m, final {:.3e} m; q3 crosses zero {} time(s){}",
                s.name, s.ks_max, s.ks_final, 100.0 * s.saturated_fraction, s.max_position_error_m,
                s.final_position_error_m, s.q3_sign_changes_s.size(),
@@ -38,11 +45,11 @@ int run(const Args& a) {
   if (!a.q0.empty()) o.q0 = Eigen::Map<const Eigen::VectorXd>(a.q0.data(), static_cast<Eigen::Index>(a.q0.size()));
   if (!a.quiet) {
     o.progress = [](const std::string& sim, double t, double total) {
-      spdlog::info("redundant-nullspace: {} {:3.0f} %  t = {:.2f} s of {:.2f} s", sim, 100.0 * t / total, t, total);
+      progress_log().info("redundant-nullspace: {} {:3.0f} %  t = {:.2f} s of {:.2f} s", sim, 100.0 * t / total, t, total);
     };
   }
   const auto r = experiments::run_redundant_nullspace(o);
-  spdlog::info("redundant-nullspace: arm '{}', initial q = [{:.4f}, {:.4f}, {:.4f}] rad", r.arm, r.q0[0], r.q0[1],
+  progress_log().info("redundant-nullspace: arm '{}', initial q = [{:.4f}, {:.4f}, {:.4f}] rad", r.arm, r.q0[0], r.q0[1],
                r.q0[2]);
   report(r.sim1);
   report(r.sim2);
