@@ -2,8 +2,10 @@
 # math core never sees YAML or files.
 robosync_module(swarm
   SOURCES src/swarm_loader.cpp src/swarm_builder.cpp src/simulation.cpp src/plot.cpp
+    src/experiments/scara_deadband.cpp
   PUBLIC_DEPS robosync::agent robosync::plants robosync::control robosync::transport
   PRIVATE_DEPS yaml-cpp fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json)
 
-add_executable(robosync src/main.cpp src/commands/validate.cpp src/commands/sim.cpp src/commands/experiment_group.cpp)
+add_executable(robosync src/main.cpp src/commands/validate.cpp src/commands/sim.cpp src/commands/experiment_group.cpp
+  src/commands/experiment_scara_deadband.cpp)
 target_link_libraries(robosync PRIVATE robosync::swarm CLI11::CLI11 spdlog::spdlog fmt::fmt robosync_warnings)

@@ -1,3 +1,3 @@
 robosync_module(control
-  SOURCES src/trajectory.cpp src/coupling.cpp src/pd_plus.cpp src/metrics.cpp
+  SOURCES src/trajectory.cpp src/coupling.cpp src/pd_plus.cpp src/metrics.cpp src/sliding_mode.cpp
   PUBLIC_DEPS Eigen3::Eigen robosync::plants)

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   cmd::Result result;
   cmd::add_validate(app, result);
   cmd::add_sim(app, result);
+  cmd::add_experiment_scara_deadband(app, result);
 
   try {
     app.parse(argc, argv);

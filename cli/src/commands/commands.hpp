@@ -17,5 +17,7 @@ void add_sim(CLI::App& app, Result& result);
 /// `robosync experiment <name>`: paper reproductions and studies; returns the group so each
 /// experiment can add itself.
 CLI::App& experiment_group(CLI::App& app);
+/// `robosync experiment scara-deadband` (seed B, docs/scara-sliding-mode.md).
+void add_experiment_scara_deadband(CLI::App& app, Result& result);
 
 }  // namespace robosync::cli::commands

@@ -1,0 +1,82 @@
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "commands.hpp"
+#include "robosync/cli/experiments/scara_deadband.hpp"
+
+namespace robosync::cli::commands {
+
+namespace {
+
+struct ScaraDeadbandArgs {
+  std::string out;
+  experiments::ScaraDeadbandOptions options;
+  std::vector<double> target;
+  bool swap_m1 = false;
+  bool no_pid = false;
+  bool no_latch = false;
+  bool no_plots = false;
+};
+
+int run(ScaraDeadbandArgs& a) {
+  auto& o = a.options;
+  if (!a.target.empty()) {
+    if (a.target.size() != 2) throw std::invalid_argument("--target needs two numbers (link 1, link 2) in rad");
+    o.target = {a.target[0], a.target[1]};
+  }
+  // Interpretation switches of docs/scara-sliding-mode.md, for the sensitivity study.
+  if (a.swap_m1) std::swap(o.controller.m1_toward, o.controller.m1_away);
+  if (a.no_pid) o.controller.kp = o.controller.kv = o.controller.ki = control::Vector2::Zero();
+  if (a.no_latch) o.controller.latch_handover = false;
+  spdlog::info("scara-deadband: seed-B SCARA, quintic [{}, {}] -> [{}, {}] rad in {} s, {} s run, {} s period x {} RK4 "
+               "substeps, {} widths",
+               o.start[0], o.start[1], o.target[0], o.target[1], o.move_time, o.duration, o.control_period, o.substeps,
+               o.widths.size());
+  const auto r = experiments::run_scara_deadband(o);
+  experiments::write_scara_deadband(r, a.out, !a.no_plots);
+  spdlog::info("scara-deadband: chattering reduction 1 - J1(5e-2)/J1(5e-4): link 1 {:.3f}, link 2 {:.3f} (seed: ~0.75); "
+               "J2(5e-2)/J2(5e-4): link 1 {:.3g}, link 2 {:.3g}",
+               r.chattering_reduction[0], r.chattering_reduction[1], r.j2_ratio[0], r.j2_ratio[1]);
+  std::cout << "results: " << std::filesystem::absolute(a.out).string()
+            << " (table.csv, summary.json, fig3_j1_j2.png, fig4_phase.png)\n";
+  for (const auto& run : r.runs) {
+    if (run.diverged) {
+      spdlog::error("scara-deadband: the run at DBW {} diverged", run.width);
+      return 3;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_experiment_scara_deadband(CLI::App& app, Result& result) {
+  auto a = std::make_shared<ScaraDeadbandArgs>();
+  auto* cmd = experiment_group(app).add_subcommand(
+      "scara-deadband", "seed B: sliding mode with a dead-band on the SCARA, J1 (chattering) and J2 (steady-state error) against DBW");
+  cmd->add_option("--out", a->out, "output directory (table.csv, summary.json, PNG figures)")->required();
+  cmd->add_option("--widths", a->options.widths, "dead-band widths to sweep (default 0 and 1e-4 ... 1e-1, 1-2-5)")
+      ->delimiter(',')
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--target", a->target, "target of the move from 0, rad per link (default 1.0,0.5)")->delimiter(',');
+  cmd->add_option("--move-time", a->options.move_time, "duration of the quintic move [s]")->check(CLI::PositiveNumber);
+  cmd->add_option("--duration", a->options.duration, "run length [s], >= move time")->check(CLI::PositiveNumber);
+  cmd->add_option("--substeps", a->options.substeps, "RK4 steps per 1 ms period")->check(CLI::Range(1, 1000));
+  cmd->add_option("--dead-band-gain", a->options.controller.dead_band_gain[0], "M_d of link 1 (link 2: --dead-band-gain2)");
+  cmd->add_option("--dead-band-gain2", a->options.controller.dead_band_gain[1], "M_d of link 2");
+  cmd->add_option("--epsilon", a->options.controller.epsilon, "hand-over threshold on |s_1|")->check(CLI::PositiveNumber);
+  cmd->add_option("--beta", a->options.controller.beta[0], "beta of link 1 (link 2: --beta2)");
+  cmd->add_option("--beta2", a->options.controller.beta[1], "beta of link 2");
+  cmd->add_option("--gamma", a->options.controller.gamma[0], "gamma of link 1 (link 2: --gamma2)");
+  cmd->add_option("--gamma2", a->options.controller.gamma[1], "gamma of link 2");
+  cmd->add_flag("--swap-m1", a->swap_m1, "read Table 3's M11 as M1s and M12 as M1u (the other mapping)");
+  cmd->add_flag("--no-pid", a->no_pid, "drop Table 3's Kp, Kv, Ki term");
+  cmd->add_flag("--no-latch", a->no_latch, "link 2 falls back to proportional control whenever |s_1| >= epsilon");
+  cmd->add_flag("--no-plots", a->no_plots, "do not render the PNG figures");
+  cmd->callback([a, &result] { result.exit_code = run(*a); });
+}
+
+}  // namespace robosync::cli::commands
