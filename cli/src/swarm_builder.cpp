@@ -9,6 +9,14 @@ std::unique_ptr<plants::RigidBodyModel> make_plant(const PlantSpec& spec) {
 }
 
 std::unique_ptr<control::JointController> make_controller(const RobotSpec& robot) {
+  if (robot.controller.type == "sliding_mode") {
+    // Seed B's controller knows only its per-joint model (3), never the plant's full model.
+    if (robot.plant.links.size() != 2) {
+      throw std::invalid_argument("sliding_mode is seed B's 2-DOF controller; this plant has " +
+                                  std::to_string(robot.plant.links.size()) + " joints");
+    }
+    return std::make_unique<control::SlidingModeController>(robot.controller.sliding);
+  }
   if (robot.controller.type != "pdplus") throw std::invalid_argument("unknown controller type '" + robot.controller.type + "'");
   // The controller gets its own copy of the model: an exact model of the simulated plant.
   return std::make_unique<control::PdPlusController>(make_plant(robot.plant), robot.controller.kp, robot.controller.kd,

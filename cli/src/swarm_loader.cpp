@@ -215,10 +215,66 @@ PlantSpec read_plant(const Reader& r, const YAML::Node& n, const std::string& ke
   return p;
 }
 
+/// Seed B's sliding-mode controller: every key optional, the seed's values by default. Each value
+/// is checked on its own against the controller's rules, so the error points at its key.
+void read_sliding_mode(const Reader& r, const YAML::Node& n, const std::string& key, int dof, ControllerSpec& c) {
+  if (dof != 2) {
+    r.fail(n["type"], key + ".type", "sliding_mode is seed B's 2-DOF SCARA controller; the plant has " + std::to_string(dof) + " joints");
+  }
+  using control::SlidingModeOptions;
+  using control::Vector2;
+  const std::pair<const char*, Vector2 SlidingModeOptions::*> per_link[] = {
+      {"c", &SlidingModeOptions::c},
+      {"alpha", &SlidingModeOptions::alpha},
+      {"beta", &SlidingModeOptions::beta},
+      {"gamma", &SlidingModeOptions::gamma},
+      {"m1_toward", &SlidingModeOptions::m1_toward},
+      {"m1_away", &SlidingModeOptions::m1_away},
+      {"m21", &SlidingModeOptions::m21},
+      {"kp", &SlidingModeOptions::kp},
+      {"kv", &SlidingModeOptions::kv},
+      {"ki", &SlidingModeOptions::ki},
+      {"dead_band_width", &SlidingModeOptions::dead_band_width},
+      {"dead_band_gain", &SlidingModeOptions::dead_band_gain},
+      {"inertia", &SlidingModeOptions::inertia},
+      {"friction", &SlidingModeOptions::friction},
+      {"input_gain", &SlidingModeOptions::input_gain},
+  };
+  std::vector<std::string> allowed{"type", "epsilon", "hierarchy_kp", "latch_handover"};
+  for (const auto& [name, _] : per_link) allowed.emplace_back(name);
+  r.only_keys(n, key, allowed);
+  SlidingModeOptions& o = c.sliding;
+  auto checked = [&](const YAML::Node& at, const std::string& k, auto&& set) {
+    SlidingModeOptions alone;  // the defaults are valid, so a failure is this key's
+    set(alone);
+    r.check(at, k, [&] { control::validate(alone); });
+    set(o);
+  };
+  for (const auto& [name, member] : per_link) {
+    const YAML::Node v = n[name];
+    if (!v.IsDefined()) continue;
+    const Vector x = r.vector(v, key + "." + name, 2, true);
+    checked(v, key + "." + name, [&, member = member](SlidingModeOptions& t) { t.*member = Vector2(x[0], x[1]); });
+  }
+  for (const auto& [name, member] : {std::pair{"epsilon", &SlidingModeOptions::epsilon},
+                                     std::pair{"hierarchy_kp", &SlidingModeOptions::hierarchy_kp}}) {
+    const YAML::Node v = n[name];
+    if (!v.IsDefined()) continue;
+    const double x = r.number(v, key + "." + name);
+    checked(v, key + "." + name, [&, member = member](SlidingModeOptions& t) { t.*member = x; });
+  }
+  if (n["latch_handover"].IsDefined()) o.latch_handover = r.boolean(n["latch_handover"], key + ".latch_handover");
+}
+
 ControllerSpec read_controller(const Reader& r, const YAML::Node& n, const std::string& key, int dof) {
-  r.only_keys(n, key, {"type", "kp", "kd", "acceleration"});
+  r.expect_map(n, key);
   ControllerSpec c;
-  c.type = r.choice(r.required(n, key, "type"), key + ".type", {"pdplus"});
+  c.type = r.choice(r.required(n, key, "type"), key + ".type", {"pdplus", "sliding_mode"});
+  if (c.type == "sliding_mode") {
+    read_sliding_mode(r, n, key, dof, c);
+    return c;
+  }
+  r.only_keys(n, key, {"type", "kp", "kd", "acceleration"});
   c.kp = r.vector(r.required(n, key, "kp"), key + ".kp", dof, true);
   c.kd = r.vector(r.required(n, key, "kd"), key + ".kd", dof, true);
   for (int j = 0; j < dof; ++j) {

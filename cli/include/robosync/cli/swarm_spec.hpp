@@ -12,6 +12,7 @@
 #include "robosync/agent/agent.hpp"
 #include "robosync/control/coupling.hpp"
 #include "robosync/control/pd_plus.hpp"
+#include "robosync/control/sliding_mode.hpp"
 #include "robosync/control/trajectory.hpp"
 #include "robosync/plants/planar_arm.hpp"
 #include "robosync/transport/sim_transport.hpp"
@@ -44,10 +45,11 @@ struct PlantSpec {
 };
 
 struct ControllerSpec {
-  std::string type = "pdplus";
-  Vector kp;
-  Vector kd;
-  control::AccelerationSource acceleration = control::AccelerationSource::Implicit;
+  std::string type = "pdplus";  ///< pdplus | sliding_mode
+  Vector kp;                    ///< pdplus
+  Vector kd;                    ///< pdplus
+  control::AccelerationSource acceleration = control::AccelerationSource::Implicit;  ///< pdplus
+  control::SlidingModeOptions sliding;  ///< sliding_mode (seed B; 2 joints)
 };
 
 struct RobotSpec {
