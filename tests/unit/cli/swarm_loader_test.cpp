@@ -114,6 +114,16 @@ INSTANTIATE_TEST_SUITE_P(
                 "missing required key"},
         BadCase{"LossAboveOne", "{delay: 0.001}", "{delay: 0.001, loss: 1.5}", 25, "network.default.loss",
                 "out of range"},
+        BadCase{"SlidingModeGainOfTheWrongSign", "{type: pdplus, kp: [100, 100], kd: 20}",
+                "{type: sliding_mode, m1_away: [3.5, -1.5]}", 11, "defaults.controller.m1_away",
+                "m1_away (M1u)[0] (link 1) = 3.5 must be finite and <= 0"},
+        BadCase{"SlidingModeNegativeDeadBand", "{type: pdplus, kp: [100, 100], kd: 20}",
+                "{type: sliding_mode, dead_band_width: -0.01}", 11, "defaults.controller.dead_band_width",
+                "must be finite and >= 0"},
+        BadCase{"SlidingModeMisspeltKey", "{type: pdplus, kp: [100, 100], kd: 20}", "{type: sliding_mode, dbw: 0.01}",
+                11, "defaults.controller.dbw", "unknown key"},
+        BadCase{"SlidingModeWithPdPlusGains", "{type: pdplus, kp: [100, 100], kd: 20}", "{type: sliding_mode, kd: 20}",
+                11, "defaults.controller.kd", "unknown key"},
         BadCase{"NegativeFrequency", "frequency: 0.25", "frequency: -0.25", 23, "trajectory.frequency",
                 "must be >= 0"}),
     [](const auto& param_info) { return param_info.param.name; });
@@ -140,6 +150,43 @@ TEST(SwarmLoader, AnExplicitGraphNamesOnlyKnownRobots) {
     EXPECT_EQ(e.line(), 21);
     EXPECT_EQ(e.key(), "coupling.edges[1].peer");
     EXPECT_NE(e.reason().find("no robot with id 'arm9'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SwarmLoader, ASlidingModeControllerTakesTheSeedsDefaultsAndWhatItIsGiven) {
+  const std::string text = edit("{type: pdplus, kp: [100, 100], kd: 20}",
+                                "{type: sliding_mode, dead_band_width: 0.05, alpha: [-9.0, -7.0], latch_handover: false}");
+
+  const SwarmSpec s = load_swarm_text(text, "smc.yaml");
+
+  const auto& c = s.robots[0].controller;
+  EXPECT_EQ(c.type, "sliding_mode");
+  EXPECT_EQ(c.sliding.dead_band_width, control::Vector2(0.05, 0.05));
+  EXPECT_EQ(c.sliding.alpha, control::Vector2(-9.0, -7.0));
+  EXPECT_FALSE(c.sliding.latch_handover);
+  EXPECT_EQ(c.sliding.m1_away, control::SlidingModeOptions{}.m1_away);
+  EXPECT_NE(make_controller(s.robots[0])->describe().find("sliding mode"), std::string::npos);
+}
+
+TEST(SwarmLoader, ASlidingModeControllerNeedsTwoJoints) {
+  const std::string text = R"(name: three-joints
+control_period: 0.001
+duration: 1.0
+robots:
+  - id: arm1
+    plant: {type: seed_c_redundant}
+    controller: {type: sliding_mode}
+    initial: {q: 0.0}
+coupling: {topology: none}
+trajectory: {type: hold, start: 0.0}
+)";
+  try {
+    (void)load_swarm_text(text, "smc3.yaml");
+    FAIL() << "accepted";
+  } catch (const SwarmFileError& e) {
+    EXPECT_EQ(e.line(), 7);
+    EXPECT_EQ(e.key(), "robots[0].controller.type");
+    EXPECT_NE(e.reason().find("2-DOF"), std::string::npos) << e.what();
   }
 }
 

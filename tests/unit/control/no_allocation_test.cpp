@@ -1,5 +1,5 @@
 // The control step never allocates: every operator new and malloc in this executable is counted,
-// and the count must not move across trajectory evaluation, reference building and PdPlusController::update
+// and the count must not move across trajectory evaluation, reference building and the controllers' update()
 // (its own executable, because it replaces the global operator new).
 
 #include <gtest/gtest.h>
@@ -11,6 +11,7 @@
 
 #include "robosync/control/coupling.hpp"
 #include "robosync/control/pd_plus.hpp"
+#include "robosync/control/sliding_mode.hpp"
 #include "robosync/control/trajectory.hpp"
 #include "robosync/plants/planar_arm.hpp"
 
@@ -78,6 +79,40 @@ TEST_P(ControlStepAllocation, UpdateAllocatesNothing) {
   // Assert
   EXPECT_EQ(status, ControlStatus::Ok);
   EXPECT_EQ(after - before, 0) << "allocations in the control step";
+}
+
+TEST(SlidingModeStepAllocation, UpdateAllocatesNothingThroughHandOverAndDeadBand) {
+  // Arrange: a wide dead-band and an arm starting off the line, so the loop passes the
+  // proportional phase, the hand-over and both sides of the dead-band.
+  SlidingModeOptions o;
+  o.dead_band_width = Vector2::Constant(0.05);
+  SlidingModeController sut(o);
+  CoupledReferenceBuilder builder(2, {Vector::Constant(2, 0.2)}, MissingPeerPolicy::Drop);
+  CoupledReference ref(2);
+  const QuinticTrajectory move(Vector::Zero(2), Vector::Ones(2), 1.0);
+  TrajectorySample d = move.make_sample();
+  Vector q = Vector::Constant(2, 0.3), qd = Vector::Zero(2), qdd = Vector::Zero(2);
+  const Vector pq = Vector::Constant(2, 0.1), pqd = Vector::Zero(2), pqdd = Vector::Ones(2);
+  const std::vector<PeerInput> peers{{&pq, &pqd, &pqdd, 1.0}};
+  Vector u(2), qdd_expected(2);
+  bool handed_over_during_loop = false;
+
+  // Act
+  const long before = robosync::testing::allocation_count();
+  for (int k = 0; k < 200; ++k) {
+    const double t = 0.005 * k;
+    move.evaluate(t, d);
+    builder.compute(d.pos, d.vel, d.acc, q, qd, peers, ref);
+    (void)sut.update({t, &q, &qd, &qdd, &ref}, u, qdd_expected);
+    handed_over_during_loop = handed_over_during_loop || sut.handed_over();
+    qd = -5.0 * (q - ref.q);  // walk the state onto the line
+    q += 0.005 * qd;
+  }
+  const long after = robosync::testing::allocation_count();
+
+  // Assert
+  EXPECT_TRUE(handed_over_during_loop);
+  EXPECT_EQ(after - before, 0) << "allocations in the sliding-mode step";
 }
 
 TEST(AllocationCounter, SeesOperatorNewAndEigenTemporaries) {
