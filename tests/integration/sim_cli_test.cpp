@@ -166,6 +166,32 @@ TEST(SimCli, ValidateDescribesAGoodFile) {
 }
 
 /// Every example swarm in config/ runs to its end and synchronizes.
+TEST(ExperimentCli, ScaraDeadbandWritesItsTableSummaryAndFigures) {
+  const auto out = fresh_dir("scara-deadband");
+
+  const auto r = run("experiment scara-deadband --widths 0,5e-4,5e-2 --out " + out.string());
+
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("chattering reduction"), std::string::npos) << r.output;  // progress on stderr
+  EXPECT_TRUE(fs::exists(out / "table.csv"));
+  EXPECT_TRUE(fs::exists(out / "fig3_j1_j2.png"));
+  EXPECT_TRUE(fs::exists(out / "fig4_phase.png"));
+  const auto s = summary(out);
+  for (const char* link : {"link1", "link2"}) {
+    EXPECT_TRUE(s["chattering_reduction"][link].is_number()) << s.dump();
+    EXPECT_TRUE(s["j2_ratio"][link].is_number()) << s.dump();
+  }
+}
+
+TEST(ExperimentCli, ScaraDeadbandRefusesANegativeWidth) {
+  const auto out = fresh_dir("scara-deadband-bad");
+
+  const auto r = run("experiment scara-deadband --widths=-0.1 --out " + out.string());
+
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+}
+
 class EveryConfig : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EveryConfig, RunsAndSynchronizes) {
