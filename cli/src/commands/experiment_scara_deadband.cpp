@@ -75,6 +75,8 @@ void add_experiment_scara_deadband(CLI::App& app, Result& result) {
   cmd->add_flag("--swap-m1", a->swap_m1, "read Table 3's M11 as M1s and M12 as M1u (the other mapping)");
   cmd->add_flag("--no-pid", a->no_pid, "drop Table 3's Kp, Kv, Ki term");
   cmd->add_flag("--no-latch", a->no_latch, "link 2 falls back to proportional control whenever |s_1| >= epsilon");
+  cmd->add_flag("--j1-after-move", a->options.j1_after_move,
+                "not the seed's J1: count D only after the move too (chattering at rest alone)");
   cmd->add_flag("--no-plots", a->no_plots, "do not render the PNG figures");
   cmd->callback([a, &result] { result.exit_code = run(*a); });
 }

@@ -66,6 +66,9 @@ LinkMetrics metrics_of(const ScaraDeadbandOptions& o, int i, const std::vector<d
       break;
     }
   }
+  if (o.j1_after_move) {
+    while (k1 < t.size() && t[k1] < o.move_time) ++k1;
+  }
   double sum = 0.0, sum2 = 0.0;
   long inside = 0;
   for (std::size_t k = k1; k < d.size(); ++k) {
@@ -228,7 +231,7 @@ void write_scara_deadband(const ScaraDeadbandResult& r, const std::filesystem::p
       {"j2_ratio", {{"link1", num(r.j2_ratio[0])}, {"link2", num(r.j2_ratio[1])}}},
       {"move", {{"type", "quintic"}, {"start", pair(o.start)}, {"target", pair(o.target)}, {"move_time", o.move_time},
                 {"duration", o.duration}, {"control_period", o.control_period}, {"substeps", o.substeps},
-                {"settle_band", o.settle_band}}},
+                {"settle_band", o.settle_band}, {"j1_after_move", o.j1_after_move}}},
       {"controller",
        {{"c", pair(c.c)}, {"alpha", pair(c.alpha)}, {"beta", pair(c.beta)}, {"gamma", pair(c.gamma)},
         {"m1_toward", pair(c.m1_toward)}, {"m1_away", pair(c.m1_away)}, {"m21", pair(c.m21)}, {"kp", pair(c.kp)},

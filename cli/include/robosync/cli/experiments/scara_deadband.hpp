@@ -19,6 +19,9 @@ struct ScaraDeadbandOptions {
   double control_period = 1e-3;            ///< s (the seed: 1 ms)
   int substeps = 1;                        ///< RK4 steps per period (the seed: one RK4 step)
   double settle_band = 0.02;               ///< J2 starts once |θ − θ_f| ≤ settle_band·|θ_f − θ_0|
+  /// Not the seed's J1: count D only once the move is over too (separates the chattering at rest
+  /// from the tracking transient; a sensitivity check, docs/scara-sliding-mode.md).
+  bool j1_after_move = false;
   std::vector<double> widths = default_widths();  ///< DBW values, the same on both links
 
   [[nodiscard]] static std::vector<double> default_widths();
