@@ -254,7 +254,7 @@ void write_scara_deadband(const ScaraDeadbandResult& r, const std::filesystem::p
   std::vector<Panel> fig3;
   for (int i = 0; i < 2; ++i) {
     Panel p{fmt::format("link {}: chattering J1 (9) and steady-state error J2 (10); DBW = 0 in table.csv", i + 1),
-            "dead-band width DBW", "J1 [rad^2/s^2-ish], J2 [rad^2]", true, true, {}};
+            "dead-band width DBW", "J1 = var(D), J2 [rad^2]", true, true, {}};
     Series j1{"J1 = var(D)", {}, {}, "linespoints"};
     Series j2{"J2 = mean(e^2)", {}, {}, "linespoints"};
     for (const auto& run : r.runs) {
