@@ -44,6 +44,17 @@ std::string edit(const std::string& from, const std::string& to) {
   return s.replace(pos, from.size(), to);
 }
 
+/// The error a text is refused with; a test failure when it is accepted.
+SwarmFileError refusal(const std::string& text, const std::string& file) {
+  try {
+    (void)load_swarm_text(text, file);
+  } catch (const SwarmFileError& e) {
+    return e;
+  }
+  ADD_FAILURE() << file << " was accepted";
+  return SwarmFileError(file, 0, 0, "", "accepted");
+}
+
 TEST(SwarmLoader, AValidFileGivesWhatItSays) {
   const SwarmSpec s = load_swarm_text(kValid, "valid.yaml");
 
@@ -143,14 +154,10 @@ TEST(SwarmLoader, AnExplicitGraphNamesOnlyKnownRobots) {
   const std::string text =
       edit("  topology: all-to-all\n  gain: 1.0\n",
            "  topology: explicit\n  edges:\n    - {robot: arm1, peer: arm2, gain: 1.0}\n    - {robot: arm2, peer: arm9, gain: 1.0}\n");
-  try {
-    (void)load_swarm_text(text, "explicit.yaml");
-    FAIL() << "accepted";
-  } catch (const SwarmFileError& e) {
-    EXPECT_EQ(e.line(), 21);
-    EXPECT_EQ(e.key(), "coupling.edges[1].peer");
-    EXPECT_NE(e.reason().find("no robot with id 'arm9'"), std::string::npos) << e.what();
-  }
+  const SwarmFileError e = refusal(text, "explicit.yaml");
+  EXPECT_EQ(e.line(), 21);
+  EXPECT_EQ(e.key(), "coupling.edges[1].peer");
+  EXPECT_NE(e.reason().find("no robot with id 'arm9'"), std::string::npos) << e.what();
 }
 
 TEST(SwarmLoader, ASlidingModeControllerTakesTheSeedsDefaultsAndWhatItIsGiven) {
@@ -180,14 +187,10 @@ robots:
 coupling: {topology: none}
 trajectory: {type: hold, start: 0.0}
 )";
-  try {
-    (void)load_swarm_text(text, "smc3.yaml");
-    FAIL() << "accepted";
-  } catch (const SwarmFileError& e) {
-    EXPECT_EQ(e.line(), 7);
-    EXPECT_EQ(e.key(), "robots[0].controller.type");
-    EXPECT_NE(e.reason().find("2-DOF"), std::string::npos) << e.what();
-  }
+  const SwarmFileError e = refusal(text, "smc3.yaml");
+  EXPECT_EQ(e.line(), 7);
+  EXPECT_EQ(e.key(), "robots[0].controller.type");
+  EXPECT_NE(e.reason().find("2-DOF"), std::string::npos) << e.what();
 }
 
 TEST(SwarmLoader, AMissingFileIsNamed) {
