@@ -20,5 +20,7 @@ void add_launch(CLI::App& app, Result& result);
 CLI::App& experiment_group(CLI::App& app);
 /// `robosync experiment redundant-nullspace` (seed C).
 void add_redundant_nullspace(CLI::App& app, Result& result);
+/// `robosync experiment scara-deadband` (seed B, docs/scara-sliding-mode.md).
+void add_experiment_scara_deadband(CLI::App& app, Result& result);
 
 }  // namespace robosync::cli::commands
