@@ -7,5 +7,5 @@ bash scripts/setup.sh
 cmake --preset default
 cmake --build --preset default -j "$(nproc)" --target robosync
 out=results/three-arms-pdplus
-./build/default/cli/robosync sim config/three-arms-pdplus.yaml --out "$out"
+./build/default/bin/robosync sim config/three-arms-pdplus.yaml --out "$out"
 echo "demo: summary in $(pwd)/$out/summary.json, time series in $(pwd)/$out/<robot id>.csv"

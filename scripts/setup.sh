@@ -8,6 +8,7 @@ PACKAGES=(
   libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   gnuplot-nox
+  libfastrtps-dev fastddsgen fastdds-tools
 )
 
 missing=()

@@ -102,7 +102,37 @@ int run(const Args& a) {
   const TimeNs period = rs::transport::from_seconds(spec.control_period_s);
   const long last = std::lround(spec.duration_s / spec.control_period_s);
   const long report_every = std::max(1L, std::lround(1.0 / spec.control_period_s));
+  // An agent is lost when its status stops for longer than the lease (and a few status periods):
+  // reported at once, and again when it comes back or restarts (a new incarnation).
+  const double lost_after = std::max(spec.dds.lease_s, 3.0 * spec.runtime.status_period_s) + 0.05;
+  const long watch_every = std::max(1L, std::lround(spec.runtime.status_period_s / spec.control_period_s));
   std::set<std::string> lost;
+  std::map<std::string, std::uint64_t> incarnations;
+  auto watch = [&](TimeNs now, bool report, double t) {
+    const auto statuses = channel->statuses();
+    double worst_sync = 0.0;
+    std::uint64_t overruns = 0;
+    int running = 0;
+    for (const auto& r : spec.robots) {
+      const auto it = std::find_if(statuses.begin(), statuses.end(), [&](const auto& s) { return s.robot_id == r.id; });
+      if (it == statuses.end()) continue;
+      const bool fresh = rs::transport::to_seconds(now - it->time) < lost_after;
+      if (!fresh && lost.insert(r.id).second) spdlog::warn("coordinator: agent {} lost at t = {:.2f} s (no status for {:.2f} s)", r.id, t, lost_after);
+      if (fresh && lost.erase(r.id) > 0) spdlog::info("coordinator: agent {} is back at t = {:.2f} s", r.id, t);
+      auto& inc = incarnations[r.id];
+      if (inc != 0 && inc != it->incarnation) spdlog::info("coordinator: agent {} restarted (new process) at t = {:.2f} s", r.id, t);
+      inc = it->incarnation;
+      if (fresh) {
+        ++running;
+        worst_sync = std::max(worst_sync, it->sync_error);
+        overruns += it->overruns;
+      }
+    }
+    if (report) {
+      spdlog::info("coordinator: t = {:6.2f} s  agents {}/{}  sync error (agents' view) {:.3e} rad  overruns {}", t, running,
+                   spec.robots.size(), worst_sync, overruns);
+    }
+  };
   for (long k = 0; k <= last && !g_stop; ++k) {
     const TimeNs at = cmd.start_time + k * period;
     rs::agent::sleep_until(at, &g_stop);
@@ -113,26 +143,8 @@ int run(const Args& a) {
     d.qd = sample.vel;
     d.qdd = sample.acc;
     channel->publish_desired(d);
-    if (k % report_every == 0 && k > 0) {
-      const TimeNs now = rs::agent::steady_now();
-      double worst_sync = 0.0;
-      std::uint64_t overruns = 0;
-      int running = 0;
-      for (const auto& r : spec.robots) {
-        const auto statuses = channel->statuses();
-        const auto it = std::find_if(statuses.begin(), statuses.end(), [&](const auto& s) { return s.robot_id == r.id; });
-        const bool fresh = it != statuses.end() && rs::transport::to_seconds(now - it->time) < std::max(1.0, 3 * spec.dds.lease_s);
-        if (!fresh && lost.insert(r.id).second) spdlog::warn("coordinator: agent {} lost (no status for a while)", r.id);
-        if (fresh && lost.erase(r.id) > 0) spdlog::info("coordinator: agent {} is back", r.id);
-        if (fresh) {
-          ++running;
-          worst_sync = std::max(worst_sync, it->sync_error);
-          overruns += it->overruns;
-        }
-      }
-      spdlog::info("coordinator: t = {:6.2f} s  agents {}/{}  sync error (agents' view) {:.3e} rad  overruns {}",
-                   static_cast<double>(k) * spec.control_period_s, running, spec.robots.size(), worst_sync, overruns);
-    }
+    if (k % watch_every == 0) watch(rs::agent::steady_now(), k % report_every == 0 && k > 0,
+                                    static_cast<double>(k) * spec.control_period_s);
   }
 
   // 4. The end: wait briefly for the agents to finish, then say stop (for any that did not).

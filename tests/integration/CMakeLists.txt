@@ -5,3 +5,20 @@ robosync_test(sim_cli_test
   LABELS integration)
 target_compile_definitions(sim_cli_test PRIVATE ROBOSYNC_BIN="$<TARGET_FILE:robosync>")
 add_dependencies(sim_cli_test robosync)
+
+# Real agent and coordinator processes on Fast DDS. They load the CPU (four 1 kHz loops), so they
+# run one at a time.
+if(ROBOSYNC_WITH_FASTDDS)
+  add_executable(processes_test processes_test.cpp)
+  target_link_libraries(processes_test PRIVATE robosync::transport_fastdds nlohmann_json::nlohmann_json GTest::gtest
+                        GTest::gtest_main robosync_warnings)
+  target_include_directories(processes_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(processes_test PRIVATE
+    ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ROBOSYNC_BIN="$<TARGET_FILE:robosync>"
+    ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>"
+    ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
+  add_dependencies(processes_test robosync robosync-agent robosync-coordinator)
+  gtest_discover_tests(processes_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "integration;process" RESOURCE_LOCK dds_processes TIMEOUT 180)
+endif()

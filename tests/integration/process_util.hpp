@@ -1,0 +1,195 @@
+#pragma once
+
+// Starting, stopping and reading the output of real robosync processes in tests.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace robosync::testing {
+
+namespace fs = std::filesystem;
+
+inline std::int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+/// A child process with its output in a log file. Killed (SIGKILL) when destroyed if still running,
+/// so a failing test never leaves processes behind.
+class Process {
+ public:
+  Process(const std::string& exe, const std::vector<std::string>& args, const fs::path& log) : log_(log) {
+    std::vector<std::string> argv_s{exe};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::setpgid(0, 0);
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+  }
+  ~Process() {
+    if (running()) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+
+  [[nodiscard]] pid_t pid() const { return pid_; }
+  [[nodiscard]] bool running() {
+    if (done_) return false;
+    int st = 0;
+    if (::waitpid(pid_, &st, WNOHANG) == pid_) {
+      done_ = true;
+      status_ = st;
+    }
+    return !done_;
+  }
+  void kill(int sig) { ::kill(pid_, sig); }
+  /// Waits up to timeout_s; returns the exit code (-signal when killed, -1000 on time-out: then killed).
+  int wait(double timeout_s) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (running()) {
+      if (std::chrono::steady_clock::now() > end) {
+        ::kill(pid_, SIGKILL);
+        ::waitpid(pid_, nullptr, 0);
+        done_ = true;
+        return -1000;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return WIFEXITED(status_) ? WEXITSTATUS(status_) : -WTERMSIG(status_);
+  }
+  [[nodiscard]] std::string output() const {
+    std::ifstream in(log_);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+  /// Polls the log until it contains `text`; false after timeout_s.
+  bool wait_for_output(const std::string& text, double timeout_s) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < end) {
+      if (output().find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  }
+
+ private:
+  fs::path log_;
+  pid_t pid_ = -1;
+  bool done_ = false;
+  int status_ = 0;
+};
+
+inline nlohmann::json read_json(const fs::path& f) {
+  std::ifstream in(f);
+  return nlohmann::json::parse(in);
+}
+
+inline std::string slurp(const fs::path& f) {
+  std::ifstream in(f);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+inline fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("robosync-proc-" + std::to_string(::getpid()) + "-" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+/// The value of column `col` in the last row of a robosync state CSV.
+inline double last_value(const fs::path& csv, const std::string& col) {
+  std::ifstream in(csv);
+  std::string header, line, last;
+  std::getline(in, header);
+  while (std::getline(in, line)) last = line;
+  std::vector<std::string> names, cells;
+  std::stringstream hs(header), ls(last);
+  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
+  for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+  for (std::size_t i = 0; i < names.size() && i < cells.size(); ++i) {
+    if (names[i] == col) return std::stod(cells[i]);
+  }
+  return std::nan("");
+}
+
+/// The maximum of column `col` over rows with t in [from, to).
+inline double max_value(const fs::path& csv, const std::string& col, double from, double to) {
+  std::ifstream in(csv);
+  std::string header, line;
+  std::getline(in, header);
+  std::vector<std::string> names;
+  std::stringstream hs(header);
+  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
+  const auto idx = static_cast<std::size_t>(std::find(names.begin(), names.end(), col) - names.begin());
+  double m = 0.0;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) v.push_back(std::stod(c));
+    if (v.size() > idx && v[0] >= from && v[0] < to) m = std::max(m, v[idx]);
+  }
+  return m;
+}
+
+/// max over rows with t in [from, to) present in both files of max_j |q_j(a) − q_j(b)|: the true
+/// synchronization error between two robots from their own logs.
+inline double max_q_difference(const fs::path& a, const fs::path& b, int joints, double from, double to) {
+  auto read = [&](const fs::path& f) {
+    std::map<long, std::vector<double>> rows;
+    std::ifstream in(f);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::vector<double> v;
+      std::stringstream ls(line);
+      for (std::string c; std::getline(ls, c, ',');) v.push_back(std::stod(c));
+      if (v.size() > static_cast<std::size_t>(joints)) rows[std::lround(v[0] * 1e6)] = v;
+    }
+    return rows;
+  };
+  const auto ra = read(a), rb = read(b);
+  double worst = 0.0;
+  int common = 0;
+  for (const auto& [t, va] : ra) {
+    const double ts = static_cast<double>(t) * 1e-6;
+    if (ts < from || ts >= to) continue;
+    const auto it = rb.find(t);
+    if (it == rb.end()) continue;
+    ++common;
+    for (int j = 1; j <= joints; ++j) worst = std::max(worst, std::abs(va[static_cast<std::size_t>(j)] - it->second[static_cast<std::size_t>(j)]));
+  }
+  return common > 0 ? worst : std::nan("");
+}
+
+}  // namespace robosync::testing

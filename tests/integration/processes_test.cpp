@@ -1,0 +1,222 @@
+// The distributed runtime with real processes on real Fast DDS participants: launch, faults
+// (SIGKILL of an agent and of the coordinator), two swarms side by side, hostile samples.
+// Every test uses its own DDS domain, is bounded in time and kills what it started.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "process_util.hpp"
+#include "robosync/transport/fastdds.hpp"
+
+namespace robosync::testing {
+namespace {
+
+const fs::path kSource = ROBOSYNC_SOURCE_DIR;
+
+/// The three-arm demo swarm, shortened and on its own domain.
+fs::path test_swarm(const fs::path& dir, const std::string& name, int domain, double duration, double lease = 0.2) {
+  std::string text = slurp(kSource / "config/three-arms-pdplus.yaml");
+  text.replace(text.find("name: three-arms-pdplus"), 23, "name: " + name);
+  text.replace(text.find("duration: 10.0"), 14, "duration: " + std::to_string(duration));
+  text += "\ndds: {domain: " + std::to_string(domain) + ", lease: " + std::to_string(lease) + "}\n";
+  text += "runtime: {ready_timeout: 30, start_delay: 0.3}\n";
+  const fs::path f = dir / (name + ".yaml");
+  std::ofstream(f) << text;
+  return f;
+}
+
+/// Coordinator and agents of a swarm file, started by hand (as on several hosts).
+struct Swarm {
+  Swarm(const fs::path& file, const fs::path& out, const std::vector<std::string>& robots) : out_(out) {
+    for (const auto& r : robots) {
+      agents.push_back(std::make_unique<Process>(ROBOSYNC_AGENT_BIN,
+                                                 std::vector<std::string>{"--swarm", file.string(), "--robot", r, "--out", out.string()},
+                                                 out / (r + ".log")));
+    }
+    coordinator = std::make_unique<Process>(ROBOSYNC_COORDINATOR_BIN, std::vector<std::string>{"--swarm", file.string()},
+                                            out / "coordinator.log");
+  }
+  fs::path out_;
+  std::vector<std::unique_ptr<Process>> agents;
+  std::unique_ptr<Process> coordinator;
+};
+
+double seconds_into_run(const nlohmann::json& report, std::int64_t monotonic) {
+  return static_cast<double>(monotonic - report["start_time_ns"].get<std::int64_t>()) * 1e-9;
+}
+
+TEST(Processes, LaunchRunsTheDemoSwarmAndAgreesWithSim) {
+  const auto out = fresh_dir("launch");
+  Process launch(ROBOSYNC_BIN, {"launch", (kSource / "config/three-arms-pdplus.yaml").string(), "--out", out.string(),
+                                "--domain", "61", "--no-plots"},
+                 out / "launch.log");
+  ASSERT_EQ(launch.wait(120), 0) << launch.output();
+
+  const auto s = read_json(out / "summary.json");
+  EXPECT_EQ(s["mode"], "launch");
+  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3) << launch.output();
+  for (const char* id : {"arm1", "arm2", "arm3"}) {
+    const auto& r = s["robots"][id];
+    EXPECT_GT(r["pid"].get<int>(), 0) << id;
+    EXPECT_TRUE(r.contains("overruns")) << id;
+    EXPECT_GT(r["samples_received"].get<long>(), 15000) << id;  // two peers at 1 kHz for 10 s
+    EXPECT_TRUE(r.contains("samples_lost")) << id;
+    for (const char* k : {"p50", "p99", "max"}) EXPECT_GT(r["peer_age_us"][k].get<double>(), 0.0) << id << " " << k;
+    EXPECT_TRUE(r["completed"].get<bool>()) << id;
+  }
+
+  // The same swarm in virtual time: the trajectories agree within the documented tolerance
+  // (docs/dds.md): the two runs differ only by the network's timing.
+  const auto sim_out = fresh_dir("launch-sim");
+  Process sim(ROBOSYNC_BIN, {"sim", "-q", "--no-plots", (kSource / "config/three-arms-pdplus.yaml").string(), "--out",
+                             sim_out.string()},
+              sim_out / "sim.log");
+  ASSERT_EQ(sim.wait(60), 0);
+  for (const char* id : {"arm1", "arm2", "arm3"}) {
+    std::ifstream a(sim_out / (std::string(id) + ".csv")), b(out / (std::string(id) + ".csv"));
+    std::string la, lb;
+    std::getline(a, la);
+    std::getline(b, lb);
+    double worst = 0.0;
+    int rows = 0;
+    while (std::getline(a, la) && std::getline(b, lb)) {
+      std::stringstream sa(la), sb(lb);
+      std::string ca, cb;
+      for (int col = 0; col < 3 && std::getline(sa, ca, ',') && std::getline(sb, cb, ','); ++col) {
+        if (col == 0) {
+          ASSERT_NEAR(std::stod(ca), std::stod(cb), 1e-9) << "rows on different instants";
+        }
+        if (col > 0) worst = std::max(worst, std::abs(std::stod(ca) - std::stod(cb)));
+      }
+      ++rows;
+    }
+    EXPECT_EQ(rows, 1001) << id;
+    EXPECT_LT(worst, 1e-2) << id << ": max |q_sim - q_launch| over the run";
+  }
+}
+
+TEST(Processes, AKilledAgentIsDroppedWithinALeaseAndRejoinsWhenRestarted) {
+  const auto out = fresh_dir("kill-agent");
+  const double lease = 0.2;
+  const auto file = test_swarm(out, "kill-agent", 62, 8.0, lease);
+  Swarm swarm(file, out, {"arm1", "arm2", "arm3"});
+  ASSERT_TRUE(swarm.coordinator->wait_for_output("starts in", 40)) << swarm.coordinator->output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+
+  swarm.agents[1]->kill(SIGKILL);
+  const std::int64_t killed_at = monotonic_ns();
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  const auto out2 = out / "restarted";
+  fs::create_directories(out2);
+  Process restarted(ROBOSYNC_AGENT_BIN, {"--swarm", file.string(), "--robot", "arm2", "--out", out2.string()},
+                    out2 / "arm2.log");
+
+  EXPECT_EQ(swarm.agents[0]->wait(30), 0) << swarm.agents[0]->output();
+  EXPECT_EQ(swarm.agents[2]->wait(30), 0) << swarm.agents[2]->output();
+  EXPECT_EQ(restarted.wait(30), 0) << restarted.output();
+  EXPECT_EQ(swarm.coordinator->wait(30), 0) << swarm.coordinator->output();
+
+  const auto arm1 = read_json(out / "arm1.json");
+  const double kill_t = seconds_into_run(arm1, killed_at);
+  double left_t = -1, rejoined_t = -1;
+  for (const auto& e : arm1["peer_events"]) {
+    if (e["peer"] != "arm2") continue;
+    if (e["event"] == "left" && left_t < 0 && e["t"].get<double>() > 1.0) left_t = e["t"].get<double>();
+    if (e["event"] == "joined" && left_t > 0) rejoined_t = e["t"].get<double>();
+  }
+  ASSERT_GT(left_t, 0) << arm1.dump(2);
+  EXPECT_LE(left_t - kill_t, lease + 0.001 + 0.05) << "detected after lease + one period (+50 ms of scheduling)";
+  EXPECT_GT(rejoined_t, left_t);
+  EXPECT_GE(arm1["peers_restarted"].get<int>(), 1);
+
+  const auto arm2 = read_json(out2 / "arm2.json");
+  EXPECT_GT(arm2["first_step"].get<long>(), 0) << "the restarted agent joined the run under way";
+  EXPECT_TRUE(arm2["completed"].get<bool>());
+  // The swarm converges again: arm1 and the restarted arm2 agree over the last second.
+  EXPECT_LT(max_q_difference(out / "arm1.csv", out2 / "arm2.csv", 2, 7.0, 8.1), 1e-3);
+  EXPECT_LT(max_q_difference(out / "arm1.csv", out / "arm3.csv", 2, 7.0, 8.1), 1e-3);
+  EXPECT_NE(swarm.coordinator->output().find("agent arm2 lost"), std::string::npos) << swarm.coordinator->output();
+}
+
+TEST(Processes, AgentsLosingTheCoordinatorFinishTheTrajectoryWithoutAJump) {
+  const auto out = fresh_dir("kill-coordinator");
+  const auto file = test_swarm(out, "kill-coordinator", 63, 6.0);
+  Swarm swarm(file, out, {"arm1", "arm2", "arm3"});
+  ASSERT_TRUE(swarm.coordinator->wait_for_output("starts in", 40)) << swarm.coordinator->output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+
+  swarm.coordinator->kill(SIGKILL);
+  const std::int64_t killed_at = monotonic_ns();
+
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::string id = "arm" + std::to_string(i + 1);
+    ASSERT_EQ(swarm.agents[i]->wait(30), 0) << swarm.agents[i]->output();
+    const auto r = read_json(out / (id + ".json"));
+    EXPECT_TRUE(r["completed"].get<bool>()) << id;
+    EXPECT_GE(r["coordinator_lost"].get<int>(), 1) << id;
+    EXPECT_GT(r["desired_fallbacks"].get<long>(), 1000) << id << ": followed its own copy of q_d";
+    const double kill_t = seconds_into_run(r, killed_at);
+    // No jump and no runaway: tracking stays small from the loss to the end.
+    EXPECT_LT(max_value(out / (id + ".csv"), "tracking_error", kill_t, 1e9), 1e-2) << id;
+    EXPECT_LT(last_value(out / (id + ".csv"), "tracking_error"), 1e-3) << id;
+  }
+}
+
+TEST(Processes, TwoSwarmsOnDifferentDomainsDoNotInterfere) {
+  const auto dir = fresh_dir("two-swarms");
+  const auto a = test_swarm(dir, "swarm-a", 64, 5.0);
+  const auto b = test_swarm(dir, "swarm-b", 65, 5.0);
+  Process la(ROBOSYNC_BIN, {"launch", a.string(), "--out", (dir / "a").string(), "--no-plots"}, dir / "a.log");
+  Process lb(ROBOSYNC_BIN, {"launch", b.string(), "--out", (dir / "b").string(), "--no-plots"}, dir / "b.log");
+  ASSERT_EQ(la.wait(90), 0) << la.output();
+  ASSERT_EQ(lb.wait(90), 0) << lb.output();
+  for (const char* d : {"a", "b"}) {
+    const auto s = read_json(dir / d / "summary.json");
+    EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3) << d;
+    for (const auto& [id, r] : s["robots"].items()) {
+      EXPECT_EQ(r["dropped"]["unknown_robot"].get<int>(), 0) << d << " " << id;
+      EXPECT_EQ(r["peers_restarted"].get<int>(), 0) << d << " " << id << ": saw the other swarm's arm";
+    }
+  }
+}
+
+TEST(Processes, AMalformedSampleFromAnotherParticipantIsDroppedAndCounted) {
+  const auto out = fresh_dir("malformed");
+  const int domain = 66;
+  const auto file = test_swarm(out, "malformed", domain, 5.0);
+  Swarm swarm(file, out, {"arm1", "arm2", "arm3"});
+  ASSERT_TRUE(swarm.coordinator->wait_for_output("starts in", 40)) << swarm.coordinator->output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+
+  transport::DdsConfig cfg;
+  cfg.domain_id = domain;
+  cfg.partition = "malformed";
+  cfg.lease_s = 0.2;  // as the swarm's: a writer offering a longer lease would not match its readers
+  auto intruder = transport::make_fastdds_agent(cfg, "intruder", {});
+  transport::StateMessage m;
+  m.incarnation = 7;
+  for (int k = 1; k <= 100; ++k) {
+    m.sequence = static_cast<std::uint64_t>(k);
+    m.source_time = monotonic_ns();
+    const int kind = k % 3;
+    m.robot_id = kind == 2 ? "ghost" : "arm2";
+    m.q = Eigen::VectorXd::Constant(kind == 1 ? 3 : 2, kind == 0 ? std::nan("") : 0.1);
+    m.qd = Eigen::VectorXd::Zero(m.q.size());
+    m.qdd = Eigen::VectorXd::Zero(m.q.size());
+    intruder->publish_state(m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+
+  for (auto& a : swarm.agents) ASSERT_EQ(a->wait(30), 0) << a->output();
+  EXPECT_EQ(swarm.coordinator->wait(30), 0);
+  const auto arm1 = read_json(out / "arm1.json");
+  EXPECT_GE(arm1["dropped"]["nonfinite"].get<int>(), 1) << arm1.dump(2);
+  EXPECT_GE(arm1["dropped"]["dimension"].get<int>(), 1) << arm1.dump(2);
+  EXPECT_GE(arm1["dropped"]["unknown_robot"].get<int>(), 1) << arm1.dump(2);
+  EXPECT_EQ(arm1["controller_faults"].get<int>(), 0);
+  EXPECT_LT(max_q_difference(out / "arm1.csv", out / "arm2.csv", 2, 4.0, 5.1), 1e-3) << "the swarm was not upset";
+}
+
+}  // namespace
+}  // namespace robosync::testing
