@@ -162,6 +162,8 @@ int run(const Args& a) {
   rs::agent::Vector tau = rs::agent::Vector::Zero(n);
   const long status_every = std::max(1L, std::lround(spec.runtime.status_period_s / spec.control_period_s));
   status.run_id = cmd.run_id;
+  status.run_start_time = cmd.start_time;
+  status.run_duration_s = duration_s;
   status.phase = rs::transport::AgentPhase::Running;
   rs::transport::RunCommand latest;
   long k = first;

@@ -30,7 +30,21 @@ struct Args {
   std::optional<int> domain;
   std::optional<double> lease;
   std::optional<double> ready_timeout;
+  bool resume = false;  // take over the run in progress
+  bool stop = false;    // stop the run in progress
 };
+
+/// The run the agents report being in (a restarted coordinator learns it from them).
+std::optional<rs::transport::AgentStatus> run_in_progress(rs::transport::CoordinatorChannel& channel, double timeout_s) {
+  const TimeNs end = rs::agent::steady_now() + rs::transport::from_seconds(timeout_s);
+  while (!g_stop && rs::agent::steady_now() < end) {
+    for (const auto& s : channel.statuses()) {
+      if (s.phase == rs::transport::AgentPhase::Running && s.run_id != 0) return s;
+    }
+    rs::agent::sleep_until(rs::agent::steady_now() + 50'000'000, &g_stop);
+  }
+  return std::nullopt;
+}
 
 /// Who is not ready yet, and why, in words.
 std::string missing(const rs::cli::SwarmSpec& spec, const std::vector<rs::transport::AgentStatus>& statuses,
@@ -62,45 +76,70 @@ int run(const Args& a) {
   spdlog::info("coordinator: pid {}, swarm '{}' ({} robots) on DDS domain {}", ::getpid(), spec.name,
                spec.robots.size(), spec.dds.domain);
 
-  // 1. Every agent up and hearing all its peers.
-  const TimeNs t0 = rs::agent::steady_now();
-  TimeNs last_report = t0;
-  while (true) {
-    if (g_stop) return 130;
-    const auto statuses = channel->statuses();
-    const std::string waiting = missing(spec, statuses, graph);
-    if (waiting.empty()) break;
-    const TimeNs now = rs::agent::steady_now();
-    if (rs::transport::to_seconds(now - t0) > spec.runtime.ready_timeout_s) {
-      spdlog::error("coordinator: agents not ready after {} s: {}", spec.runtime.ready_timeout_s, waiting);
-      return 4;
-    }
-    if (now - last_report > 2'000'000'000) {
-      spdlog::info("coordinator: waiting for {}", waiting);
-      last_report = now;
-    }
-    rs::agent::sleep_until(now + 20'000'000, &g_stop);
-  }
-  spdlog::info("coordinator: all {} agents ready after {:.3f} s", spec.robots.size(),
-               rs::transport::to_seconds(rs::agent::steady_now() - t0));
-
-  // 2. The start command: a common start time and the trajectory's definition.
-  std::random_device rd;
   rs::transport::RunCommand cmd;
-  cmd.run_id = (static_cast<std::uint64_t>(rd()) << 32U) | rd();
   cmd.kind = rs::transport::CommandKind::Start;
-  cmd.start_time = rs::agent::steady_now() + rs::transport::from_seconds(spec.runtime.start_delay_s);
   cmd.duration_s = spec.duration_s;
   cmd.trajectory_yaml = rs::cli::trajectory_to_yaml(spec.trajectory);
-  channel->publish_command(cmd);
-  spdlog::info("coordinator: run {:016x} starts in {} s for {} s", cmd.run_id, spec.runtime.start_delay_s, spec.duration_s);
+  if (a.resume || a.stop) {
+    // A coordinator started again: the agents know the run; take it over or end it.
+    const auto running = run_in_progress(*channel, spec.runtime.ready_timeout_s);
+    if (!running) {
+      spdlog::error("coordinator: no run in progress in swarm '{}' on domain {} (no agent reports one within {} s)",
+                    spec.name, spec.dds.domain, spec.runtime.ready_timeout_s);
+      return 4;
+    }
+    cmd.run_id = running->run_id;
+    cmd.start_time = running->run_start_time;
+    cmd.duration_s = running->run_duration_s;
+    if (a.stop) {
+      cmd.kind = rs::transport::CommandKind::Stop;
+      channel->publish_command(cmd);
+      spdlog::info("coordinator: stop sent to run {:016x}", cmd.run_id);
+      rs::agent::sleep_until(rs::agent::steady_now() + 500'000'000);
+      return 0;
+    }
+    channel->publish_command(cmd);
+    spdlog::info("coordinator: resuming run {:016x} at t = {:.3f} s", cmd.run_id,
+                 rs::transport::to_seconds(rs::agent::steady_now() - cmd.start_time));
+  } else {
+    // 1. Every agent up and hearing all its peers.
+    const TimeNs t0 = rs::agent::steady_now();
+    TimeNs last_report = t0;
+    while (true) {
+      if (g_stop) return 130;
+      const auto statuses = channel->statuses();
+      const std::string waiting = missing(spec, statuses, graph);
+      if (waiting.empty()) break;
+      const TimeNs now = rs::agent::steady_now();
+      if (rs::transport::to_seconds(now - t0) > spec.runtime.ready_timeout_s) {
+        spdlog::error("coordinator: agents not ready after {} s: {}", spec.runtime.ready_timeout_s, waiting);
+        return 4;
+      }
+      if (now - last_report > 2'000'000'000) {
+        spdlog::info("coordinator: waiting for {}", waiting);
+        last_report = now;
+      }
+      rs::agent::sleep_until(now + 20'000'000, &g_stop);
+    }
+    spdlog::info("coordinator: all {} agents ready after {:.3f} s", spec.robots.size(),
+                 rs::transport::to_seconds(rs::agent::steady_now() - t0));
+
+    // 2. The start command: a common start time and the trajectory's definition.
+    std::random_device rd;
+    cmd.run_id = (static_cast<std::uint64_t>(rd()) << 32U) | rd();
+    cmd.start_time = rs::agent::steady_now() + rs::transport::from_seconds(spec.runtime.start_delay_s);
+    channel->publish_command(cmd);
+    spdlog::info("coordinator: run {:016x} starts in {} s for {} s", cmd.run_id, spec.runtime.start_delay_s, spec.duration_s);
+  }
 
   // 3. Stream q_d and watch the swarm.
   const auto trajectory = rs::cli::make_trajectory(spec.trajectory, n);
   auto sample = trajectory->make_sample();
   rs::transport::DesiredMessage d;
   const TimeNs period = rs::transport::from_seconds(spec.control_period_s);
-  const long last = std::lround(spec.duration_s / spec.control_period_s);
+  const long last = std::lround(cmd.duration_s / spec.control_period_s);
+  const TimeNs now0 = rs::agent::steady_now();
+  const long first = now0 > cmd.start_time ? static_cast<long>((now0 - cmd.start_time) / period) + 1 : 0;
   const long report_every = std::max(1L, std::lround(1.0 / spec.control_period_s));
   // An agent is lost when its status stops for longer than the lease (and a few status periods):
   // reported at once, and again when it comes back or restarts (a new incarnation).
@@ -133,7 +172,7 @@ int run(const Args& a) {
                    spec.robots.size(), worst_sync, overruns);
     }
   };
-  for (long k = 0; k <= last && !g_stop; ++k) {
+  for (long k = first; k <= last && !g_stop; ++k) {
     const TimeNs at = cmd.start_time + k * period;
     rs::agent::sleep_until(at, &g_stop);
     trajectory->evaluate(static_cast<double>(k) * spec.control_period_s, sample);
@@ -176,6 +215,8 @@ int main(int argc, char** argv) {
   app.add_option("--domain", a.domain, "override the swarm file's DDS domain")->check(CLI::Range(0, 232));
   app.add_option("--lease", a.lease, "override the swarm file's liveliness lease [s]")->check(CLI::PositiveNumber);
   app.add_option("--ready-timeout", a.ready_timeout, "give up waiting for the agents after [s]")->check(CLI::PositiveNumber);
+  auto* resume = app.add_flag("--resume", a.resume, "take over the run the agents are in (after a coordinator was lost)");
+  app.add_flag("--stop", a.stop, "stop the run the agents are in, then exit")->excludes(resume);
   CLI11_PARSE(app, argc, argv);
 
   struct sigaction sa {};

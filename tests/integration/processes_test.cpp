@@ -163,6 +163,51 @@ TEST(Processes, AgentsLosingTheCoordinatorFinishTheTrajectoryWithoutAJump) {
   }
 }
 
+TEST(Processes, ARestartedCoordinatorResumesTheRunAndAnotherStopsIt) {
+  const auto out = fresh_dir("resume");
+  const auto file = test_swarm(out, "resume", 67, 8.0);
+  Swarm swarm(file, out, {"arm1", "arm2", "arm3"});
+  ASSERT_TRUE(swarm.coordinator->wait_for_output("starts in", 40)) << swarm.coordinator->output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  swarm.coordinator->kill(SIGKILL);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+
+  Process resumed(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string(), "--resume"}, out / "resumed.log");
+  ASSERT_TRUE(resumed.wait_for_output("resuming run", 20)) << resumed.output();
+  ASSERT_TRUE(swarm.agents[0]->wait_for_output("coordinator back", 10)) << swarm.agents[0]->output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  Process stopper(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string(), "--stop"}, out / "stopper.log");
+  EXPECT_EQ(stopper.wait(20), 0) << stopper.output();
+
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::string id = "arm" + std::to_string(i + 1);
+    ASSERT_EQ(swarm.agents[i]->wait(20), 0) << swarm.agents[i]->output();
+    const auto r = read_json(out / (id + ".json"));
+    EXPECT_FALSE(r["completed"].get<bool>()) << id << ": stopped before the end";
+    EXPECT_LT(r["steps"].get<long>(), 8000) << id;
+    EXPECT_GE(r["coordinator_lost"].get<int>(), 1) << id;
+  }
+  EXPECT_EQ(resumed.wait(20), 0) << resumed.output();
+}
+
+TEST(Processes, CtrlCOnLaunchStopsEveryProcessWithItsFilesWritten) {
+  const auto out = fresh_dir("sigint");
+  const auto file = test_swarm(out, "sigint", 68, 30.0);
+  Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", (out / "run").string(), "--no-plots"}, out / "launch.log");
+  ASSERT_TRUE(launch.wait_for_output("starts in", 40)) << launch.output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+
+  launch.kill(SIGINT);
+
+  EXPECT_EQ(launch.wait(30), 130) << launch.output();
+  for (const char* id : {"arm1", "arm2", "arm3"}) {
+    const auto r = read_json(out / "run" / (std::string(id) + ".json"));
+    EXPECT_FALSE(r["completed"].get<bool>()) << id;
+    EXPECT_GT(r["steps"].get<long>(), 500) << id;
+    EXPECT_TRUE(std::isfinite(last_value(out / "run" / (std::string(id) + ".csv"), "q1"))) << id << ": the CSV ends in a whole row";
+  }
+}
+
 TEST(Processes, TwoSwarmsOnDifferentDomainsDoNotInterfere) {
   const auto dir = fresh_dir("two-swarms");
   const auto a = test_swarm(dir, "swarm-a", 64, 5.0);

@@ -210,6 +210,8 @@ void from_wire(const wire::AgentStatus& w, AgentStatus& s) {
   s.time = w.time_ns();
   s.phase = static_cast<AgentPhase>(w.phase());
   s.run_id = w.run_id();
+  s.run_start_time = w.run_start_time_ns();
+  s.run_duration_s = w.run_duration_s();
   s.peers_heard = w.peers_heard();
   s.peers_used = w.peers_used();
   s.steps = w.steps();
@@ -450,6 +452,8 @@ class FastDdsAgent final : public AgentEndpoint {
     w.time_ns(s.time);
     w.phase(static_cast<std::uint8_t>(s.phase));
     w.run_id(s.run_id);
+    w.run_start_time_ns(s.run_start_time);
+    w.run_duration_s(s.run_duration_s);
     w.peers_heard(state_listener_.heard());
     w.peers_used(s.peers_used);
     w.steps(s.steps);

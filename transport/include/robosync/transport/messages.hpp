@@ -64,6 +64,8 @@ struct AgentStatus {
   TimeNs time = 0;
   AgentPhase phase = AgentPhase::Waiting;
   std::uint64_t run_id = 0;
+  TimeNs run_start_time = 0;      ///< the run it is in, so a restarted coordinator can resume it
+  double run_duration_s = 0.0;
   std::uint32_t peers_heard = 0;  ///< peers from which a valid sample arrived
   std::uint32_t peers_used = 0;   ///< peers in the coupling at the last step
   std::uint64_t steps = 0;
