@@ -7,7 +7,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <csignal>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -17,6 +16,7 @@
 #include "robosync/agent/realtime.hpp"
 #include "robosync/cli/run_outputs.hpp"
 #include "robosync/cli/dds_config.hpp"
+#include "robosync/cli/process_main.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 #include "robosync/plants/simulator.hpp"
 #include "robosync/transport/fastdds.hpp"
@@ -26,8 +26,6 @@ namespace {
 using robosync::transport::TimeNs;
 namespace rs = robosync;
 
-volatile bool g_stop = false;  // set from the signal handler; read by the loop (sig_atomic use)
-void on_signal(int) { g_stop = true; }
 
 struct Args {
   std::string swarm;
@@ -96,7 +94,7 @@ int run(const Args& a) {
   rs::transport::RunCommand cmd;
   const TimeNs waited_from = rs::agent::steady_now();
   while (true) {
-    if (g_stop) return 0;
+    if (rs::cli::g_stop_requested) return 0;
     const TimeNs now = rs::agent::steady_now();
     hold.sequence += 1;
     hold.source_time = now;
@@ -118,7 +116,7 @@ int run(const Args& a) {
                     a.wait_timeout_s, spec.dds.domain, spec.name);
       return 4;
     }
-    rs::agent::sleep_until(now + 20'000'000, &g_stop);
+    rs::agent::sleep_until(now + 20'000'000, &rs::cli::g_stop_requested);
   }
 
   rs::cli::TrajectorySpec traj_spec = spec.trajectory;
@@ -167,9 +165,9 @@ int run(const Args& a) {
   status.phase = rs::transport::AgentPhase::Running;
   rs::transport::RunCommand latest;
   long k = first;
-  for (; k <= last && !g_stop; ++k) {
+  for (; k <= last && !rs::cli::g_stop_requested; ++k) {
     const TimeNs deadline = cmd.start_time + k * period;
-    rs::agent::sleep_until(deadline, &g_stop);
+    rs::agent::sleep_until(deadline, &rs::cli::g_stop_requested);
     const TimeNs wake = rs::agent::steady_now();
     lateness_ns.push_back(static_cast<double>(wake - deadline));
     if (wake - deadline > period / 5) ++late_wakeups;
@@ -295,18 +293,5 @@ int main(int argc, char** argv) {
   app.add_option("--wait-timeout", a.wait_timeout_s, "give up waiting for the start command after [s]")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  try {
-    return run(a);
-  } catch (const rs::cli::SwarmFileError& e) {
-    spdlog::error("{}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::error("agent {}: {}", a.robot, e.what());
-    return 1;
-  }
+  return rs::cli::guarded_main("agent " + a.robot, [&] { return run(a); });
 }

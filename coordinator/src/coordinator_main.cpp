@@ -6,7 +6,6 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include <csignal>
 #include <map>
 #include <optional>
 #include <random>
@@ -14,6 +13,7 @@
 
 #include "robosync/agent/realtime.hpp"
 #include "robosync/cli/dds_config.hpp"
+#include "robosync/cli/process_main.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 #include "robosync/transport/fastdds.hpp"
 
@@ -22,8 +22,6 @@ namespace {
 using robosync::transport::TimeNs;
 namespace rs = robosync;
 
-volatile bool g_stop = false;
-void on_signal(int) { g_stop = true; }
 
 struct Args {
   std::string swarm;
@@ -37,11 +35,11 @@ struct Args {
 /// The run the agents report being in (a restarted coordinator learns it from them).
 std::optional<rs::transport::AgentStatus> run_in_progress(rs::transport::CoordinatorChannel& channel, double timeout_s) {
   const TimeNs end = rs::agent::steady_now() + rs::transport::from_seconds(timeout_s);
-  while (!g_stop && rs::agent::steady_now() < end) {
+  while (!rs::cli::g_stop_requested && rs::agent::steady_now() < end) {
     for (const auto& s : channel.statuses()) {
       if (s.phase == rs::transport::AgentPhase::Running && s.run_id != 0) return s;
     }
-    rs::agent::sleep_until(rs::agent::steady_now() + 50'000'000, &g_stop);
+    rs::agent::sleep_until(rs::agent::steady_now() + 50'000'000, &rs::cli::g_stop_requested);
   }
   return std::nullopt;
 }
@@ -106,7 +104,7 @@ int run(const Args& a) {
     const TimeNs t0 = rs::agent::steady_now();
     TimeNs last_report = t0;
     while (true) {
-      if (g_stop) return 130;
+      if (rs::cli::g_stop_requested) return 130;
       const auto statuses = channel->statuses();
       const std::string waiting = missing(spec, statuses, graph);
       if (waiting.empty()) break;
@@ -119,7 +117,7 @@ int run(const Args& a) {
         spdlog::info("coordinator: waiting for {}", waiting);
         last_report = now;
       }
-      rs::agent::sleep_until(now + 20'000'000, &g_stop);
+      rs::agent::sleep_until(now + 20'000'000, &rs::cli::g_stop_requested);
     }
     spdlog::info("coordinator: all {} agents ready after {:.3f} s", spec.robots.size(),
                  rs::transport::to_seconds(rs::agent::steady_now() - t0));
@@ -172,9 +170,9 @@ int run(const Args& a) {
                    spec.robots.size(), worst_sync, overruns);
     }
   };
-  for (long k = first; k <= last && !g_stop; ++k) {
+  for (long k = first; k <= last && !rs::cli::g_stop_requested; ++k) {
     const TimeNs at = cmd.start_time + k * period;
-    rs::agent::sleep_until(at, &g_stop);
+    rs::agent::sleep_until(at, &rs::cli::g_stop_requested);
     trajectory->evaluate(static_cast<double>(k) * spec.control_period_s, sample);
     d.sequence = static_cast<std::uint64_t>(k + 1);
     d.source_time = at;
@@ -188,7 +186,7 @@ int run(const Args& a) {
 
   // 4. The end: wait briefly for the agents to finish, then say stop (for any that did not).
   const TimeNs end_wait = rs::agent::steady_now() + 3'000'000'000;
-  while (!g_stop && rs::agent::steady_now() < end_wait) {
+  while (!rs::cli::g_stop_requested && rs::agent::steady_now() < end_wait) {
     const auto statuses = channel->statuses();
     const bool all_done = std::all_of(spec.robots.begin(), spec.robots.end(), [&](const auto& r) {
       return std::any_of(statuses.begin(), statuses.end(), [&](const auto& s) {
@@ -200,10 +198,10 @@ int run(const Args& a) {
   }
   cmd.kind = rs::transport::CommandKind::Stop;
   channel->publish_command(cmd);
-  spdlog::info("coordinator: run {:016x} {}", cmd.run_id, g_stop ? "interrupted: stop sent" : "complete");
+  spdlog::info("coordinator: run {:016x} {}", cmd.run_id, rs::cli::g_stop_requested ? "interrupted: stop sent" : "complete");
   // Reliable delivery of the stop needs the participant alive for a moment.
   rs::agent::sleep_until(rs::agent::steady_now() + 200'000'000);
-  return g_stop ? 130 : 0;
+  return rs::cli::g_stop_requested ? 130 : 0;
 }
 
 }  // namespace
@@ -219,18 +217,5 @@ int main(int argc, char** argv) {
   app.add_flag("--stop", a.stop, "stop the run the agents are in, then exit")->excludes(resume);
   CLI11_PARSE(app, argc, argv);
 
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  try {
-    return run(a);
-  } catch (const rs::cli::SwarmFileError& e) {
-    spdlog::error("{}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::error("coordinator: {}", e.what());
-    return 1;
-  }
+  return rs::cli::guarded_main("coordinator", [&] { return run(a); });
 }

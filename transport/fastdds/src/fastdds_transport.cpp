@@ -26,6 +26,7 @@
 #include <map>
 #include <mutex>
 #include <stdexcept>
+#include <type_traits>
 
 #include "robosync.h"
 #include "robosyncPubSubTypes.h"
@@ -139,9 +140,10 @@ class Participant {
   dds::Subscriber* subscriber_ = nullptr;
 };
 
-// QoS profiles (one place, so the agent and coordinator sides always match).
-dds::DataWriterQos stream_writer_qos(const DdsConfig& c, bool with_liveliness) {
-  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+// QoS profiles (one place, so the agent and coordinator sides always match). The same settings
+// go on writer and reader; only a writer announces its liveliness.
+template <class Qos>
+Qos stream_qos(Qos q, const DdsConfig& c, bool with_liveliness) {
   q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
   q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
@@ -149,52 +151,34 @@ dds::DataWriterQos stream_writer_qos(const DdsConfig& c, bool with_liveliness) {
   if (with_liveliness) {
     q.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     q.liveliness().lease_duration = duration(c.lease_s);
-    q.liveliness().announcement_period = duration(c.lease_s / 3.0);
+    if constexpr (std::is_same_v<Qos, dds::DataWriterQos>) q.liveliness().announcement_period = duration(c.lease_s / 3.0);
     if (c.state_deadline_s > 0.0) q.deadline().period = duration(c.state_deadline_s);
   }
   if (c.transports == DdsTransports::Udp) q.data_sharing().off();  // else unkeyed types bypass UDP
   return q;
 }
 
+template <class Qos>
+Qos command_qos(Qos q, const DdsConfig& c) {
+  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  q.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = duration(c.lease_s);
+  if constexpr (std::is_same_v<Qos, dds::DataWriterQos>) q.liveliness().announcement_period = duration(c.lease_s / 3.0);
+  if (c.transports == DdsTransports::Udp) q.data_sharing().off();
+  return q;
+}
+
+dds::DataWriterQos stream_writer_qos(const DdsConfig& c, bool with_liveliness) {
+  return stream_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c, with_liveliness);
+}
 dds::DataReaderQos stream_reader_qos(const DdsConfig& c, bool with_liveliness) {
-  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
-  q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
-  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 1;
-  if (with_liveliness) {
-    q.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
-    q.liveliness().lease_duration = duration(c.lease_s);
-    if (c.state_deadline_s > 0.0) q.deadline().period = duration(c.state_deadline_s);
-  }
-  if (c.transports == DdsTransports::Udp) q.data_sharing().off();
-  return q;
+  return stream_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT), c, with_liveliness);
 }
-
-dds::DataWriterQos command_writer_qos(const DdsConfig& c) {
-  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
-  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 1;
-  q.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
-  q.liveliness().lease_duration = duration(c.lease_s);
-  q.liveliness().announcement_period = duration(c.lease_s / 3.0);
-  if (c.transports == DdsTransports::Udp) q.data_sharing().off();
-  return q;
-}
-
-dds::DataReaderQos command_reader_qos(const DdsConfig& c) {
-  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 1;
-  q.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
-  q.liveliness().lease_duration = duration(c.lease_s);
-  if (c.transports == DdsTransports::Udp) q.data_sharing().off();
-  return q;
-}
+dds::DataWriterQos command_writer_qos(const DdsConfig& c) { return command_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c); }
+dds::DataReaderQos command_reader_qos(const DdsConfig& c) { return command_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT), c); }
 
 void from_wire(const wire::DesiredSample& w, DesiredMessage& m) {
   m.sequence = w.seq();
