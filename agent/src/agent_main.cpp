@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -164,11 +165,21 @@ int run(const Args& a) {
   status.run_duration_s = duration_s;
   status.phase = rs::transport::AgentPhase::Running;
   rs::transport::RunCommand latest;
+  TimeNs last_wake = 0;
   long k = first;
   for (; k <= last && !rs::cli::g_stop_requested; ++k) {
     const TimeNs deadline = cmd.start_time + k * period;
     rs::agent::sleep_until(deadline, &rs::cli::g_stop_requested);
     const TimeNs wake = rs::agent::steady_now();
+    // The simulated arm lives in real time, as a physical one would: it moves under the held
+    // command for as long as actually passed since the last step (a late step means a longer
+    // zero-order hold, not a slower world), in RK4 steps no longer than the nominal ones.
+    if (last_wake != 0) {
+      const double dt = rs::transport::to_seconds(wake - last_wake);
+      const int pieces = std::max(1, static_cast<int>(std::ceil(dt / spec.control_period_s - 1e-9)));
+      for (int i = 0; i < pieces; ++i) plant.advance(u, dt / pieces);
+    }
+    last_wake = wake;
     lateness_ns.push_back(static_cast<double>(wake - deadline));
     if (wake - deadline > period / 5) ++late_wakeups;
 
@@ -185,17 +196,16 @@ int run(const Args& a) {
       }
       if ((qj != nullptr) != in_use[j]) {
         in_use[j] = qj != nullptr;
-        const double t = static_cast<double>(k) * spec.control_period_s;
+        const double t = rs::transport::to_seconds(wake - cmd.start_time);
         peer_events.push_back({{"peer", peer_ids[j]}, {"event", in_use[j] ? "joined" : "left"}, {"t", t}});
         if (k > first) spdlog::info("{}: peer {} {} the coupling at t = {:.3f} s", tag, peer_ids[j], in_use[j] ? "joined" : "left", t);
       }
     }
     const double tracking = (s.q - rec.desired_q).norm();
     if ((k - first) % spec.log_every == 0 || k == last) {
-      csv.row(static_cast<double>(k) * spec.control_period_s, s.q, s.qd, plant.acceleration(), rec.desired_q,
+      csv.row(rs::transport::to_seconds(wake - cmd.start_time), s.q, s.qd, plant.acceleration(), rec.desired_q,
               rec.reference_q, tau, sync, tracking);
     }
-    plant.advance(u, spec.control_period_s);
 
     if ((k - first) % status_every == 0) {
       const bool alive = endpoint->coordinator_alive();

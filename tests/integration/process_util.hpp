@@ -13,7 +13,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -162,11 +161,12 @@ inline double max_value(const fs::path& csv, const std::string& col, double from
   return m;
 }
 
-/// max over rows with t in [from, to) present in both files of max_j |q_j(a) − q_j(b)|: the true
-/// synchronization error between two robots from their own logs.
+/// max over the rows of `a` with t in [from, to) of max_j |q_j(a) − q_j(b)|, b interpolated
+/// linearly at a's instants (agents log when they actually sampled): the true synchronization
+/// error between two robots from their own logs. NaN when the logs share no instant.
 inline double max_q_difference(const fs::path& a, const fs::path& b, int joints, double from, double to) {
   auto read = [&](const fs::path& f) {
-    std::map<long, std::vector<double>> rows;
+    std::vector<std::vector<double>> rows;
     std::ifstream in(f);
     std::string line;
     std::getline(in, line);
@@ -174,22 +174,36 @@ inline double max_q_difference(const fs::path& a, const fs::path& b, int joints,
       std::vector<double> v;
       std::stringstream ls(line);
       for (std::string c; std::getline(ls, c, ',');) v.push_back(std::stod(c));
-      if (v.size() > static_cast<std::size_t>(joints)) rows[std::lround(v[0] * 1e6)] = v;
+      if (v.size() > static_cast<std::size_t>(joints)) rows.push_back(std::move(v));
     }
     return rows;
   };
   const auto ra = read(a), rb = read(b);
   double worst = 0.0;
   int common = 0;
-  for (const auto& [t, va] : ra) {
-    const double ts = static_cast<double>(t) * 1e-6;
-    if (ts < from || ts >= to) continue;
-    const auto it = rb.find(t);
-    if (it == rb.end()) continue;
+  std::size_t k = 1;
+  for (const auto& va : ra) {
+    const double t = va[0];
+    if (t < from || t >= to) continue;
+    while (k < rb.size() && rb[k][0] < t) ++k;
+    if (k >= rb.size() || rb[k - 1][0] > t) continue;
+    const auto& lo = rb[k - 1];
+    const auto& hi = rb[k];
+    const double w = hi[0] > lo[0] ? (t - lo[0]) / (hi[0] - lo[0]) : 0.0;
     ++common;
-    for (int j = 1; j <= joints; ++j) worst = std::max(worst, std::abs(va[static_cast<std::size_t>(j)] - it->second[static_cast<std::size_t>(j)]));
+    for (int j = 1; j <= joints; ++j) {
+      const auto c = static_cast<std::size_t>(j);
+      worst = std::max(worst, std::abs(va[c] - ((1.0 - w) * lo[c] + w * hi[c])));
+    }
   }
   return common > 0 ? worst : std::nan("");
+}
+
+inline std::size_t data_rows(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) ++n;
+  return n > 0 ? n - 1 : 0;
 }
 
 }  // namespace robosync::testing

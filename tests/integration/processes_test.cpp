@@ -73,26 +73,10 @@ TEST(Processes, LaunchRunsTheDemoSwarmAndAgreesWithSim) {
                              sim_out.string()},
               sim_out / "sim.log");
   ASSERT_EQ(sim.wait(60), 0);
-  for (const char* id : {"arm1", "arm2", "arm3"}) {
-    std::ifstream a(sim_out / (std::string(id) + ".csv")), b(out / (std::string(id) + ".csv"));
-    std::string la, lb;
-    std::getline(a, la);
-    std::getline(b, lb);
-    double worst = 0.0;
-    int rows = 0;
-    while (std::getline(a, la) && std::getline(b, lb)) {
-      std::stringstream sa(la), sb(lb);
-      std::string ca, cb;
-      for (int col = 0; col < 3 && std::getline(sa, ca, ',') && std::getline(sb, cb, ','); ++col) {
-        if (col == 0) {
-          ASSERT_NEAR(std::stod(ca), std::stod(cb), 1e-9) << "rows on different instants";
-        }
-        if (col > 0) worst = std::max(worst, std::abs(std::stod(ca) - std::stod(cb)));
-      }
-      ++rows;
-    }
-    EXPECT_EQ(rows, 1001) << id;
-    EXPECT_LT(worst, 1e-2) << id << ": max |q_sim - q_launch| over the run";
+  for (const std::string id : {"arm1", "arm2", "arm3"}) {
+    EXPECT_EQ(data_rows(out / (id + ".csv")), 1001U) << id;
+    EXPECT_LT(max_q_difference(sim_out / (id + ".csv"), out / (id + ".csv"), 2, 0.0, 1e9), 1e-2)
+        << id << ": max |q_sim - q_launch| over the run";
   }
 }
 

@@ -139,12 +139,20 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
     std::ifstream in(out / (r.id + ".json"));
     reports.push_back(in ? json::parse(in) : json::object());
   }
-  // Every agent logs at t = k·period on the shared start: rows match by their step index.
-  const double T = spec.control_period_s;
-  std::vector<std::map<long, std::size_t>> row_of(p);
-  for (std::size_t i = 0; i < p; ++i) {
-    for (std::size_t k = 0; k < logs[i].t.size(); ++k) row_of[i][std::lround(logs[i].t[k] / T)] = k;
-  }
+  // Agents log at their actual sampling instants (a late step is late): compare every robot at
+  // the instants of the first one's rows that lie inside all logs, interpolating linearly.
+  auto position_at = [&](const StateLog& log, double t, Vector& q_at) {
+    const auto it = std::lower_bound(log.t.begin(), log.t.end(), t);
+    if (it == log.t.end() || (it == log.t.begin() && *it > t)) return false;
+    const auto hi = static_cast<std::size_t>(it - log.t.begin());
+    if (log.t[hi] == t || hi == 0) {
+      q_at = log.q[hi];
+      return true;
+    }
+    const double w = (t - log.t[hi - 1]) / (log.t[hi] - log.t[hi - 1]);
+    q_at = (1.0 - w) * log.q[hi - 1] + w * log.q[hi];
+    return true;
+  };
   const auto graph = make_coupling_graph(spec);
   control::SwarmMetrics metrics(graph);
   const auto trajectory = make_trajectory(spec.trajectory, n);
@@ -152,17 +160,12 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
   std::vector<Vector> q(p), desired(p);
   std::vector<ErrorSeries> series(p);
   long common = 0;
-  for (const auto& [step, row0] : row_of[0]) {
-    (void)row0;
+  for (const double t : logs[0].t) {
     bool everywhere = true;
-    for (std::size_t i = 0; i < p && everywhere; ++i) everywhere = row_of[i].count(step) > 0;
+    for (std::size_t i = 0; i < p && everywhere; ++i) everywhere = position_at(logs[i], t, q[i]);
     if (!everywhere) continue;
-    const double t = static_cast<double>(step) * T;
     trajectory->evaluate(t, truth);
-    for (std::size_t i = 0; i < p; ++i) {
-      q[i] = logs[i].q[row_of[i].at(step)];
-      desired[i] = truth.pos;
-    }
+    for (std::size_t i = 0; i < p; ++i) desired[i] = truth.pos;
     metrics.add(q, desired);
     for (std::size_t i = 0; i < p; ++i) {
       series[i].t.push_back(t);
@@ -200,7 +203,7 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
                   {"control_period", spec.control_period_s},
                   {"duration", spec.duration_s},
                   {"dds_domain", spec.dds.domain},
-                  {"steps", std::lround(spec.duration_s / T) + 1},
+                  {"steps", std::lround(spec.duration_s / spec.control_period_s) + 1},
                   {"compared_instants", common},
                   {"max_final_sync_error", max_sync},
                   {"max_final_tracking_error", max_track},

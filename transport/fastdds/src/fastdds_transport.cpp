@@ -20,6 +20,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <deque>
@@ -72,9 +73,13 @@ class Participant {
     dds::DomainParticipantQos pqos = dds::PARTICIPANT_QOS_DEFAULT;
     pqos.name(name);
     auto& builtin = pqos.wire_protocol().builtin;
-    // A killed process is noticed after one lease, not after Fast DDS's default 20 s.
-    builtin.discovery_config.leaseDuration = duration(c.lease_s);
-    builtin.discovery_config.leaseDuration_announcementperiod = duration(c.lease_s / 3.0);
+    // A killed process is unmatched after a few leases, not after Fast DDS's default 20 s. Not
+    // after one lease: Fast DDS 2.9.1 aborts (PDP.cpp check_remote_participant_liveliness) under
+    // load with a 0.1 s participant lease (docs/dds-topic-layout.md). A dead or hung peer is
+    // detected faster anyway, by the state writers' liveliness and the agent's staleness check.
+    const double participant_lease = std::max(3.0 * c.lease_s, 1.0);
+    builtin.discovery_config.leaseDuration = duration(participant_lease);
+    builtin.discovery_config.leaseDuration_announcementperiod = duration(participant_lease / 3.0);
     if (c.transports != DdsTransports::Builtin) {
       pqos.transport().use_builtin_transports = false;
       if (c.transports == DdsTransports::Udp) {
