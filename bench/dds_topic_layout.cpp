@@ -495,6 +495,22 @@ long long non_loopback_tx_packets() {
   return total;
 }
 
+/// After a crash: Fast DDS leaves the shared-memory port segments of the dead participants.
+/// Removes those of OUR private domain's port range that nobody listens on any more (a listening
+/// port keeps its fastrtps_port<P>_el lock file; `fastdds shm clean` has removed stale ones).
+int remove_stale_ports(int domain) {
+  const int base = 7400 + 250 * domain;  // RTPS default port mapping: PB + DG * domain
+  int removed = 0;
+  for (int port = base; port < base + 250; ++port) {
+    const std::string seg = "/dev/shm/fastrtps_port" + std::to_string(port);
+    struct stat st {};
+    if (stat(seg.c_str(), &st) != 0 || stat((seg + "_el").c_str(), &st) == 0) continue;
+    if (unlink(seg.c_str()) == 0) ++removed;
+    unlink(("/dev/shm/sem.fastrtps_port" + std::to_string(port) + "_mutex").c_str());
+  }
+  return removed;
+}
+
 double percentile(const std::vector<std::int64_t>& sorted, double p) {
   if (sorted.empty()) return std::nan("");
   const auto i = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(sorted.size())));
@@ -758,6 +774,7 @@ int run_parent(const Options& o, const std::string& command_line) {
     // segments whose owner is dead, so other users of Fast DDS on the machine are safe.
     std::cerr << crashed << " agent(s) crashed: running `fastdds shm clean`\n";
     if (std::system("timeout 30 fastdds shm clean >/dev/null 2>&1") != 0) std::cerr << "fastdds shm clean failed\n";
+    std::cerr << "removed " << remove_stale_ports(o.domain) << " stale port segment(s) of domain " << o.domain << "\n";
   }
 
   // Ratios per-robot / keyed, within one repeat, same N and transport.
