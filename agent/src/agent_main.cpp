@@ -166,6 +166,7 @@ int run(const Args& a) {
   status.phase = rs::transport::AgentPhase::Running;
   rs::transport::RunCommand latest;
   TimeNs last_wake = 0;
+  std::uint64_t fallbacks_seen = 0;
   long k = first;
   for (; k <= last && !rs::cli::g_stop_requested; ++k) {
     const TimeNs deadline = cmd.start_time + k * period;
@@ -208,7 +209,12 @@ int run(const Args& a) {
     }
 
     if ((k - first) % status_every == 0) {
-      const bool alive = endpoint->coordinator_alive();
+      // Lost: its command writer is unmatched (takes a participant lease), or its q_d stream went
+      // stale for most of this status period (we fell back to our own copy): whichever is first.
+      const std::uint64_t fallbacks = agent.counters().desired_fallbacks;
+      const bool stream_stale = fallbacks - fallbacks_seen > static_cast<std::uint64_t>(status_every / 2);
+      fallbacks_seen = fallbacks;
+      const bool alive = endpoint->coordinator_alive() && !stream_stale;
       if (alive != coordinator_alive) {
         coordinator_alive = alive;
         if (!alive) ++coordinator_lost;
