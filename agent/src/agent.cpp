@@ -22,16 +22,26 @@ void check_option(double v, const char* name, bool allow_zero) {
 Agent::Agent(const transport::Clock& clock, transport::Transport& net,
              std::unique_ptr<control::JointController> controller, std::vector<Vector> peer_gains,
              AgentOptions options, std::unique_ptr<control::Trajectory> local_trajectory, TimeNs trajectory_start)
+    : Agent(clock, net,
+            controller ? std::make_unique<control::JointSpaceTracker>(std::move(controller))
+                       : std::unique_ptr<control::CoupledTracker>{},
+            std::move(peer_gains), options, std::move(local_trajectory), trajectory_start) {}
+
+Agent::Agent(const transport::Clock& clock, transport::Transport& net,
+             std::unique_ptr<control::CoupledTracker> tracker, std::vector<Vector> peer_gains,
+             AgentOptions options, std::unique_ptr<control::Trajectory> local_trajectory, TimeNs trajectory_start)
     : clock_(clock),
       net_(net),
-      controller_(std::move(controller)),
+      tracker_(std::move(tracker)),
       options_(options),
       local_trajectory_(std::move(local_trajectory)),
       trajectory_start_(trajectory_start),
-      dof_(controller_ ? controller_->dof() : 0),
-      builder_(dof_ > 0 ? dof_ : 1, peer_gains, options.missing_peer_policy),
-      reference_(dof_ > 0 ? dof_ : 1) {
-  if (!controller_) throw std::invalid_argument("agent '" + net.robot_id() + "': no controller");
+      dof_(tracker_ ? tracker_->dof() : 0),
+      dim_(tracker_ ? tracker_->dim() : 0),
+      space_(tracker_ ? tracker_->space() : control::CouplingSpace::Joint),
+      builder_(dim_ > 0 ? dim_ : 1, peer_gains, options.missing_peer_policy),
+      reference_(dim_ > 0 ? dim_ : 1) {
+  if (!tracker_) throw std::invalid_argument("agent '" + net.robot_id() + "': no controller");
   if (peer_gains.size() != net.peer_ids().size()) {
     throw std::invalid_argument("agent '" + net.robot_id() + "': " + std::to_string(peer_gains.size()) +
                                 " coupling gains for " + std::to_string(net.peer_ids().size()) + " peers");
@@ -40,51 +50,60 @@ Agent::Agent(const transport::Clock& clock, transport::Transport& net,
   check_option(options.future_tolerance_s, "future_tolerance", true);
   check_option(options.rejoin_blend_s, "rejoin_blend", true);
   check_option(options.desired_timeout_s, "desired_timeout", false);
-  if (local_trajectory_ && local_trajectory_->dim() != dof_) {
+  if (local_trajectory_ && local_trajectory_->dim() != dim_) {
     throw std::invalid_argument("agent '" + net.robot_id() + "': trajectory has " +
-                                std::to_string(local_trajectory_->dim()) + " coordinates, the arm " +
-                                std::to_string(dof_) + " joints");
+                                std::to_string(local_trajectory_->dim()) + " coordinates, the " +
+                                control::to_string(space_) + "-space coupling " + std::to_string(dim_));
   }
+  const bool task = space_ == control::CouplingSpace::Task;
 
   peers_.resize(peer_gains.size());
   for (auto& p : peers_) {
-    for (auto* m : {&p.inbox, &p.accepted}) {
-      m->q.setZero(dof_);
-      m->qd.setZero(dof_);
-      m->qdd.setZero(dof_);
-      m->robot_id.reserve(64);
-    }
-    p.q.setZero(dof_);
-    p.qd.setZero(dof_);
-    p.qdd.setZero(dof_);
+    // In task space a peer's joint count is its own business: its q arrives with whatever size
+    // it has (the first sample sizes the inbox, during warm-up).
+    p.inbox.q.setZero(task ? 0 : dof_);
+    p.inbox.qd.setZero(task ? 0 : dof_);
+    p.inbox.qdd.setZero(task ? 0 : dof_);
+    p.inbox.x.setZero(task ? dim_ : 0);
+    p.inbox.xd.setZero(task ? dim_ : 0);
+    p.inbox.xdd.setZero(task ? dim_ : 0);
+    p.inbox.robot_id.reserve(64);
+    for (auto* v : {&p.accepted_y, &p.accepted_yd, &p.accepted_ydd, &p.y, &p.yd, &p.ydd}) v->setZero(dim_);
   }
   inputs_.resize(peers_.size());
   for (auto* d : {&desired_msg_, &desired_inbox_}) {
-    d->q.setZero(dof_);
-    d->qd.setZero(dof_);
-    d->qdd.setZero(dof_);
+    d->q.setZero(dim_);
+    d->qd.setZero(dim_);
+    d->qdd.setZero(dim_);
   }
-  local_sample_.pos.setZero(dof_);
-  local_sample_.vel.setZero(dof_);
-  local_sample_.acc.setZero(dof_);
+  local_sample_.pos.setZero(dim_);
+  local_sample_.vel.setZero(dim_);
+  local_sample_.acc.setZero(dim_);
   own_.robot_id = net.robot_id();
   own_.incarnation = options.incarnation;
   own_.sequence = options.initial_sequence;
   own_.q.setZero(dof_);
   own_.qd.setZero(dof_);
   own_.qdd.setZero(dof_);
+  own_.x.setZero(task ? dim_ : 0);
+  own_.xd.setZero(task ? dim_ : 0);
+  own_.xdd.setZero(task ? dim_ : 0);
+  own_y_.setZero(dim_);
+  own_yd_.setZero(dim_);
+  own_ydd_.setZero(dim_);
   if (options.history_steps < 1) throw std::invalid_argument("agent option history_steps must be >= 1");
   history_.time.assign(static_cast<std::size_t>(options.history_steps), 0);
-  history_.q.setZero(dof_, options.history_steps);
-  history_.qd.setZero(dof_, options.history_steps);
-  history_.qdd.setZero(dof_, options.history_steps);
-  desired_q_then_.setZero(dof_);
-  desired_qd_then_.setZero(dof_);
-  desired_qdd_then_.setZero(dof_);
-  record_.desired_q.setZero(dof_);
-  record_.desired_qd.setZero(dof_);
-  record_.desired_qdd.setZero(dof_);
-  record_.reference_q.setZero(dof_);
+  history_.q.setZero(dim_, options.history_steps);
+  history_.qd.setZero(dim_, options.history_steps);
+  history_.qdd.setZero(dim_, options.history_steps);
+  desired_q_then_.setZero(dim_);
+  desired_qd_then_.setZero(dim_);
+  desired_qdd_then_.setZero(dim_);
+  record_.desired_q.setZero(dim_);
+  record_.desired_qd.setZero(dim_);
+  record_.desired_qdd.setZero(dim_);
+  record_.reference_q.setZero(dim_);
+  record_.position.setZero(dim_);
   record_.u.setZero(dof_);
   record_.qdd_expected.setZero(dof_);
 }
@@ -130,21 +149,30 @@ bool Agent::History::at(TimeNs t, Vector& q_then, Vector& qd_then, Vector& qdd_t
 
 const std::string& Agent::id() const noexcept { return net_.robot_id(); }
 
+bool Agent::dimensions_ok(const transport::StateMessage& m) const noexcept {
+  if (space_ == control::CouplingSpace::Joint) return m.q.size() == dof_ && m.qd.size() == dof_ && m.qdd.size() == dof_;
+  // Task space: the coupling needs the peer's x, ẋ, ẍ; its joints may be any number, but a
+  // sample whose own joint vectors disagree in size is malformed.
+  return m.x.size() == dim_ && m.xd.size() == dim_ && m.xdd.size() == dim_ && m.qd.size() == m.q.size() &&
+         m.qdd.size() == m.q.size();
+}
+
 void Agent::update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept {
   if (net_.latest_peer_state(slot, p.inbox)) {
     const auto& m = p.inbox;
-    const bool restarted = p.has_accepted && m.incarnation != p.accepted.incarnation;
-    const bool fresh = !p.has_accepted || restarted || m.sequence > p.accepted.sequence;
+    const bool restarted = p.has_accepted && m.incarnation != p.incarnation;
+    const bool fresh = !p.has_accepted || restarted || m.sequence > p.sequence;
     const bool seen = m.sequence == p.last_rejected_sequence && p.last_rejected_sequence != 0;
     if (fresh && !seen) {
       bool ok = true;
       if (m.robot_id != net_.peer_ids()[slot]) {
         ++counters_.dropped_wrong_id;
         ok = false;
-      } else if (m.q.size() != dof_ || m.qd.size() != dof_ || m.qdd.size() != dof_) {
+      } else if (!dimensions_ok(m)) {
         ++counters_.dropped_dimension;
         ok = false;
-      } else if (!all_finite(m.q) || !all_finite(m.qd) || !all_finite(m.qdd)) {
+      } else if (!all_finite(m.q) || !all_finite(m.qd) || !all_finite(m.qdd) || !all_finite(m.x) ||
+                 !all_finite(m.xd) || !all_finite(m.xdd)) {
         ++counters_.dropped_nonfinite;
         ok = false;
       } else if (transport::to_seconds(m.source_time - now) > options_.future_tolerance_s) {
@@ -161,24 +189,25 @@ void Agent::update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept {
             ++counters_.peers_lost;
           }
         }
-        p.accepted.incarnation = m.incarnation;
-        p.accepted.sequence = m.sequence;
-        p.accepted.source_time = m.source_time;
-        p.accepted.q = m.q;
-        p.accepted.qd = m.qd;
-        p.accepted.qdd = m.qdd;
+        p.incarnation = m.incarnation;
+        p.sequence = m.sequence;
+        p.source_time = m.source_time;
+        const bool task = space_ == control::CouplingSpace::Task;
+        p.accepted_y = task ? m.x : m.q;
+        p.accepted_yd = task ? m.xd : m.qd;
+        p.accepted_ydd = task ? m.xdd : m.qdd;
         p.has_accepted = true;
         ++counters_.samples_accepted;
       } else {
         p.last_rejected_sequence = m.sequence;
       }
-    } else if (!fresh && m.sequence < p.accepted.sequence && m.sequence != p.last_rejected_sequence) {
+    } else if (!fresh && m.sequence < p.sequence && m.sequence != p.last_rejected_sequence) {
       ++counters_.dropped_backwards;
       p.last_rejected_sequence = m.sequence;
     }
   }
 
-  const TimeNs age = p.has_accepted ? now - p.accepted.source_time : 0;
+  const TimeNs age = p.has_accepted ? now - p.source_time : 0;
   const bool fresh_enough = p.has_accepted && transport::to_seconds(age) <= options_.peer_timeout_s;
   if (p.has_accepted && !fresh_enough) ++counters_.stale_peer_steps;
   const bool usable = fresh_enough && p.transport_up;
@@ -201,20 +230,20 @@ void Agent::update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept {
                  : 1.0;
   p.used_age = age;
   const double dt = std::max(0.0, transport::to_seconds(age));
-  p.q = p.accepted.q;
-  p.qd = p.accepted.qd;
-  p.qdd = p.accepted.qdd;
+  p.y = p.accepted_y;
+  p.yd = p.accepted_yd;
+  p.ydd = p.accepted_ydd;
   switch (options_.peer_prediction) {
     case PeerPrediction::None:
       break;
     case PeerPrediction::Taylor:
-      p.q += dt * p.accepted.qd + (0.5 * dt * dt) * p.accepted.qdd;
+      p.y += dt * p.accepted_yd + (0.5 * dt * dt) * p.accepted_ydd;
       break;
     case PeerPrediction::Reference:
-      if (history_.at(p.accepted.source_time, desired_q_then_, desired_qd_then_, desired_qdd_then_)) {
-        p.q += record_.desired_q - desired_q_then_;
-        p.qd += record_.desired_qd - desired_qd_then_;
-        p.qdd += record_.desired_qdd - desired_qdd_then_;
+      if (history_.at(p.source_time, desired_q_then_, desired_qd_then_, desired_qdd_then_)) {
+        p.y += record_.desired_q - desired_q_then_;
+        p.yd += record_.desired_qd - desired_qd_then_;
+        p.ydd += record_.desired_qdd - desired_qdd_then_;
       }
       break;
   }
@@ -223,7 +252,7 @@ void Agent::update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept {
 void Agent::update_desired(TimeNs now) noexcept {
   if (net_.latest_desired(desired_inbox_) && (!has_desired_ || desired_inbox_.sequence != desired_msg_.sequence)) {
     const auto& d = desired_inbox_;
-    if (d.q.size() != dof_ || d.qd.size() != dof_ || d.qdd.size() != dof_) {
+    if (d.q.size() != dim_ || d.qd.size() != dim_ || d.qdd.size() != dim_) {
       if (d.sequence != rejected_desired_sequence_) ++counters_.dropped_dimension;
       rejected_desired_sequence_ = d.sequence;
     } else if (!all_finite(d.q) || !all_finite(d.qd) || !all_finite(d.qdd)) {
@@ -256,7 +285,7 @@ void Agent::update_desired(TimeNs now) noexcept {
     if (has_desired_) {
       record_.desired_q = desired_msg_.q;
     } else if (counters_.steps == 0) {
-      record_.desired_q = own_.q;
+      record_.desired_q = own_y_;
     }
     record_.desired_qd.setZero();
     record_.desired_qdd.setZero();
@@ -268,23 +297,24 @@ StepStatus Agent::step(const Measurement& m, Vector& u) noexcept {
   const TimeNs now = clock_.now();
   own_.q = *m.q;
   own_.qd = *m.qd;
+  tracker_->coordinates(*m.q, *m.qd, own_y_, own_yd_);
 
   transport::PeerEvent ev;
   while (net_.poll_peer_event(ev)) {
     if (ev.slot < peers_.size()) peers_[ev.slot].transport_up = ev.kind == transport::PeerEventKind::Up;
   }
-  // q_d first: the reference prediction of the peers uses the current q_d.
+  // The desired sample first: the reference prediction of the peers uses the current one.
   update_desired(now);
   history_.push(now, record_.desired_q, record_.desired_qd, record_.desired_qdd);
   int used = 0;
   for (std::size_t k = 0; k < peers_.size(); ++k) {
     Peer& p = peers_[k];
     update_peer(k, p, now);
-    inputs_[k] = p.in_use ? control::PeerInput{&p.q, &p.qd, &p.qdd, p.weight} : control::PeerInput{};
+    inputs_[k] = p.in_use ? control::PeerInput{&p.y, &p.yd, &p.ydd, p.weight} : control::PeerInput{};
     used += p.in_use ? 1 : 0;
   }
 
-  builder_.compute(record_.desired_q, record_.desired_qd, record_.desired_qdd, *m.q, *m.qd, inputs_, reference_);
+  builder_.compute(record_.desired_q, record_.desired_qd, record_.desired_qdd, own_y_, own_yd_, inputs_, reference_);
 
   control::ControlInput in;
   in.t = transport::to_seconds(now - trajectory_start_);
@@ -293,9 +323,12 @@ StepStatus Agent::step(const Measurement& m, Vector& u) noexcept {
   in.qdd_measured = m.qdd;
   in.reference = &reference_;
   StepStatus status = StepStatus::Ok;
-  if (controller_->update(in, u, record_.qdd_expected) != control::ControlStatus::Ok) {
+  if (tracker_->update(in, u, record_.qdd_expected, own_ydd_) != control::ControlStatus::Ok) {
     u.setZero();
     record_.qdd_expected = *m.qdd;
+    // Joint space publishes the measured q̈ as before; in task space ẍ would need J̇ q̇, which a
+    // faulted controller did not produce: the last good expectation is kept.
+    if (space_ == control::CouplingSpace::Joint) own_ydd_ = *m.qdd;
     ++counters_.controller_faults;
     status = StepStatus::ControllerFault;
   }
@@ -303,11 +336,17 @@ StepStatus Agent::step(const Measurement& m, Vector& u) noexcept {
   ++own_.sequence;
   own_.source_time = now;
   own_.qdd = record_.qdd_expected;
+  if (space_ == control::CouplingSpace::Task) {
+    own_.x = own_y_;
+    own_.xd = own_yd_;
+    own_.xdd = own_ydd_;
+  }
   net_.publish_state(own_);
 
   ++counters_.steps;
   record_.time = now;
   record_.reference_q = reference_.q;
+  record_.position = own_y_;
   record_.u = u;
   record_.peers_used = used;
   record_.status = status;

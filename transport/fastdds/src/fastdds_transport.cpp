@@ -304,6 +304,9 @@ class StateListener final : public dds::DataReaderListener {
       to_eigen(sample_.q(), m.q);
       to_eigen(sample_.qd(), m.qd);
       to_eigen(sample_.qdd(), m.qdd);
+      to_eigen(sample_.x(), m.x);
+      to_eigen(sample_.xd(), m.xd);
+      to_eigen(sample_.xdd(), m.xdd);
       slot.has = true;
       if (!slot.up) {
         slot.up = true;
@@ -430,6 +433,9 @@ class FastDdsAgent final : public AgentEndpoint {
     to_wire(s.q, out_.q());
     to_wire(s.qd, out_.qd());
     to_wire(s.qdd, out_.qdd());
+    to_wire(s.x, out_.x());
+    to_wire(s.xd, out_.xd());
+    to_wire(s.xdd, out_.xdd());
     state_writer_->write(&out_);
   }
 

@@ -7,6 +7,7 @@
 
 #include "robosync/control/controller.hpp"
 #include "robosync/control/coupling.hpp"
+#include "robosync/control/tracker.hpp"
 #include "robosync/control/trajectory.hpp"
 #include "robosync/transport/transport.hpp"
 
@@ -63,8 +64,8 @@ struct AgentOptions {
 struct AgentCounters {
   std::uint64_t steps = 0;
   std::uint64_t samples_accepted = 0;   ///< new peer samples that passed validation
-  std::uint64_t dropped_nonfinite = 0;  ///< NaN/Inf in q, q̇ or q̈
-  std::uint64_t dropped_dimension = 0;  ///< wrong number of joints
+  std::uint64_t dropped_nonfinite = 0;  ///< NaN/Inf in q, q̇ or q̈ (or x, ẋ, ẍ in task space)
+  std::uint64_t dropped_dimension = 0;  ///< wrong number of joints (joint space) or of task coordinates (task space)
   std::uint64_t dropped_wrong_id = 0;   ///< a sample in a slot claiming another robot's id
   std::uint64_t dropped_future = 0;     ///< stamped beyond future_tolerance_s
   std::uint64_t dropped_backwards = 0;  ///< sequence number lower than one already accepted
@@ -86,20 +87,25 @@ struct Measurement {
 
 enum class StepStatus { Ok, ControllerFault };
 
-/// What one step decided, for logging.
+/// What one step decided, for logging. The desired and reference vectors are in the coupling
+/// space: q_d and q_ri in a joint-space swarm, x_d and x_ri in a task-space one.
 struct StepRecord {
   TimeNs time = 0;
   Vector desired_q, desired_qd, desired_qdd;
   Vector reference_q;
+  Vector position;      ///< the arm's own coupled coordinates this step (q, or x = f(q))
   Vector u;
-  Vector qdd_expected;
+  Vector qdd_expected;  ///< joint acceleration the controller expects (size dof)
   int peers_used = 0;
   StepStatus status = StepStatus::Ok;
 };
 
 /// One robot of a swarm: from its measured state, the latest sample of each peer and the latest
-/// desired sample it forms the coupled reference q_ri (seed A) and asks its local controller for
-/// the command. It knows no threads, no wall clock and no middleware: the clock and the
+/// desired sample it forms the coupled reference (seed A) and asks its local controller for
+/// the command. The coupling space is its tracker's: q_ri = q_d − Σ K_ij (q_i − q_j) with a
+/// JointController, or x_ri = x_d − Σ K_ij (x_i − x_j) on the end-effector with the task-space
+/// OptimalTorqueController (docs/task-space.md); everything else (validation, staleness, rejoin
+/// blending, prediction) is the same code on the coupled coordinates y. It knows no threads, no wall clock and no middleware: the clock and the
 /// transport are passed in, so the same step runs in `robosync sim` and in `robosync-agent`.
 ///
 /// step() is real-time safe: noexcept, and it allocates nothing once constructed (the transport
@@ -108,17 +114,27 @@ class Agent {
  public:
   /// `peer_gains[k]` is K_ij for the k-th peer of `net.peer_ids()`. `local_trajectory` (may be
   /// null) is the agent's copy of the desired trajectory, evaluated at (now − trajectory_start)
-  /// when the stream is stale. Throws std::invalid_argument on inconsistent sizes or options.
+  /// when the stream is stale. Gains and trajectory are in the tracker's coupling space (size
+  /// tracker->dim()). Throws std::invalid_argument on inconsistent sizes or options.
+  Agent(const transport::Clock& clock, transport::Transport& net, std::unique_ptr<control::CoupledTracker> tracker,
+        std::vector<Vector> peer_gains, AgentOptions options,
+        std::unique_ptr<control::Trajectory> local_trajectory = nullptr, TimeNs trajectory_start = 0);
+  /// A joint-space agent (the controller is wrapped in a control::JointSpaceTracker).
   Agent(const transport::Clock& clock, transport::Transport& net, std::unique_ptr<control::JointController> controller,
         std::vector<Vector> peer_gains, AgentOptions options,
         std::unique_ptr<control::Trajectory> local_trajectory = nullptr, TimeNs trajectory_start = 0);
 
-  /// One control step. Publishes the agent's own state (q, q̇ and the expected q̈) stamped with
-  /// the clock's now() and writes the command into `u` (size dof, preallocated).
+  /// One control step. Publishes the agent's own state (q, q̇ and the expected q̈; in task
+  /// space also x, ẋ and the expected ẍ) stamped with the clock's now() and writes the command
+  /// into `u` (size dof, preallocated).
   StepStatus step(const Measurement& m, Vector& u) noexcept;
 
   [[nodiscard]] const std::string& id() const noexcept;
   [[nodiscard]] int dof() const noexcept { return dof_; }
+  /// Size of the coupled coordinates (dof in joint space, 2 in task space).
+  [[nodiscard]] int dim() const noexcept { return dim_; }
+  [[nodiscard]] control::CouplingSpace space() const noexcept { return space_; }
+  [[nodiscard]] const control::CoupledTracker& tracker() const noexcept { return *tracker_; }
   [[nodiscard]] const AgentCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const StepRecord& last_step() const noexcept { return record_; }
   /// Whether peer `slot` took part in the last step, and with which blend weight.
@@ -127,16 +143,22 @@ class Agent {
   /// Age (receive instant minus source stamp) of the peer sample used in the last step, in ns;
   /// negative when the peer was not used.
   [[nodiscard]] TimeNs peer_age(std::size_t slot) const { return peers_.at(slot).used_age; }
-  /// The predicted position of peer `slot` used in the last step; nullptr when it was not used.
+  /// The predicted position of peer `slot` (in the coupling space: q_j or x_j) used in the last
+  /// step; nullptr when it was not used.
   [[nodiscard]] const Vector* peer_position(std::size_t slot) const {
     const Peer& p = peers_.at(slot);
-    return p.in_use ? &p.q : nullptr;
+    return p.in_use ? &p.y : nullptr;
   }
 
  private:
   struct Peer {
-    transport::StateMessage inbox;     // what the transport holds now
-    transport::StateMessage accepted;  // newest sample that passed validation
+    transport::StateMessage inbox;  // what the transport holds now
+    // The newest sample that passed validation: its stamp and its coupled coordinates (q or x;
+    // only those, so a peer with another joint count costs no resize in task space).
+    std::uint64_t incarnation = 0;
+    std::uint64_t sequence = 0;
+    TimeNs source_time = 0;
+    Vector accepted_y, accepted_yd, accepted_ydd;
     bool has_accepted = false;
     std::uint64_t last_rejected_sequence = 0;
     bool transport_up = true;
@@ -144,10 +166,10 @@ class Agent {
     TimeNs joined_at = 0;
     double weight = 0.0;
     TimeNs used_age = -1;
-    Vector q, qd, qdd;  // the predicted state handed to the coupling
+    Vector y, yd, ydd;  // the predicted coupled state handed to the coupling
   };
 
-  /// q_d, q̇_d and q̈_d at past control instants, a ring buffer sized once.
+  /// The desired y_d, ẏ_d and ÿ_d at past control instants, a ring buffer sized once.
   struct History {
     std::vector<TimeNs> time;
     Matrix q, qd, qdd;
@@ -158,16 +180,19 @@ class Agent {
     bool at(TimeNs t, Vector& q_then, Vector& qd_then, Vector& qdd_then) const noexcept;
   };
 
+  [[nodiscard]] bool dimensions_ok(const transport::StateMessage& m) const noexcept;
   void update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept;
   void update_desired(TimeNs now) noexcept;
 
   const transport::Clock& clock_;
   transport::Transport& net_;
-  std::unique_ptr<control::JointController> controller_;
+  std::unique_ptr<control::CoupledTracker> tracker_;
   AgentOptions options_;
   std::unique_ptr<control::Trajectory> local_trajectory_;
   TimeNs trajectory_start_;
   int dof_;
+  int dim_;
+  control::CouplingSpace space_;
 
   control::CoupledReferenceBuilder builder_;
   control::CoupledReference reference_;
@@ -179,6 +204,7 @@ class Agent {
   std::uint64_t rejected_desired_sequence_ = 0;
   control::TrajectorySample local_sample_;
   transport::StateMessage own_;
+  Vector own_y_, own_yd_, own_ydd_;  // own coupled coordinates and the expected ÿ
   History history_;
   Vector desired_q_then_, desired_qd_then_, desired_qdd_then_;
   AgentCounters counters_;

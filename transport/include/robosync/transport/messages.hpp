@@ -14,8 +14,8 @@ using TimeNs = std::int64_t;
 [[nodiscard]] constexpr double to_seconds(TimeNs t) noexcept { return static_cast<double>(t) * 1e-9; }
 [[nodiscard]] TimeNs from_seconds(double s) noexcept;
 
-/// One robot's joint state as its peers see it. The plain struct every backend converts to
-/// and from its wire type (idl/).
+/// One robot's state as its peers see it. The plain struct every backend converts to and from
+/// its wire type (idl/).
 struct StateMessage {
   std::string robot_id;
   std::uint64_t incarnation = 0;  ///< random per agent process: a restarted agent starts over
@@ -24,9 +24,16 @@ struct StateMessage {
   Vector q;
   Vector qd;
   Vector qdd;
+  /// Task-space state x, ẋ and the expected ẍ (the planar end-effector, 2 coordinates) in a
+  /// task-space swarm; empty in a joint-space one. Peers couple on these, so robots with
+  /// different joint counts can share a swarm.
+  Vector x;
+  Vector xd;
+  Vector xdd;
 };
 
-/// One sample of the desired trajectory q_d as distributed by the coordinator.
+/// One sample of the desired trajectory as distributed by the coordinator: q_d in a joint-space
+/// swarm, x_d in a task-space one (the fields keep their names; their size is the trajectory's).
 struct DesiredMessage {
   std::uint64_t sequence = 0;
   TimeNs source_time = 0;       ///< the instant this sample is meant for
