@@ -69,7 +69,8 @@ int run(const Args& a) {
     return 2;
   }
   const auto& robot = spec.robots[static_cast<std::size_t>(me)];
-  const int n = spec.dof();
+  const int n = robot.dof();   // this arm's joints (a task-space swarm may mix arms)
+  const int dim = spec.dim();  // the coupled coordinates
   const auto graph = rs::cli::make_coupling_graph(spec);
   std::vector<std::string> peer_ids;
   std::vector<rs::agent::Vector> gains;
@@ -103,6 +104,16 @@ int run(const Args& a) {
     hold.q = plant.state().q;
     hold.qd = plant.state().qd;
     hold.qdd = rs::agent::Vector::Zero(n);
+    if (spec.task_space()) {
+      // Task-space peers validate x: announce it too, so the pre-run samples are not counted
+      // as malformed once their agents start.
+      const auto& model = plant.model();
+      rs::plants::TaskJacobian J(2, n);
+      model.jacobian(plant.state().q, J);
+      hold.x = model.end_effector(plant.state().q);
+      hold.xd = J * plant.state().qd;
+      hold.xdd = rs::agent::Vector::Zero(dim);
+    }
     endpoint->publish_state(hold);
     // A peer that has never been heard from is not matched yet: "ready" means every peer's
     // samples reach us, so the coupling can start complete.
@@ -123,15 +134,16 @@ int run(const Args& a) {
 
   rs::cli::TrajectorySpec traj_spec = spec.trajectory;
   if (!cmd.trajectory_yaml.empty()) {
-    traj_spec = rs::cli::parse_trajectory_yaml(cmd.trajectory_yaml, n, "the coordinator's start command");
+    traj_spec = rs::cli::parse_trajectory_yaml(cmd.trajectory_yaml, spec.coupling.space, dim,
+                                               "the coordinator's start command");
   }
   const double duration_s = cmd.duration_s > 0.0 ? cmd.duration_s : spec.duration_s;
   rs::agent::AgentOptions options = spec.agent;
   options.incarnation = incarnation;
   options.initial_sequence = hold.sequence;
   rs::agent::SteadyClock clock;
-  rs::agent::Agent agent(clock, *endpoint, rs::cli::make_controller(robot), gains, options,
-                         rs::cli::make_trajectory(traj_spec, n), cmd.start_time);
+  rs::agent::Agent agent(clock, *endpoint, rs::cli::make_tracker(robot, spec.coupling.space), gains, options,
+                         rs::cli::make_trajectory(traj_spec, dim), cmd.start_time);
 
   const auto warnings = rs::agent::apply_realtime({spec.realtime.fifo_priority, spec.realtime.lock_memory, spec.realtime.cpu});
   for (const auto& w : warnings) spdlog::warn("{}: {}", tag, w);
@@ -147,7 +159,7 @@ int run(const Args& a) {
   if (first > 0) spdlog::info("{}: joining run {} under way at step {} (t = {:.3f} s)", tag, cmd.run_id, first, static_cast<double>(first) * spec.control_period_s);
 
   std::filesystem::create_directories(a.out);
-  rs::cli::StateCsv csv(std::filesystem::path(a.out) / (robot.id + ".csv"), n);
+  rs::cli::StateCsv csv(std::filesystem::path(a.out) / (robot.id + ".csv"), n, spec.task_space() ? dim : 0);
   const auto steps = static_cast<std::size_t>(last - first + 1);
   std::vector<double> lateness_ns;
   lateness_ns.reserve(steps);
@@ -180,7 +192,7 @@ int run(const Args& a) {
     for (std::size_t j = 0; j < agent.peer_count(); ++j) {
       const auto* qj = agent.peer_position(j);
       if (qj != nullptr) {
-        sync = std::max(sync, (s.q - *qj).norm());
+        sync = std::max(sync, (rec.position - *qj).norm());  // in the coupling space
         age_ns.push_back(static_cast<double>(agent.peer_age(j)));
       }
       if ((qj != nullptr) != in_use[j]) {
@@ -190,10 +202,10 @@ int run(const Args& a) {
         if (k > first) spdlog::info("{}: peer {} {} the coupling at t = {:.3f} s", tag, peer_ids[j], in_use[j] ? "joined" : "left", t);
       }
     }
-    const double tracking = (s.q - rec.desired_q).norm();
+    const double tracking = (rec.position - rec.desired_q).norm();
     if ((k - first) % spec.log_every == 0 || k == last) {
       csv.row(static_cast<double>(k) * spec.control_period_s, s.q, s.qd, plant.acceleration(), rec.desired_q,
-              rec.reference_q, tau, sync, tracking);
+              rec.reference_q, tau, rec.position, sync, tracking);
     }
     plant.advance(u, spec.control_period_s);
 

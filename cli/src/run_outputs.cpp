@@ -10,22 +10,47 @@ namespace robosync::cli {
 
 namespace {
 constexpr const char* kColumns[] = {"q", "dq", "ddq", "qdes", "qref", "tau"};
-}
+constexpr const char* kTaskColumns[] = {"x", "xdes", "xref"};
+}  // namespace
 
-StateCsv::StateCsv(const std::filesystem::path& file, int joints) : out_(fmt::output_file(file.string())) {
+StateCsv::StateCsv(const std::filesystem::path& file, int joints, int task_dim)
+    : out_(fmt::output_file(file.string())), task_dim_(task_dim) {
   std::string header = "t";
   for (const char* col : kColumns) {
     for (int j = 1; j <= joints; ++j) header += fmt::format(",{}{}", col, j);
+  }
+  for (const char* col : kTaskColumns) {
+    for (int j = 1; j <= task_dim; ++j) header += fmt::format(",{}{}", col, j);
   }
   header += ",sync_error,tracking_error\n";
   out_.print("{}", header);
 }
 
-void StateCsv::row(double t, const Vector& q, const Vector& qd, const Vector& qdd, const Vector& qdes,
-                   const Vector& qref, const Vector& tau, double sync_error, double tracking_error) {
+void StateCsv::row(double t, const Vector& q, const Vector& qd, const Vector& qdd, const Vector& desired,
+                   const Vector& reference, const Vector& tau, const Vector& position, double sync_error,
+                   double tracking_error) {
   out_.print("{:.6f}", t);
-  for (const Vector* v : {&q, &qd, &qdd, &qdes, &qref, &tau}) {
-    for (Eigen::Index j = 0; j < v->size(); ++j) out_.print(",{:.17g}", (*v)[j]);
+  auto put = [&](const Vector& v) {
+    for (Eigen::Index j = 0; j < v.size(); ++j) out_.print(",{:.17g}", v[j]);
+  };
+  auto nan = [&](Eigen::Index n) {
+    for (Eigen::Index j = 0; j < n; ++j) out_.print(",nan");
+  };
+  put(q);
+  put(qd);
+  put(qdd);
+  if (task_dim_ > 0) {
+    nan(q.size());
+    nan(q.size());
+  } else {
+    put(desired);
+    put(reference);
+  }
+  put(tau);
+  if (task_dim_ > 0) {
+    put(position);
+    put(desired);
+    put(reference);
   }
   out_.print(",{:.17g},{:.17g}\n", sync_error, tracking_error);
 }
@@ -34,10 +59,13 @@ StateLog read_state_csv(const std::filesystem::path& file, int joints) {
   std::ifstream in(file);
   if (!in) throw std::runtime_error("cannot open " + file.string());
   const auto n = static_cast<std::size_t>(joints);
-  const std::size_t cols = 1 + 6 * n + 2;
   std::string line;
   std::getline(in, line);
   if (line.rfind("t,q1", 0) != 0) throw std::runtime_error(file.string() + ":1: not a robosync state CSV header");
+  // The x columns follow tau: present exactly when the header names x1.
+  const bool task = line.find(",x1,") != std::string::npos;
+  const std::size_t task_dim = task ? 2 : 0;
+  const std::size_t cols = 1 + 6 * n + 3 * task_dim + 2;
   StateLog log;
   std::vector<double> v;
   int line_no = 1;
@@ -53,15 +81,21 @@ StateLog read_state_csv(const std::filesystem::path& file, int joints) {
     log.t.push_back(v[0]);
     log.q.push_back(Eigen::Map<const Vector>(v.data() + 1, joints));
     log.qdes.push_back(Eigen::Map<const Vector>(v.data() + 1 + 3 * n, joints));
+    if (task) {
+      const auto dim = static_cast<Eigen::Index>(task_dim);
+      log.x.push_back(Eigen::Map<const Vector>(v.data() + 1 + 6 * n, dim));
+      log.xdes.push_back(Eigen::Map<const Vector>(v.data() + 1 + 6 * n + task_dim, dim));
+    }
     log.sync_error.push_back(v[cols - 2]);
     log.tracking_error.push_back(v[cols - 1]);
   }
   return log;
 }
 
-void write_error_plot(const std::vector<ErrorSeries>& series, const std::filesystem::path& png) {
-  Panel sync{"synchronization error (max over the robot's edges of |q_i - q_j|)", "t [s]", "rad", false, true, {}};
-  Panel track{"tracking error |q_i - q_d|", "t [s]", "rad", false, true, {}};
+void write_error_plot(const std::vector<ErrorSeries>& series, const std::filesystem::path& png, const std::string& units) {
+  const std::string y = units == "m" ? "x" : "q";
+  Panel sync{"synchronization error (max over the robot's edges of |" + y + "_i - " + y + "_j|)", "t [s]", units, false, true, {}};
+  Panel track{"tracking error |" + y + "_i - " + y + "_d|", "t [s]", units, false, true, {}};
   // A log axis cannot show an exact 0 (identical arms become bit-identical): floor it at 1e-16.
   auto floored = [](std::vector<double> v) {
     for (auto& x : v) x = std::max(x, 1e-16);

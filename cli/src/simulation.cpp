@@ -35,7 +35,7 @@ struct RobotRuntime {
 SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
   const int p = static_cast<int>(swarm.robots.size());
-  const int n = swarm.dof();
+  const int dim = swarm.dim();  // coupled coordinates: joints, or 2 in task space
   const control::CouplingGraph graph = make_coupling_graph(swarm);
   graph.validate();
 
@@ -43,7 +43,7 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
   for (const auto& l : swarm.network.links) net.set_link(l.from, l.to, l.impairment);
   transport::ManualClock clock;
 
-  const auto trajectory = make_trajectory(swarm.trajectory, n);
+  const auto trajectory = make_trajectory(swarm.trajectory, dim);
   if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
 
   std::vector<RobotRuntime> rt(static_cast<std::size_t>(p));
@@ -59,18 +59,22 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     r.endpoint = net.connect(spec.id, peer_ids);
     r.plant = std::make_unique<plants::PlantSimulator>(make_plant(spec.plant), plants::JointState{spec.q0, spec.qd0},
                                                        swarm.integration_substeps);
-    r.agent = std::make_unique<agent::Agent>(clock, *r.endpoint, make_controller(spec), gains, swarm.agent,
-                                             trajectory->clone(), 0);
+    r.agent = std::make_unique<agent::Agent>(clock, *r.endpoint, make_tracker(spec, swarm.coupling.space), gains,
+                                             swarm.agent, trajectory->clone(), 0);
+    const int n = spec.dof();  // a task-space swarm may mix joint counts
     r.u = Vector::Zero(n);
     r.tau = Vector::Zero(n);
-    if (!options.out_dir.empty()) r.log = std::make_unique<StateCsv>(options.out_dir / (spec.id + ".csv"), n);
+    if (!options.out_dir.empty()) {
+      r.log = std::make_unique<StateCsv>(options.out_dir / (spec.id + ".csv"), n, swarm.task_space() ? dim : 0);
+    }
   }
 
   control::SwarmMetrics metrics(graph);
   std::vector<ErrorSeries> series(static_cast<std::size_t>(p));
   for (int i = 0; i < p; ++i) series[static_cast<std::size_t>(i)].id = swarm.robots[static_cast<std::size_t>(i)].id;
-  std::vector<Vector> q(static_cast<std::size_t>(p), Vector::Zero(n));
-  std::vector<Vector> desired(static_cast<std::size_t>(p), Vector::Zero(n));
+  // The errors are measured in the coupling space: q, or the end-effector x in task space.
+  std::vector<Vector> y(static_cast<std::size_t>(p), Vector::Zero(dim));
+  std::vector<Vector> desired(static_cast<std::size_t>(p), Vector::Zero(dim));
   control::TrajectorySample truth = trajectory->make_sample();
   transport::DesiredMessage dmsg;
 
@@ -103,10 +107,10 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
       const agent::Measurement m{&s.q, &s.qd, &r.plant->acceleration()};
       r.agent->step(m, r.u);
       r.tau = r.plant->model().input_gain().cwiseProduct(r.u);
-      q[static_cast<std::size_t>(i)] = s.q;
+      y[static_cast<std::size_t>(i)] = r.agent->last_step().position;
       desired[static_cast<std::size_t>(i)] = truth.pos;
     }
-    metrics.add(q, desired);
+    metrics.add(y, desired);
 
     if (k % swarm.log_every == 0 || k == last_step) {
       for (int i = 0; i < p; ++i) {
@@ -114,8 +118,8 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
         if (r.log) {
           const auto& st = r.plant->state();
           const auto& rec = r.agent->last_step();
-          r.log->row(t, st.q, st.qd, r.plant->acceleration(), rec.desired_q, rec.reference_q, r.tau, metrics.last_sync(i),
-                     metrics.last_tracking(i));
+          r.log->row(t, st.q, st.qd, r.plant->acceleration(), rec.desired_q, rec.reference_q, r.tau, rec.position,
+                     metrics.last_sync(i), metrics.last_tracking(i));
         }
         auto& es = series[static_cast<std::size_t>(i)];
         es.t.push_back(t);
@@ -170,7 +174,7 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     write_summary(swarm, result, options.out_dir / "summary.json");
     if (options.plots) {
       if (gnuplot_available()) {
-        write_error_plot(series, options.out_dir / "errors.png");
+        write_error_plot(series, options.out_dir / "errors.png", swarm.units());
       } else {
         spdlog::warn("sim: gnuplot (Debian's gnuplot-nox) is missing: no errors.png");
       }
@@ -214,7 +218,8 @@ void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::f
       {"swarm", swarm.name},
       {"source", swarm.source.string()},
       {"mode", "sim"},
-      {"units", "rad"},
+      {"units", swarm.units()},  // the errors are on q [rad] or, in task space, on x [m]
+      {"coupling_space", control::to_string(swarm.coupling.space)},
       {"control_period", swarm.control_period_s},
       {"duration", swarm.duration_s},
       {"seed", swarm.seed},

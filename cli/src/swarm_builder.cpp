@@ -9,6 +9,9 @@ std::unique_ptr<plants::RigidBodyModel> make_plant(const PlantSpec& spec) {
 }
 
 std::unique_ptr<control::JointController> make_controller(const RobotSpec& robot) {
+  if (robot.controller.type == "optimal_torque") {
+    throw std::invalid_argument("optimal_torque tracks the end-effector: it runs only in a task-space swarm");
+  }
   if (robot.controller.type == "sliding_mode") {
     // Seed B's controller knows only its per-joint model (3), never the plant's full model.
     if (robot.plant.links.size() != 2) {
@@ -23,21 +26,39 @@ std::unique_ptr<control::JointController> make_controller(const RobotSpec& robot
                                                      robot.controller.acceleration);
 }
 
-std::unique_ptr<control::Trajectory> make_trajectory(const TrajectorySpec& spec, int dof) {
+std::unique_ptr<control::CoupledTracker> make_tracker(const RobotSpec& robot, control::CouplingSpace space) {
+  if (space == control::CouplingSpace::Joint) return std::make_unique<control::JointSpaceTracker>(make_controller(robot));
+  if (robot.controller.type != "optimal_torque") {
+    throw std::invalid_argument("'" + robot.controller.type + "' is a joint-space controller; a task-space swarm needs optimal_torque");
+  }
+  // As for pdplus, the controller's model is an exact copy of the simulated plant.
+  return std::make_unique<control::TaskSpaceTracker>(
+      std::make_unique<control::OptimalTorqueController>(make_plant(robot.plant), robot.controller.optimal));
+}
+
+std::unique_ptr<control::Trajectory> make_trajectory(const TrajectorySpec& spec, int dim) {
   if (spec.type == "sinusoid") {
     return std::make_unique<control::SinusoidTrajectory>(spec.offset, spec.amplitude, spec.frequency, spec.phase);
   }
   if (spec.type == "quintic") return std::make_unique<control::QuinticTrajectory>(spec.start, spec.goal, spec.move_time);
   if (spec.type == "hold") {
-    const Vector zero = Vector::Zero(dof);
+    const Vector zero = Vector::Zero(dim);
     return std::make_unique<control::SinusoidTrajectory>(spec.start, zero, zero, zero);
+  }
+  if (spec.type == "line") {
+    if (dim != 2 || spec.start.size() != 2 || spec.goal.size() != 2) {
+      throw std::invalid_argument("a line runs in the 2-D task plane");
+    }
+    return std::make_unique<control::TrapezoidalLineTrajectory>(control::Vector2(spec.start[0], spec.start[1]),
+                                                                control::Vector2(spec.goal[0], spec.goal[1]),
+                                                                spec.max_speed, spec.accel_time);
   }
   throw std::invalid_argument("unknown trajectory type '" + spec.type + "'");
 }
 
 control::CouplingGraph make_coupling_graph(const SwarmSpec& swarm) {
   const int p = static_cast<int>(swarm.robots.size());
-  const int n = swarm.dof();
+  const int n = swarm.dim();
   const auto& c = swarm.coupling;
   if (c.topology == "all-to-all") return control::CouplingGraph::all_to_all(p, c.gain);
   if (c.topology == "ring") return control::CouplingGraph::ring(p, c.gain);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -143,7 +144,8 @@ class Reader {
 
   /// A list of `size` numbers, or one number broadcast to all (when `broadcast`). size < 0: any
   /// non-empty length.
-  [[nodiscard]] Vector vector(const YAML::Node& n, const std::string& key, int size, bool broadcast = false) const {
+  [[nodiscard]] Vector vector(const YAML::Node& n, const std::string& key, int size, bool broadcast = false,
+                              const char* per = "joint") const {
     if (n.IsScalar() && broadcast && size > 0) {
       return Vector::Constant(size, number(n, key));
     }
@@ -153,7 +155,7 @@ class Reader {
                             : "expected a list of numbers");
     }
     if (size >= 0 && static_cast<int>(n.size()) != size) {
-      fail(n, key, "expected " + std::to_string(size) + " numbers (one per joint), got " + std::to_string(n.size()));
+      fail(n, key, "expected " + std::to_string(size) + " numbers (one per " + per + "), got " + std::to_string(n.size()));
     }
     if (n.size() == 0) fail(n, key, "expected a non-empty list of numbers");
     Vector v(static_cast<Eigen::Index>(n.size()));
@@ -266,10 +268,66 @@ void read_sliding_mode(const Reader& r, const YAML::Node& n, const std::string& 
   if (n["latch_handover"].IsDefined()) o.latch_handover = r.boolean(n["latch_handover"], key + ".latch_handover");
 }
 
-ControllerSpec read_controller(const Reader& r, const YAML::Node& n, const std::string& key, int dof) {
+/// Seed C's optimal torque controller (task space). Every key but the type optional; each value
+/// is checked against the controller's rule where it is read, so the error names its key.
+void read_optimal_torque(const Reader& r, const YAML::Node& n, const std::string& key, int dof, ControllerSpec& c) {
+  r.only_keys(n, key, {"type", "kp", "kv", "tau_max", "null_space", "pseudo_inverse", "singular_ratio"});
+  auto& o = c.optimal;
+  auto positive = [&](const char* name, int size, const char* per) -> std::optional<Vector> {
+    const YAML::Node v = n[name];
+    if (!v.IsDefined()) return std::nullopt;
+    const Vector x = r.vector(v, key + "." + name, size, true, per);
+    for (Eigen::Index j = 0; j < x.size(); ++j) {
+      if (x[j] <= 0.0) {
+        r.fail(v, key + "." + name, std::string(per) + " " + std::to_string(j + 1) + " has " + fmt_double(x[j]) + " (need > 0)");
+      }
+    }
+    return x;
+  };
+  if (const auto kp = positive("kp", 2, "task coordinate")) o.kp = control::Vector2((*kp)[0], (*kp)[1]);
+  if (const auto kv = positive("kv", 2, "task coordinate")) o.kv = control::Vector2((*kv)[0], (*kv)[1]);
+  if (const auto tau = positive("tau_max", dof, "joint")) o.tau_max = *tau;
+  if (const YAML::Node ns = n["null_space"]; ns.IsDefined()) {
+    const std::string nk = key + ".null_space";
+    r.only_keys(ns, nk, {"ks0", "ks1", "k0"});
+    control::NullSpaceSchedule sched;
+    sched.ks0 = r.number_or(ns, nk, "ks0", sched.ks0, 0.0, 1e9);
+    sched.ks1 = r.number_or(ns, nk, "ks1", sched.ks1, 0.0, 1e9);
+    sched.k0 = r.number_or(ns, nk, "k0", sched.k0, 0.0, 1e9);
+    if (sched.ks1 <= sched.ks0) {
+      r.fail(ns, nk, "ks1 = " + fmt_double(sched.ks1) + " must exceed ks0 = " + fmt_double(sched.ks0) + " (eq. 28 ramps k_n between them)");
+    }
+    o.null_space = sched;
+  }
+  if (n["pseudo_inverse"].IsDefined()) {
+    o.pinv.kind = r.choice(n["pseudo_inverse"], key + ".pseudo_inverse", {"damped", "moore_penrose"}) == "damped"
+                      ? control::PseudoInverseKind::DampedLeastSquares
+                      : control::PseudoInverseKind::MoorePenrose;
+  }
+  o.pinv.singular_ratio = r.number_or(n, key, "singular_ratio", o.pinv.singular_ratio, 0.0, 1.0, true);
+  if (o.pinv.singular_ratio >= 1.0) r.fail(n["singular_ratio"], key + ".singular_ratio", "must be < 1 (it is ε / σ_max)");
+}
+
+ControllerSpec read_controller(const Reader& r, const YAML::Node& n, const std::string& key, int dof,
+                               control::CouplingSpace space) {
   r.expect_map(n, key);
   ControllerSpec c;
-  c.type = r.choice(r.required(n, key, "type"), key + ".type", {"pdplus", "sliding_mode"});
+  const YAML::Node type = r.required(n, key, "type");
+  c.type = r.choice(type, key + ".type", {"pdplus", "sliding_mode", "optimal_torque"});
+  // The coupling space decides what the controller must track: refuse a mismatch here, with the
+  // reason, rather than let it fail as a size error further on.
+  if (space == control::CouplingSpace::Task && c.type != "optimal_torque") {
+    r.fail(type, key + ".type", "'" + c.type + "' tracks joint angles, but coupling.space is task: the end-effector "
+                                "reference x_ri needs a task-space controller (optimal_torque)");
+  }
+  if (space == control::CouplingSpace::Joint && c.type == "optimal_torque") {
+    r.fail(type, key + ".type", "optimal_torque tracks the end-effector, but the swarm couples joint angles: set "
+                                "coupling.space: task, or use pdplus or sliding_mode");
+  }
+  if (c.type == "optimal_torque") {
+    read_optimal_torque(r, n, key, dof, c);
+    return c;
+  }
   if (c.type == "sliding_mode") {
     read_sliding_mode(r, n, key, dof, c);
     return c;
@@ -322,33 +380,45 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
     const auto [pn, pk] = section("plant");
     robot.plant = read_plant(r, pn, pk);
     const int dof = static_cast<int>(robot.plant.links.size());
-    if (!s.robots.empty() && dof != s.dof()) {
+    // In task space robots couple on the end-effector, so their joint counts may differ.
+    if (!s.robots.empty() && dof != s.dof() && !s.task_space()) {
       r.fail(pn, pk, "has " + std::to_string(dof) + " joints but robots[0] has " + std::to_string(s.dof()) +
-                         ": a joint-space swarm couples robots with the same number of joints");
+                         ": a joint-space swarm couples robots with the same number of joints (coupling.space: task "
+                         "couples end-effectors and allows mixed arms)");
     }
     const auto [cn, ck] = section("controller");
-    robot.controller = read_controller(r, cn, ck, dof);
+    robot.controller = read_controller(r, cn, ck, dof, s.coupling.space);
     const auto [in, ik] = section("initial");
     r.only_keys(in, ik, {"q", "qd"});
     robot.q0 = r.vector(r.required(in, ik, "q"), ik + ".q", dof, true);
     robot.qd0 = in["qd"].IsDefined() ? r.vector(in["qd"], ik + ".qd", dof, true) : Vector::Zero(dof);
-    r.check(cn, ck, [&] { (void)make_controller(robot); });
+    r.check(cn, ck, [&] { (void)make_tracker(robot, s.coupling.space); });
     s.robots.push_back(std::move(robot));
   }
+}
+
+/// coupling.space, read before the robots: it decides which controllers and joint counts they may have.
+control::CouplingSpace read_space(const Reader& r, const YAML::Node& root) {
+  const YAML::Node n = r.required(root, "", "coupling");
+  r.expect_map(n, "coupling");
+  if (!n["space"].IsDefined()) return control::CouplingSpace::Joint;
+  return r.choice(n["space"], "coupling.space", {"joint", "task"}) == "task" ? control::CouplingSpace::Task
+                                                                            : control::CouplingSpace::Joint;
 }
 
 void read_coupling(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node n = r.required(root, "", "coupling");
   const std::string key = "coupling";
-  r.only_keys(n, key, {"topology", "gain", "center", "edges", "missing_peer"});
+  r.only_keys(n, key, {"space", "topology", "gain", "center", "edges", "missing_peer"});
   auto& c = s.coupling;
-  const int dof = s.dof();
+  const int dof = s.dim();
+  const char* per = s.task_space() ? "task coordinate" : "joint";
   c.topology = r.choice(r.required(n, key, "topology"), key + ".topology", {"all-to-all", "ring", "star", "explicit", "none"});
   auto check_gain = [&](const YAML::Node& g, const std::string& gk) {
-    Vector v = r.vector(g, gk, dof, true);
+    Vector v = r.vector(g, gk, dof, true, per);
     for (int j = 0; j < dof; ++j) {
       if (v[j] <= 0.0) {
-        r.fail(g, gk, "coupling gains K_ij must be positive definite: joint " + std::to_string(j + 1) + " has " +
+        r.fail(g, gk, "coupling gains K_ij must be positive definite: " + std::string(per) + " " + std::to_string(j + 1) + " has " +
                           fmt_double(v[j]) + " (need > 0; leave the edge out for no coupling)");
       }
     }
@@ -393,37 +463,50 @@ void read_coupling(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   r.check(n, key, [&] { make_coupling_graph(s).validate(); });
 }
 
-TrajectorySpec read_trajectory_node(const Reader& r, const YAML::Node& n, int dof) {
+TrajectorySpec read_trajectory_node(const Reader& r, const YAML::Node& n, control::CouplingSpace space, int dof) {
   const std::string key = "trajectory";
   TrajectorySpec t;
+  const char* per = space == control::CouplingSpace::Task ? "task coordinate" : "joint";
   r.expect_map(n, key);
-  t.type = r.choice(r.required(n, key, "type"), key + ".type", {"sinusoid", "quintic", "hold"});
-  if (t.type == "sinusoid") {
+  const YAML::Node type = r.required(n, key, "type");
+  t.type = r.choice(type, key + ".type", {"sinusoid", "quintic", "hold", "line"});
+  if (t.type == "line") {
+    // A straight line with a trapezoidal speed is an end-effector path (seed C); in joint space
+    // it would silently mean something else.
+    if (space != control::CouplingSpace::Task) {
+      r.fail(type, key + ".type", "line is a task-space path of the end-effector: it needs coupling.space: task");
+    }
+    r.only_keys(n, key, {"type", "start", "goal", "max_speed", "accel_time"});
+    t.start = r.vector(r.required(n, key, "start"), key + ".start", 2, false, "task coordinate");
+    t.goal = r.vector(r.required(n, key, "goal"), key + ".goal", 2, false, "task coordinate");
+    t.max_speed = r.number(r.required(n, key, "max_speed"), key + ".max_speed", 0.0, 1e3, true);
+    t.accel_time = r.number(r.required(n, key, "accel_time"), key + ".accel_time", 0.0, 1e6, true);
+  } else if (t.type == "sinusoid") {
     r.only_keys(n, key, {"type", "offset", "amplitude", "frequency", "phase"});
-    t.offset = n["offset"].IsDefined() ? r.vector(n["offset"], key + ".offset", dof, true) : Vector::Zero(dof);
-    t.amplitude = r.vector(r.required(n, key, "amplitude"), key + ".amplitude", dof, true);
-    t.frequency = r.vector(r.required(n, key, "frequency"), key + ".frequency", dof, true);
+    t.offset = n["offset"].IsDefined() ? r.vector(n["offset"], key + ".offset", dof, true, per) : Vector::Zero(dof);
+    t.amplitude = r.vector(r.required(n, key, "amplitude"), key + ".amplitude", dof, true, per);
+    t.frequency = r.vector(r.required(n, key, "frequency"), key + ".frequency", dof, true, per);
     for (int j = 0; j < dof; ++j) {
       if (t.frequency[j] < 0.0) {
         r.fail(n["frequency"], key + ".frequency", "joint " + std::to_string(j + 1) + ": " + fmt_double(t.frequency[j]) + " Hz must be >= 0");
       }
     }
-    t.phase = n["phase"].IsDefined() ? r.vector(n["phase"], key + ".phase", dof, true) : Vector::Zero(dof);
+    t.phase = n["phase"].IsDefined() ? r.vector(n["phase"], key + ".phase", dof, true, per) : Vector::Zero(dof);
   } else if (t.type == "quintic") {
     r.only_keys(n, key, {"type", "start", "goal", "move_time"});
-    t.start = r.vector(r.required(n, key, "start"), key + ".start", dof, true);
-    t.goal = r.vector(r.required(n, key, "goal"), key + ".goal", dof, true);
+    t.start = r.vector(r.required(n, key, "start"), key + ".start", dof, true, per);
+    t.goal = r.vector(r.required(n, key, "goal"), key + ".goal", dof, true, per);
     t.move_time = r.number(r.required(n, key, "move_time"), key + ".move_time", 0.0, 1e6, true);
   } else {
     r.only_keys(n, key, {"type", "start"});
-    t.start = r.vector(r.required(n, key, "start"), key + ".start", dof, true);
+    t.start = r.vector(r.required(n, key, "start"), key + ".start", dof, true, per);
   }
   r.check(n, key, [&] { (void)make_trajectory(t, dof); });
   return t;
 }
 
 void read_trajectory(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
-  s.trajectory = read_trajectory_node(r, r.required(root, "", "trajectory"), s.dof());
+  s.trajectory = read_trajectory_node(r, r.required(root, "", "trajectory"), s.coupling.space, s.dim());
 }
 
 void read_dds(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
@@ -556,6 +639,7 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   }
   if (root["seed"].IsDefined()) s.seed = static_cast<std::uint64_t>(r.integer(root["seed"], "seed", 0, 1L << 62));
   if (root["log_every"].IsDefined()) s.log_every = static_cast<int>(r.integer(root["log_every"], "log_every", 1, 1000000));
+  s.coupling.space = read_space(r, root);
   read_robots(r, root, s);
   read_coupling(r, root, s);
   read_trajectory(r, root, s);
@@ -597,6 +681,11 @@ std::string trajectory_to_yaml(const TrajectorySpec& t) {
     vec("start", t.start);
     vec("goal", t.goal);
     out << YAML::Key << "move_time" << YAML::Value << t.move_time;
+  } else if (t.type == "line") {
+    vec("start", t.start);
+    vec("goal", t.goal);
+    out << YAML::Key << "max_speed" << YAML::Value << t.max_speed;
+    out << YAML::Key << "accel_time" << YAML::Value << t.accel_time;
   } else {
     vec("start", t.start);
   }
@@ -604,14 +693,15 @@ std::string trajectory_to_yaml(const TrajectorySpec& t) {
   return out.c_str();
 }
 
-TrajectorySpec parse_trajectory_yaml(const std::string& text, int dof, const std::string& source_name) {
+TrajectorySpec parse_trajectory_yaml(const std::string& text, control::CouplingSpace space, int dim,
+                                     const std::string& source_name) {
   YAML::Node n;
   try {
     n = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw SwarmFileError(source_name, e.mark.line + 1, e.mark.column + 1, "", "not valid YAML: " + e.msg);
   }
-  return read_trajectory_node(Reader(source_name), n, dof);
+  return read_trajectory_node(Reader(source_name), n, space, dim);
 }
 
 SwarmSpec load_swarm_file(const std::filesystem::path& path) {

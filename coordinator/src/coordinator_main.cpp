@@ -57,7 +57,7 @@ int run(const Args& a) {
   if (a.lease) spec.dds.lease_s = *a.lease;
   if (a.ready_timeout) spec.runtime.ready_timeout_s = *a.ready_timeout;
   const auto graph = rs::cli::make_coupling_graph(spec);
-  const int n = spec.dof();
+  const int n = spec.dim();  // q_d, or x_d in a task-space swarm
   auto channel = rs::transport::make_fastdds_coordinator(rs::cli::dds_config(spec));
   spdlog::info("coordinator: pid {}, swarm '{}' ({} robots) on DDS domain {}", ::getpid(), spec.name,
                spec.robots.size(), spec.dds.domain);

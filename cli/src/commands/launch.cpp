@@ -130,12 +130,16 @@ bool supervise(std::vector<Child>& children, const fs::path& out, double timeout
 /// Reads every agent's CSV and JSON, recomputes the swarm's errors on the common time grid and
 /// writes summary.json (the fields of `robosync sim` plus the per-process ones) and errors.png.
 json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>& children, bool plots) {
-  const int n = spec.dof();
+  const int dim = spec.dim();
   const std::size_t p = spec.robots.size();
   std::vector<StateLog> logs;
   std::vector<json> reports;
   for (const auto& r : spec.robots) {
-    logs.push_back(read_state_csv(out / (r.id + ".csv"), n));
+    logs.push_back(read_state_csv(out / (r.id + ".csv"), r.dof()));
+    if (logs.back().task_space() != spec.task_space()) {
+      throw std::runtime_error("launch: " + (out / (r.id + ".csv")).string() + " is not a " +
+                               control::to_string(spec.coupling.space) + "-space log");
+    }
     std::ifstream in(out / (r.id + ".json"));
     reports.push_back(in ? json::parse(in) : json::object());
   }
@@ -147,7 +151,7 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
   }
   const auto graph = make_coupling_graph(spec);
   control::SwarmMetrics metrics(graph);
-  const auto trajectory = make_trajectory(spec.trajectory, n);
+  const auto trajectory = make_trajectory(spec.trajectory, dim);
   auto truth = trajectory->make_sample();
   std::vector<Vector> q(p), desired(p);
   std::vector<ErrorSeries> series(p);
@@ -160,7 +164,9 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
     const double t = static_cast<double>(step) * T;
     trajectory->evaluate(t, truth);
     for (std::size_t i = 0; i < p; ++i) {
-      q[i] = logs[i].q[row_of[i].at(step)];
+      // The errors are in the coupling space: the end-effector x in a task-space swarm.
+      const std::size_t row = row_of[i].at(step);
+      q[i] = spec.task_space() ? logs[i].x[row] : logs[i].q[row];
       desired[i] = truth.pos;
     }
     metrics.add(q, desired);
@@ -196,7 +202,8 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
   json summary = {{"swarm", spec.name},
                   {"source", spec.source.string()},
                   {"mode", "launch"},
-                  {"units", "rad"},
+                  {"units", spec.units()},
+                  {"coupling_space", control::to_string(spec.coupling.space)},
                   {"control_period", spec.control_period_s},
                   {"duration", spec.duration_s},
                   {"dds_domain", spec.dds.domain},
@@ -207,7 +214,7 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
                   {"diverged", !std::isfinite(max_sync) || !std::isfinite(max_track)},
                   {"robots", robots}};
   std::ofstream(out / "summary.json") << summary.dump(2) << '\n';
-  if (plots && gnuplot_available()) write_error_plot(series, out / "errors.png");
+  if (plots && gnuplot_available()) write_error_plot(series, out / "errors.png", spec.units());
   return summary;
 }
 

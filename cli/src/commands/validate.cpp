@@ -2,11 +2,26 @@
 
 #include <iostream>
 #include <memory>
+#include <set>
+#include <string>
 
 #include "commands.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 
 namespace robosync::cli::commands {
+
+namespace {
+
+/// "2" for a uniform swarm, "2/3" for a task-space swarm mixing arms.
+std::string joints(const SwarmSpec& s) {
+  std::set<int> counts;
+  for (const auto& r : s.robots) counts.insert(r.dof());
+  std::string out;
+  for (const int n : counts) out += (out.empty() ? "" : "/") + std::to_string(n);
+  return out;
+}
+
+}  // namespace
 
 void add_validate(CLI::App& app, Result& result) {
   auto file = std::make_shared<std::string>();
@@ -16,9 +31,9 @@ void add_validate(CLI::App& app, Result& result) {
     const SwarmSpec s = load_swarm_file(*file);
     const auto graph = make_coupling_graph(s);
     std::cout << fmt::format(
-        "{}: swarm '{}' is valid: {} robots with {} joints, {} coupling ({} directed edges, cond(M_c) = {:.3g}), "
-        "{} trajectory, {} s at {} s period\n",
-        *file, s.name, s.robots.size(), s.dof(), s.coupling.topology, graph.edges().size(), graph.condition_number(),
+        "{}: swarm '{}' is valid: {} robots with {} joints, {}-space {} coupling ({} directed edges, cond(M_c) = "
+        "{:.3g}), {} trajectory, {} s at {} s period\n",
+        *file, s.name, s.robots.size(), joints(s), control::to_string(s.coupling.space), s.coupling.topology, graph.edges().size(), graph.condition_number(),
         s.trajectory.type, s.duration_s, s.control_period_s);
     result.exit_code = 0;
   });

@@ -13,29 +13,40 @@ namespace robosync::cli {
 
 using Vector = Eigen::VectorXd;
 
-/// DIR/<robot id>.csv: t, then per joint q, dq, ddq, qdes, qref, tau, then sync_error and
-/// tracking_error. Buffered: rows reach the disk in blocks and on destruction.
+/// DIR/<robot id>.csv: t, then per joint q, dq, ddq, qdes, qref, tau; in a task-space swarm then
+/// x1, x2, xdes1, xdes2, xref1, xref2 (end-effector, x_d, x_ri in metres; qdes and qref are
+/// "nan" there: no joint-space reference exists); then sync_error and tracking_error (in the
+/// coupling space's units). Buffered: rows reach the disk in blocks and on destruction.
 class StateCsv {
  public:
-  StateCsv(const std::filesystem::path& file, int joints);
-  void row(double t, const Vector& q, const Vector& qd, const Vector& qdd, const Vector& qdes, const Vector& qref,
-           const Vector& tau, double sync_error, double tracking_error);
+  /// `task_dim`: 0 for a joint-space swarm, 2 for a task-space one.
+  StateCsv(const std::filesystem::path& file, int joints, int task_dim = 0);
+  /// `desired`, `reference` and `position` are in the coupling space (Agent's StepRecord):
+  /// q_d, q_ri (and q) in joint space, x_d, x_ri, x in task space.
+  void row(double t, const Vector& q, const Vector& qd, const Vector& qdd, const Vector& desired,
+           const Vector& reference, const Vector& tau, const Vector& position, double sync_error,
+           double tracking_error);
   void flush() { out_.flush(); }
 
  private:
   fmt::ostream out_;
+  int task_dim_;
 };
 
 /// A robot's CSV read back: the columns `launch` needs to recompute swarm errors.
 struct StateLog {
   std::vector<double> t;
   std::vector<Vector> q;
-  std::vector<Vector> qdes;
+  std::vector<Vector> qdes;  ///< NaN in a task-space CSV
+  std::vector<Vector> x;     ///< task-space CSV only (else empty)
+  std::vector<Vector> xdes;  ///< task-space CSV only (else empty)
   std::vector<double> sync_error;
   std::vector<double> tracking_error;
+  [[nodiscard]] bool task_space() const noexcept { return !x.empty(); }
 };
 
-/// Throws std::runtime_error naming the file and line when it is not a robosync state CSV.
+/// Reads either layout (the header says which). Throws std::runtime_error naming the file and
+/// line when it is not a robosync state CSV of a `joints`-joint arm.
 [[nodiscard]] StateLog read_state_csv(const std::filesystem::path& file, int joints);
 
 /// The logged error series of one robot, for the figure.
@@ -45,6 +56,8 @@ struct ErrorSeries {
 };
 
 /// DIR/errors.png: sync and tracking error against time, one curve per robot, log scale.
-void write_error_plot(const std::vector<ErrorSeries>& series, const std::filesystem::path& png);
+/// `units`: "rad" (joint space: errors on q) or "m" (task space: errors on x).
+void write_error_plot(const std::vector<ErrorSeries>& series, const std::filesystem::path& png,
+                      const std::string& units = "rad");
 
 }  // namespace robosync::cli

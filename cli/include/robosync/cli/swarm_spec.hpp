@@ -11,8 +11,10 @@
 
 #include "robosync/agent/agent.hpp"
 #include "robosync/control/coupling.hpp"
+#include "robosync/control/optimal_torque.hpp"
 #include "robosync/control/pd_plus.hpp"
 #include "robosync/control/sliding_mode.hpp"
+#include "robosync/control/tracker.hpp"
 #include "robosync/control/trajectory.hpp"
 #include "robosync/plants/planar_arm.hpp"
 #include "robosync/transport/sim_transport.hpp"
@@ -45,11 +47,12 @@ struct PlantSpec {
 };
 
 struct ControllerSpec {
-  std::string type = "pdplus";  ///< pdplus | sliding_mode
+  std::string type = "pdplus";  ///< pdplus | sliding_mode (joint space) | optimal_torque (task space)
   Vector kp;                    ///< pdplus
   Vector kd;                    ///< pdplus
   control::AccelerationSource acceleration = control::AccelerationSource::Implicit;  ///< pdplus
   control::SlidingModeOptions sliding;  ///< sliding_mode (seed B; 2 joints)
+  control::OptimalTorqueParams optimal;  ///< optimal_torque (seed C; task space, any n >= 2)
 };
 
 struct RobotSpec {
@@ -58,11 +61,16 @@ struct RobotSpec {
   ControllerSpec controller;
   Vector q0;
   Vector qd0;
+
+  [[nodiscard]] int dof() const { return static_cast<int>(q0.size()); }
 };
 
 struct CouplingSpec {
+  /// What is coupled and tracked: joint angles q (every robot the same joints), or the planar
+  /// end-effector x (2 coordinates; robots may have different joint counts).
+  control::CouplingSpace space = control::CouplingSpace::Joint;
   std::string topology = "all-to-all";  ///< all-to-all | ring | star | explicit | none
-  Vector gain;                          ///< per joint (all-to-all, ring, star)
+  Vector gain;                          ///< per coupled coordinate (all-to-all, ring, star)
   std::string center;                   ///< star
   struct Edge {
     std::string robot;
@@ -73,11 +81,14 @@ struct CouplingSpec {
   control::MissingPeerPolicy missing_peer = control::MissingPeerPolicy::Drop;
 };
 
+/// The desired trajectory, in the coupling space (q_d, or x_d in metres in a task-space swarm).
 struct TrajectorySpec {
-  std::string type = "sinusoid";  ///< sinusoid | quintic | hold
+  std::string type = "sinusoid";  ///< sinusoid | quintic | hold | line (task space only)
   Vector offset, amplitude, frequency, phase;  ///< sinusoid
-  Vector start, goal;                          ///< quintic (start, goal), hold (start)
+  Vector start, goal;                          ///< quintic, line (start, goal), hold (start)
   double move_time = 1.0;                      ///< quintic
+  double max_speed = 0.1;                      ///< line [m/s]
+  double accel_time = 0.5;                     ///< line [s]
 };
 
 struct LinkOverride {
@@ -142,7 +153,14 @@ struct SwarmSpec {
   RealtimeSpec realtime;
   RuntimeSpec runtime;
 
+  /// Joints of robots[0]: every robot's in a joint-space swarm; in a task-space swarm they may
+  /// differ (use RobotSpec::dof()).
   [[nodiscard]] int dof() const { return robots.empty() ? 0 : static_cast<int>(robots.front().q0.size()); }
+  /// Size of the coupled coordinates: gains, the trajectory and the errors have this many.
+  [[nodiscard]] int dim() const { return coupling.space == control::CouplingSpace::Task ? 2 : dof(); }
+  [[nodiscard]] bool task_space() const { return coupling.space == control::CouplingSpace::Task; }
+  /// The unit of the coupled coordinates, as summary.json reports it: "rad" or "m".
+  [[nodiscard]] const char* units() const { return task_space() ? "m" : "rad"; }
   [[nodiscard]] int index_of(const std::string& id) const;  ///< -1 when absent
 };
 
@@ -154,13 +172,20 @@ struct SwarmSpec {
 
 /// The trajectory as the YAML mapping of a swarm file's `trajectory:` (what the coordinator sends).
 [[nodiscard]] std::string trajectory_to_yaml(const TrajectorySpec& spec);
-/// Parses such a mapping back; throws SwarmFileError naming `source_name`.
-[[nodiscard]] TrajectorySpec parse_trajectory_yaml(const std::string& text, int dof, const std::string& source_name);
+/// Parses such a mapping back for a swarm coupled in `space` with `dim` coordinates; throws
+/// SwarmFileError naming `source_name`.
+[[nodiscard]] TrajectorySpec parse_trajectory_yaml(const std::string& text, control::CouplingSpace space, int dim,
+                                                   const std::string& source_name);
 
 // Builders: the spec was validated, so these only throw on programming errors.
 [[nodiscard]] std::unique_ptr<plants::RigidBodyModel> make_plant(const PlantSpec& spec);
+/// A joint-space controller (pdplus, sliding_mode).
 [[nodiscard]] std::unique_ptr<control::JointController> make_controller(const RobotSpec& robot);
-[[nodiscard]] std::unique_ptr<control::Trajectory> make_trajectory(const TrajectorySpec& spec, int dof);
+/// What the robot's agent runs in a swarm coupled in `space`: a joint-space controller wrapped in
+/// a JointSpaceTracker, or optimal_torque in a TaskSpaceTracker.
+[[nodiscard]] std::unique_ptr<control::CoupledTracker> make_tracker(const RobotSpec& robot, control::CouplingSpace space);
+/// `dim` is the size of the coupled coordinates (SwarmSpec::dim()).
+[[nodiscard]] std::unique_ptr<control::Trajectory> make_trajectory(const TrajectorySpec& spec, int dim);
 [[nodiscard]] control::CouplingGraph make_coupling_graph(const SwarmSpec& swarm);
 
 }  // namespace robosync::cli
