@@ -29,22 +29,22 @@ int run(const SimArgs& a) {
   opt.out_dir = a.out;
   opt.plots = !a.no_plots;
   if (!a.quiet) {
-    opt.progress = [](double t, double total, double sync) {
-      spdlog::info("sim: {:3.0f} %  t = {:.2f} s of {:.2f} s  swarm sync error {:.3e} rad", 100.0 * t / total, t, total,
-                   sync);
+    opt.progress = [units = s.units()](double t, double total, double sync) {
+      spdlog::info("sim: {:3.0f} %  t = {:.2f} s of {:.2f} s  swarm sync error {:.3e} {}", 100.0 * t / total, t, total,
+                   sync, units);
     };
   }
   spdlog::info("sim: swarm '{}' from {}: {} robots, {} s at {} s period, seed {}", s.name, a.file, s.robots.size(),
                s.duration_s, s.control_period_s, s.seed);
   const auto r = run_simulation(s, opt);
   for (const auto& rr : r.robots) {
-    spdlog::info("sim: {:>12}  final sync {:.3e}  final tracking {:.3e}  max sync {:.3e} rad", rr.id, rr.sync.final,
-                 rr.tracking.final, rr.sync.max);
+    spdlog::info("sim: {:>12}  final sync {:.3e}  final tracking {:.3e}  max sync {:.3e} {}", rr.id, rr.sync.final,
+                 rr.tracking.final, rr.sync.max, s.units());
   }
-  spdlog::info("sim: {} steps in {:.2f} s wall ({:.0f}x real time); max final sync error {:.3e} rad, max final "
-               "tracking error {:.3e} rad",
-               r.steps, r.wall_s, r.simulated_s / std::max(r.wall_s, 1e-9), r.max_final_sync_error,
-               r.max_final_tracking_error);
+  spdlog::info("sim: {} steps in {:.2f} s wall ({:.0f}x real time); max final sync error {:.3e} {}, max final "
+               "tracking error {:.3e} {}",
+               r.steps, r.wall_s, r.simulated_s / std::max(r.wall_s, 1e-9), r.max_final_sync_error, s.units(),
+               r.max_final_tracking_error, s.units());
   std::cout << "results: " << std::filesystem::absolute(a.out).string() << " (summary.json, errors.png and one CSV per robot)\n";
   if (r.diverged) {
     spdlog::error("sim: the swarm diverged: {}'s state went non-finite at t = {:.3f} s; the run stopped there",
