@@ -147,6 +147,7 @@ TEST(SwarmLoader, MixedJointCountsAreRefused) {
   } catch (const SwarmFileError& e) {
     EXPECT_EQ(e.key(), "robots[1].plant");
     EXPECT_NE(e.reason().find("has 3 joints but robots[0] has 2"), std::string::npos) << e.what();
+    EXPECT_NE(e.reason().find("coupling.space: task"), std::string::npos) << "says how to mix arms: " << e.what();
   }
 }
 
