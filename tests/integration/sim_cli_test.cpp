@@ -200,8 +200,37 @@ TEST_P(EveryConfig, RunsAndSynchronizes) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto s = summary(out);
   EXPECT_FALSE(s["diverged"].get<bool>());
-  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3);
-  EXPECT_LT(s["max_final_tracking_error"].get<double>(), 1e-2);
+  // The bounds are in the swarm's units: radians on q for joint-space swarms, metres on the
+  // end-effector x for task-space ones. The same numbers serve both: for arms of 0.4–0.7 m,
+  // 1 mrad of joint error moves the end-effector by about 0.5 mm, so 1e-3 m and 1e-2 m are no
+  // looser than the joint-space bounds (docs/task-space.md).
+  const auto units = s["units"].get<std::string>();
+  EXPECT_TRUE(units == "rad" || units == "m") << units;
+  EXPECT_EQ(units == "m", s["coupling_space"] == "task");
+  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3) << units;
+  EXPECT_LT(s["max_final_tracking_error"].get<double>(), 1e-2) << units;
+}
+
+TEST(SimCli, AMixedTaskSpaceSwarmSynchronizesItsEndEffectors) {
+  const auto out = fresh_dir("mixed");
+  const auto r = run("sim -q " + (source_dir() / "config/mixed-task-space.yaml").string() + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = summary(out);
+  EXPECT_EQ(s["units"], "m");
+  // Two SCARA and two redundant arms whose end-effectors start 5–16 cm apart meet within a
+  // micrometre (measured: ~1e-11 m at 4 s).
+  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-6);
+  EXPECT_LT(s["max_final_tracking_error"].get<double>(), 1e-6);
+  for (const char* id : {"scara1", "scara2", "redundant1", "redundant2"}) {
+    EXPECT_GT(s["robots"][id]["max_sync_error"].get<double>(), 0.05) << id;
+    EXPECT_EQ(s["robots"][id]["dropped"]["dimension"].get<int>(), 0) << id;
+  }
+  std::ifstream csv(out / "redundant1.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_NE(header.find(",q3,"), std::string::npos) << header;
+  EXPECT_NE(header.find(",tau3,x1,x2,xdes1,xdes2,xref1,xref2,sync_error,tracking_error"), std::string::npos) << header;
+  fs::remove_all(out);
 }
 
 std::vector<std::string> configs() {

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include "robosync/agent/agent.hpp"
+#include "robosync/control/optimal_torque.hpp"
 #include "robosync/control/pd_plus.hpp"
+#include "robosync/control/tracker.hpp"
 #include "robosync/plants/planar_arm.hpp"
 #include "robosync/plants/simulator.hpp"
 #include "robosync/transport/sim_transport.hpp"
@@ -70,6 +72,73 @@ TEST(AgentStep, AllocatesNothingOnceWarmedUp) {
 
   EXPECT_EQ(after - before, 0) << "allocations in 2500 control periods of 3 agents";
   EXPECT_GT(agents[0]->counters().samples_accepted, 2000U);  // the loop really exchanged samples
+}
+
+TEST(AgentStep, ATaskSpaceMixedSwarmAllocatesNothingOnceWarmedUp) {
+  // Two SCARA arms and a redundant arm coupled on their end-effectors: peers' q of another size,
+  // x validation, the task-space reference and the optimal torque controller.
+  transport::SimNetwork net(1, 0.1, transport::LinkImpairment{0.002, 0.001, 0.05, true});
+  transport::ManualClock clock;
+  const std::vector<std::string> ids{"s1", "s2", "r1"};
+  const std::vector<Vector> q0{Eigen::Vector2d(0.0, 1.6), Eigen::Vector2d(-0.3, 1.9), Eigen::Vector3d(-1.19, 2.045, 0.345)};
+  std::vector<std::unique_ptr<transport::Transport>> eps;
+  std::vector<std::unique_ptr<Agent>> agents;
+  std::vector<std::unique_ptr<plants::PlantSimulator>> plants_;
+  std::vector<Vector> u;
+  control::TrapezoidalLineTrajectory traj(control::Vector2(0.30, 0.10), control::Vector2(0.20, -0.20), 0.2, 0.3);
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    std::vector<std::string> peers;
+    for (const auto& id : ids) {
+      if (id != ids[i]) peers.push_back(id);
+    }
+    eps.push_back(net.connect(ids[i], peers));
+    const plants::PlanarArm model = q0[i].size() == 2 ? plants::make_seed_b_scara() : plants::make_seed_c_redundant_arm();
+    control::OptimalTorqueParams p;
+    p.kp = control::Vector2(900, 900);
+    p.kv = control::Vector2(60, 60);
+    p.tau_max = Vector::Constant(q0[i].size(), 100.0);
+    p.null_space = control::NullSpaceSchedule{0.0, 1e-4, 20.0};
+    auto tracker = std::make_unique<control::TaskSpaceTracker>(
+        std::make_unique<control::OptimalTorqueController>(std::make_unique<plants::PlanarArm>(model), p));
+    agents.push_back(std::make_unique<Agent>(clock, *eps.back(), std::move(tracker),
+                                             std::vector<Vector>(2, Vector::Constant(2, 0.5)), AgentOptions{},
+                                             traj.clone(), 0));
+    plants_.push_back(std::make_unique<plants::PlantSimulator>(
+        std::make_unique<plants::PlanarArm>(model), plants::JointState{q0[i], Vector::Zero(q0[i].size())}, 2));
+    u.push_back(Vector::Zero(q0[i].size()));
+  }
+  auto sample = traj.make_sample();
+  transport::DesiredMessage d;
+  d.q = d.qd = d.qdd = Vector::Zero(2);
+  auto period = [&](long k) {
+    const transport::TimeNs now = k * 1'000'000;
+    clock.set(now);
+    traj.evaluate(transport::to_seconds(now), sample);
+    d.sequence = static_cast<std::uint64_t>(k + 1);
+    d.source_time = now;
+    d.q = sample.pos;
+    d.qd = sample.vel;
+    d.qdd = sample.acc;
+    net.coordinator().publish_desired(d);
+    net.deliver_until(now);
+    for (std::size_t i = 0; i < agents.size(); ++i) {
+      const auto& s = plants_[i]->state();
+      agents[i]->step(Measurement{&s.q, &s.qd, &plants_[i]->acceleration()}, u[i]);
+      plants_[i]->advance(u[i], 0.001);
+    }
+  };
+  for (long k = 0; k < 500; ++k) period(k);
+
+  const long before = robosync::testing::allocation_count();
+  for (long k = 500; k < 3000; ++k) period(k);
+  const long after = robosync::testing::allocation_count();
+
+  EXPECT_EQ(after - before, 0) << "allocations in 2500 control periods of 3 task-space agents";
+  for (const auto& a : agents) {
+    EXPECT_GT(a->counters().samples_accepted, 2000U);
+    EXPECT_EQ(a->counters().dropped_dimension, 0U);
+    EXPECT_EQ(a->counters().controller_faults, 0U);
+  }
 }
 
 TEST(AllocationCounter, SeesAnAllocation) {
