@@ -260,12 +260,13 @@ int run(const LaunchArgs& a) {
   const json s = merge(spec, out, children, !a.no_plots);
   for (const auto& r : spec.robots) {
     const auto& j = s["robots"][r.id];
-    spdlog::info("launch: {:>12}  final sync {:.3e}  final tracking {:.3e} rad  overruns {}  peer age p99 {} us", r.id,
-                 j["final_sync_error"].get<double>(), j["final_tracking_error"].get<double>(),
+    spdlog::info("launch: {:>12}  final sync {:.3e}  final tracking {:.3e} {}  overruns {}  peer age p99 {} us", r.id,
+                 j["final_sync_error"].get<double>(), j["final_tracking_error"].get<double>(), spec.units(),
                  j.value("overruns", 0), j["peer_age_us"].value("p99", 0.0));
   }
-  spdlog::info("launch: max final sync error {:.3e} rad, max final tracking error {:.3e} rad",
-               s["max_final_sync_error"].get<double>(), s["max_final_tracking_error"].get<double>());
+  spdlog::info("launch: max final sync error {:.3e} {}, max final tracking error {:.3e} {}",
+               s["max_final_sync_error"].get<double>(), spec.units(), s["max_final_tracking_error"].get<double>(),
+               spec.units());
   std::cout << "results: " << out.string() << " (summary.json, errors.png, and per robot <id>.csv, <id>.json, <id>.log)\n";
   return 0;
 }
