@@ -22,6 +22,38 @@ plants::PlanarArm arm() {
                            plants::Plane::Vertical);
 }
 
+/// Warms a swarm up for 500 control periods (in-flight pools reach their steady size), then
+/// counts the allocations of 2500 more: stream the desired sample, deliver, step every agent,
+/// advance every plant.
+long allocations_after_warm_up(transport::SimNetwork& net, transport::ManualClock& clock, const control::Trajectory& traj,
+                               std::vector<std::unique_ptr<Agent>>& agents,
+                               std::vector<std::unique_ptr<plants::PlantSimulator>>& plants_, std::vector<Vector>& u) {
+  auto sample = traj.make_sample();
+  transport::DesiredMessage d;
+  d.q = d.qd = d.qdd = Vector::Zero(traj.dim());
+  auto period = [&](long k) {
+    const transport::TimeNs now = k * 1'000'000;
+    clock.set(now);
+    traj.evaluate(transport::to_seconds(now), sample);
+    d.sequence = static_cast<std::uint64_t>(k + 1);
+    d.source_time = now;
+    d.q = sample.pos;
+    d.qd = sample.vel;
+    d.qdd = sample.acc;
+    net.coordinator().publish_desired(d);
+    net.deliver_until(now);
+    for (std::size_t i = 0; i < agents.size(); ++i) {
+      const auto& s = plants_[i]->state();
+      agents[i]->step(Measurement{&s.q, &s.qd, &plants_[i]->acceleration()}, u[i]);
+      plants_[i]->advance(u[i], 0.001);
+    }
+  };
+  for (long k = 0; k < 500; ++k) period(k);
+  const long before = robosync::testing::allocation_count();
+  for (long k = 500; k < 3000; ++k) period(k);
+  return robosync::testing::allocation_count() - before;
+}
+
 TEST(AgentStep, AllocatesNothingOnceWarmedUp) {
   transport::SimNetwork net(1, 0.1, transport::LinkImpairment{0.002, 0.001, 0.05, true});
   transport::ManualClock clock;
@@ -43,34 +75,9 @@ TEST(AgentStep, AllocatesNothingOnceWarmedUp) {
     plants_.push_back(std::make_unique<plants::PlantSimulator>(
         std::make_unique<plants::PlanarArm>(arm()), plants::JointState{Vector::Constant(2, 0.1 * static_cast<double>(i)), Vector::Zero(2)}, 2));
   }
-  auto sample = traj.make_sample();
-  transport::DesiredMessage d;
-  d.q = d.qd = d.qdd = Vector::Zero(2);
-  Vector u = Vector::Zero(2);
-  auto period = [&](long k) {
-    const transport::TimeNs now = k * 1'000'000;
-    clock.set(now);
-    traj.evaluate(transport::to_seconds(now), sample);
-    d.sequence = static_cast<std::uint64_t>(k + 1);
-    d.source_time = now;
-    d.q = sample.pos;
-    d.qd = sample.vel;
-    d.qdd = sample.acc;
-    net.coordinator().publish_desired(d);
-    net.deliver_until(now);
-    for (std::size_t i = 0; i < agents.size(); ++i) {
-      const auto& s = plants_[i]->state();
-      agents[i]->step(Measurement{&s.q, &s.qd, &plants_[i]->acceleration()}, u);
-      plants_[i]->advance(u, 0.001);
-    }
-  };
-  for (long k = 0; k < 500; ++k) period(k);  // in-flight pools reach their steady size
-
-  const long before = robosync::testing::allocation_count();
-  for (long k = 500; k < 3000; ++k) period(k);
-  const long after = robosync::testing::allocation_count();
-
-  EXPECT_EQ(after - before, 0) << "allocations in 2500 control periods of 3 agents";
+  std::vector<Vector> u(agents.size(), Vector::Zero(2));
+  EXPECT_EQ(allocations_after_warm_up(net, clock, traj, agents, plants_, u), 0)
+      << "allocations in 2500 control periods of 3 agents";
   EXPECT_GT(agents[0]->counters().samples_accepted, 2000U);  // the loop really exchanged samples
 }
 
@@ -107,33 +114,8 @@ TEST(AgentStep, ATaskSpaceMixedSwarmAllocatesNothingOnceWarmedUp) {
         std::make_unique<plants::PlanarArm>(model), plants::JointState{q0[i], Vector::Zero(q0[i].size())}, 2));
     u.push_back(Vector::Zero(q0[i].size()));
   }
-  auto sample = traj.make_sample();
-  transport::DesiredMessage d;
-  d.q = d.qd = d.qdd = Vector::Zero(2);
-  auto period = [&](long k) {
-    const transport::TimeNs now = k * 1'000'000;
-    clock.set(now);
-    traj.evaluate(transport::to_seconds(now), sample);
-    d.sequence = static_cast<std::uint64_t>(k + 1);
-    d.source_time = now;
-    d.q = sample.pos;
-    d.qd = sample.vel;
-    d.qdd = sample.acc;
-    net.coordinator().publish_desired(d);
-    net.deliver_until(now);
-    for (std::size_t i = 0; i < agents.size(); ++i) {
-      const auto& s = plants_[i]->state();
-      agents[i]->step(Measurement{&s.q, &s.qd, &plants_[i]->acceleration()}, u[i]);
-      plants_[i]->advance(u[i], 0.001);
-    }
-  };
-  for (long k = 0; k < 500; ++k) period(k);
-
-  const long before = robosync::testing::allocation_count();
-  for (long k = 500; k < 3000; ++k) period(k);
-  const long after = robosync::testing::allocation_count();
-
-  EXPECT_EQ(after - before, 0) << "allocations in 2500 control periods of 3 task-space agents";
+  EXPECT_EQ(allocations_after_warm_up(net, clock, traj, agents, plants_, u), 0)
+      << "allocations in 2500 control periods of 3 task-space agents";
   for (const auto& a : agents) {
     EXPECT_GT(a->counters().samples_accepted, 2000U);
     EXPECT_EQ(a->counters().dropped_dimension, 0U);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "loader_refusal.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 
 namespace robosync::cli {
@@ -71,28 +72,12 @@ TEST(SwarmLoader, AValidFileGivesWhatItSays) {
   EXPECT_EQ(make_coupling_graph(s).edges().size(), 2U);
 }
 
-struct BadCase {
-  std::string name;
-  std::string from, to;  // the edit applied to kValid
-  int line;
-  std::string key;
-  std::string reason;  // a substring of the reason
-};
+using test_support::BadCase;
 
 class SwarmLoaderRefuses : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(SwarmLoaderRefuses, ABadFileWithFileLineKeyAndReason) {
-  const auto& c = GetParam();
-  try {
-    (void)load_swarm_text(edit(c.from, c.to), "bad.yaml");
-    FAIL() << "accepted";
-  } catch (const SwarmFileError& e) {
-    EXPECT_EQ(e.file(), "bad.yaml");
-    EXPECT_EQ(e.line(), c.line) << e.what();
-    EXPECT_EQ(e.key(), c.key) << e.what();
-    EXPECT_NE(e.reason().find(c.reason), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("bad.yaml:" + std::to_string(c.line) + ":"), std::string::npos) << e.what();
-  }
+  test_support::expect_refused_as(edit(GetParam().from, GetParam().to), GetParam());
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "loader_refusal.hpp"
 #include "robosync/cli/run_outputs.hpp"
 #include "robosync/cli/simulation.hpp"
 #include "robosync/cli/swarm_spec.hpp"
@@ -63,24 +64,12 @@ TEST(TaskSpaceSwarm, LoadsMixedArmsWithTheirControllersAndALine) {
   EXPECT_EQ(back.accel_time, s.trajectory.accel_time);
 }
 
-struct BadCase {
-  std::string name, from, to;
-  int line;
-  std::string key, reason;
-};
+using test_support::BadCase;
 
 class TaskSpaceSwarmRefuses : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(TaskSpaceSwarmRefuses, ABadFileWithLineKeyAndReason) {
-  const auto& c = GetParam();
-  try {
-    (void)load_swarm_text(edit(c.from, c.to), "bad.yaml");
-    FAIL() << "accepted";
-  } catch (const SwarmFileError& e) {
-    EXPECT_EQ(e.line(), c.line) << e.what();
-    EXPECT_EQ(e.key(), c.key) << e.what();
-    EXPECT_NE(e.reason().find(c.reason), std::string::npos) << e.what();
-  }
+  test_support::expect_refused_as(edit(GetParam().from, GetParam().to), GetParam());
 }
 
 INSTANTIATE_TEST_SUITE_P(
