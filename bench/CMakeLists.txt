@@ -36,6 +36,7 @@ if(ROBOSYNC_WITH_FASTDDS AND TARGET robosync_fastdds_types)
     add_test(NAME bench_dds_topic_layout_smoke
              COMMAND sh -c "rm -rf \"$1\" && \"$0\" --seconds 1 --agents 3 --repeats 1 --out \"$1\" && test -s \"$1/summary.json\""
                      $<TARGET_FILE:robosync_dds_topic_layout> ${layout_smoke})
-    set_tests_properties(bench_dds_topic_layout_smoke PROPERTIES LABELS bench TIMEOUT 90)
+    # It starts DDS agent processes at 1 kHz: never beside the process tests.
+    set_tests_properties(bench_dds_topic_layout_smoke PROPERTIES LABELS bench TIMEOUT 90 RESOURCE_LOCK dds_processes)
   endif()
 endif()

@@ -20,5 +20,5 @@ if(ROBOSYNC_WITH_FASTDDS)
     ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
   add_dependencies(processes_test robosync robosync-agent robosync-coordinator)
   gtest_discover_tests(processes_test DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "integration;process" RESOURCE_LOCK dds_processes TIMEOUT 180)
+    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
 endif()

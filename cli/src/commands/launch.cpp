@@ -130,32 +130,38 @@ bool supervise(std::vector<Child>& children, const fs::path& out, double timeout
 /// Reads every agent's CSV and JSON, recomputes the swarm's errors on the common time grid and
 /// writes summary.json (the fields of `robosync sim` plus the per-process ones) and errors.png.
 json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>& children, bool plots) {
-  const int n = spec.dof();
+  const int dim = spec.dim();
   const std::size_t p = spec.robots.size();
   std::vector<StateLog> logs;
   std::vector<json> reports;
   for (const auto& r : spec.robots) {
-    logs.push_back(read_state_csv(out / (r.id + ".csv"), n));
+    logs.push_back(read_state_csv(out / (r.id + ".csv"), r.dof()));
+    if (logs.back().task_space() != spec.task_space()) {
+      throw std::runtime_error("launch: " + (out / (r.id + ".csv")).string() + " is not a " +
+                               control::to_string(spec.coupling.space) + "-space log");
+    }
     std::ifstream in(out / (r.id + ".json"));
     reports.push_back(in ? json::parse(in) : json::object());
   }
   // Agents log at their actual sampling instants (a late step is late): compare every robot at
   // the instants of the first one's rows that lie inside all logs, interpolating linearly.
+  // The errors are in the coupling space: the end-effector x in a task-space swarm.
   auto position_at = [&](const StateLog& log, double t, Vector& q_at) {
+    const auto& y = spec.task_space() ? log.x : log.q;
     const auto it = std::lower_bound(log.t.begin(), log.t.end(), t);
     if (it == log.t.end() || (it == log.t.begin() && *it > t)) return false;
     const auto hi = static_cast<std::size_t>(it - log.t.begin());
     if (log.t[hi] == t || hi == 0) {
-      q_at = log.q[hi];
+      q_at = y[hi];
       return true;
     }
     const double w = (t - log.t[hi - 1]) / (log.t[hi] - log.t[hi - 1]);
-    q_at = (1.0 - w) * log.q[hi - 1] + w * log.q[hi];
+    q_at = (1.0 - w) * y[hi - 1] + w * y[hi];
     return true;
   };
   const auto graph = make_coupling_graph(spec);
   control::SwarmMetrics metrics(graph);
-  const auto trajectory = make_trajectory(spec.trajectory, n);
+  const auto trajectory = make_trajectory(spec.trajectory, dim);
   auto truth = trajectory->make_sample();
   std::vector<Vector> q(p), desired(p);
   std::vector<ErrorSeries> series(p);
@@ -199,7 +205,8 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
   json summary = {{"swarm", spec.name},
                   {"source", spec.source.string()},
                   {"mode", "launch"},
-                  {"units", "rad"},
+                  {"units", spec.units()},
+                  {"coupling_space", control::to_string(spec.coupling.space)},
                   {"control_period", spec.control_period_s},
                   {"duration", spec.duration_s},
                   {"dds_domain", spec.dds.domain},
@@ -210,7 +217,7 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
                   {"diverged", !std::isfinite(max_sync) || !std::isfinite(max_track)},
                   {"robots", robots}};
   std::ofstream(out / "summary.json") << summary.dump(2) << '\n';
-  if (plots && gnuplot_available()) write_error_plot(series, out / "errors.png");
+  if (plots && gnuplot_available()) write_error_plot(series, out / "errors.png", spec.units());
   return summary;
 }
 
@@ -256,12 +263,13 @@ int run(const LaunchArgs& a) {
   const json s = merge(spec, out, children, !a.no_plots);
   for (const auto& r : spec.robots) {
     const auto& j = s["robots"][r.id];
-    spdlog::info("launch: {:>12}  final sync {:.3e}  final tracking {:.3e} rad  overruns {}  peer age p99 {} us", r.id,
-                 j["final_sync_error"].get<double>(), j["final_tracking_error"].get<double>(),
+    spdlog::info("launch: {:>12}  final sync {:.3e}  final tracking {:.3e} {}  overruns {}  peer age p99 {} us", r.id,
+                 j["final_sync_error"].get<double>(), j["final_tracking_error"].get<double>(), spec.units(),
                  j.value("overruns", 0), j["peer_age_us"].value("p99", 0.0));
   }
-  spdlog::info("launch: max final sync error {:.3e} rad, max final tracking error {:.3e} rad",
-               s["max_final_sync_error"].get<double>(), s["max_final_tracking_error"].get<double>());
+  spdlog::info("launch: max final sync error {:.3e} {}, max final tracking error {:.3e} {}",
+               s["max_final_sync_error"].get<double>(), spec.units(), s["max_final_tracking_error"].get<double>(),
+               spec.units());
   std::cout << "results: " << out.string() << " (summary.json, errors.png, and per robot <id>.csv, <id>.json, <id>.log)\n";
   return 0;
 }
