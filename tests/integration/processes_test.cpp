@@ -226,6 +226,7 @@ TEST(Processes, AMalformedSampleFromAnotherParticipantIsDroppedAndCounted) {
   cfg.domain_id = domain;
   cfg.partition = "malformed";
   cfg.lease_s = 0.2;  // as the swarm's: a writer offering a longer lease would not match its readers
+  cfg.state_deadline_s = 5 * kTestPeriod;  // likewise its deadline
   auto intruder = transport::make_fastdds_agent(cfg, "intruder", {});
   transport::StateMessage m;
   m.incarnation = 7;

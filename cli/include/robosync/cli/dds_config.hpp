@@ -13,7 +13,8 @@ inline transport::DdsConfig dds_config(const SwarmSpec& s) {
   c.domain_id = s.dds.domain;
   c.partition = s.name;  // swarms sharing a domain stay apart
   c.lease_s = s.dds.lease_s;
-  c.state_deadline_s = s.dds.deadline_s;
+  // A state is due every period: a few missed ones are worth counting (deadline_missed).
+  c.state_deadline_s = s.dds.deadline_s < 0.0 ? 5.0 * s.control_period_s : s.dds.deadline_s;
   c.transports = s.dds.transports == "shm"       ? transport::DdsTransports::Shm
                  : s.dds.transports == "builtin" ? transport::DdsTransports::Builtin
                                                  : transport::DdsTransports::Udp;

@@ -114,7 +114,8 @@ struct NetworkSpec {
 struct DdsSpec {
   int domain = 0;
   double lease_s = 0.5;        ///< liveliness lease of state writers and participants
-  double deadline_s = 0.0;     ///< deadline QoS of the state topic (0: none)
+  /// Deadline QoS of the state topic; < 0 (the default): five control periods; 0: none.
+  double deadline_s = -1.0;
   std::string transports = "udp";  ///< udp | shm | builtin
   bool loopback_only = true;   ///< keep all traffic on 127.0.0.1
 };
