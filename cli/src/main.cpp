@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include "commands/commands.hpp"
+#include "robosync/cli/process_main.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 
 int main(int argc, char** argv) {
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "robosync 0.1.0");
 
+  robosync::cli::log_to_stderr("robosync");
   cmd::Result result;
   cmd::add_validate(app, result);
   cmd::add_sim(app, result);

@@ -5,6 +5,7 @@
 // with an exit status (2: a refused swarm file, 1: anything else).
 
 #include <signal.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <exception>
@@ -25,8 +26,12 @@ inline void install_stop_signals() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
+/// Logs (progress, warnings, errors) go to stderr; stdout is left for results.
+inline void log_to_stderr(const std::string& name) { spdlog::set_default_logger(spdlog::stderr_color_mt(name)); }
+
 template <class Run>
 int guarded_main(const std::string& who, Run&& run) {
+  log_to_stderr(who);
   install_stop_signals();
   try {
     return run();
