@@ -3,8 +3,8 @@
 robosync_module(swarm
   SOURCES src/swarm_loader.cpp src/swarm_builder.cpp src/simulation.cpp src/plot.cpp src/run_outputs.cpp
     src/experiments/redundant_nullspace.cpp src/experiments/scara_deadband.cpp
-  PUBLIC_DEPS robosync::agent robosync::plants robosync::control robosync::transport
-  PRIVATE_DEPS yaml-cpp fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS robosync::agent robosync::plants robosync::control robosync::transport nlohmann_json::nlohmann_json
+  PRIVATE_DEPS yaml-cpp fmt::fmt spdlog::spdlog)
 
 add_executable(robosync src/main.cpp src/commands/validate.cpp src/commands/sim.cpp src/commands/experiment_group.cpp
   src/commands/launch.cpp src/commands/redundant_nullspace.cpp src/commands/experiment_scara_deadband.cpp)

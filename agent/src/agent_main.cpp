@@ -282,26 +282,13 @@ int run(const Args& a) {
       {"peer_age_us", distribution_us(age_ns)},
       {"samples_received", received},
       {"samples_lost", lost},
-      {"samples_accepted", c.samples_accepted},
       {"deadline_missed", deadline_missed},
-      {"dropped",
-       {{"nonfinite", c.dropped_nonfinite},
-        {"dimension", c.dropped_dimension},
-        {"wrong_id", c.dropped_wrong_id},
-        {"future", c.dropped_future},
-        {"backwards", c.dropped_backwards},
-        {"unknown_robot", endpoint->dropped_unknown_robot()}}},
-      {"stale_peer_steps", c.stale_peer_steps},
-      {"peers_lost", c.peers_lost},
-      {"peers_joined", c.peers_joined},
-      {"peers_restarted", c.peers_restarted},
-      {"desired_fallbacks", c.desired_fallbacks},
-      {"desired_missing", c.desired_missing},
-      {"controller_faults", c.controller_faults},
       {"coordinator_lost", coordinator_lost},
       {"realtime_warnings", warnings},
       {"peer_events", peer_events},
   };
+  out.update(rs::cli::agent_counters_json(c));
+  out["dropped"]["unknown_robot"] = endpoint->dropped_unknown_robot();
   std::ofstream(std::filesystem::path(a.out) / (robot.id + ".json")) << out.dump(2) << '\n';
   spdlog::info("{}: {} steps, {} overruns, {} late wake-ups, {} samples received, {} lost", tag, c.steps, overruns,
                late_wakeups, received, lost);

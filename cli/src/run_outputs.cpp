@@ -4,9 +4,27 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "robosync/agent/agent.hpp"
 #include "robosync/cli/plot.hpp"
 
 namespace robosync::cli {
+
+nlohmann::json agent_counters_json(const agent::AgentCounters& c) {
+  return {{"dropped",
+           {{"nonfinite", c.dropped_nonfinite},
+            {"dimension", c.dropped_dimension},
+            {"wrong_id", c.dropped_wrong_id},
+            {"future", c.dropped_future},
+            {"backwards", c.dropped_backwards}}},
+          {"samples_accepted", c.samples_accepted},
+          {"stale_peer_steps", c.stale_peer_steps},
+          {"peers_lost", c.peers_lost},
+          {"peers_joined", c.peers_joined},
+          {"peers_restarted", c.peers_restarted},
+          {"desired_fallbacks", c.desired_fallbacks},
+          {"desired_missing", c.desired_missing},
+          {"controller_faults", c.controller_faults}};
+}
 
 namespace {
 constexpr const char* kColumns[] = {"q", "dq", "ddq", "qdes", "qref", "tau"};

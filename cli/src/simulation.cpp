@@ -200,19 +200,8 @@ void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::f
         {"samples_received", c.samples_accepted},
         {"samples_lost", r.samples_lost},
         {"samples_sent_by_peers", r.samples_sent},
-        {"dropped",
-         {{"nonfinite", c.dropped_nonfinite},
-          {"dimension", c.dropped_dimension},
-          {"wrong_id", c.dropped_wrong_id},
-          {"future", c.dropped_future},
-          {"backwards", c.dropped_backwards}}},
-        {"stale_peer_steps", c.stale_peer_steps},
-        {"peers_lost", c.peers_lost},
-        {"peers_joined", c.peers_joined},
-        {"desired_fallbacks", c.desired_fallbacks},
-        {"desired_missing", c.desired_missing},
-        {"controller_faults", c.controller_faults},
     };
+    robots[r.id].update(agent_counters_json(c));
   }
   const json summary = {
       {"swarm", swarm.name},

@@ -1,3 +1,4 @@
+#include "format.hpp"
 #include "robosync/control/pd_plus.hpp"
 
 #include <cmath>
@@ -29,16 +30,7 @@ void require_positive(const Vector& gain, int dof, const char* name) {
   }
 }
 
-std::string format_vector(const Vector& v) {
-  std::ostringstream os;
-  os << '[';
-  for (Eigen::Index k = 0; k < v.size(); ++k) {
-    if (k > 0) os << ", ";
-    os << v[k];
-  }
-  os << ']';
-  return os.str();
-}
+using detail::format_vector;
 
 }  // namespace
 

@@ -1,3 +1,4 @@
+#include "format.hpp"
 #include "robosync/control/trajectory.hpp"
 
 #include <cmath>
@@ -10,16 +11,7 @@
 namespace robosync::control {
 namespace {
 
-std::string format_vector(const Vector& v) {
-  std::ostringstream os;
-  os << '[';
-  for (Eigen::Index k = 0; k < v.size(); ++k) {
-    if (k > 0) os << ", ";
-    os << v[k];
-  }
-  os << ']';
-  return os.str();
-}
+using detail::format_vector;
 
 void require_finite(const Vector& v, const char* where, const char* name) {
   for (Eigen::Index k = 0; k < v.size(); ++k) {

@@ -6,12 +6,21 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <fmt/os.h>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+namespace robosync::agent {
+struct AgentCounters;
+}
 
 namespace robosync::cli {
 
 using Vector = Eigen::VectorXd;
+
+/// An agent's counters as the summary.json and <id>.json fields (the same names in `sim` and
+/// `launch`): "dropped": {...}, "stale_peer_steps", "peers_lost", ... .
+[[nodiscard]] nlohmann::json agent_counters_json(const agent::AgentCounters& counters);
 
 /// DIR/<robot id>.csv: t, then per joint q, dq, ddq, qdes, qref, tau; in a task-space swarm then
 /// x1, x2, xdes1, xdes2, xref1, xref2 (end-effector, x_d, x_ri in metres; qdes and qref are
