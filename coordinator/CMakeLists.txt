@@ -1,5 +1,5 @@
-if(ROBOSYNC_WITH_FASTDDS)
+if(TARGET robosync_transport_dds)
   add_executable(robosync-coordinator src/coordinator_main.cpp)
-  target_link_libraries(robosync-coordinator PRIVATE robosync_swarm robosync_agent robosync_transport_fastdds
+  target_link_libraries(robosync-coordinator PRIVATE robosync_swarm robosync_agent robosync_transport_dds
                         CLI11::CLI11 spdlog::spdlog fmt::fmt robosync_warnings)
 endif()

@@ -20,7 +20,7 @@
 #include "robosync/cli/process_main.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 #include "robosync/plants/simulator.hpp"
-#include "robosync/transport/fastdds.hpp"
+#include "robosync/transport/dds.hpp"
 
 namespace {
 
@@ -34,6 +34,7 @@ struct Args {
   std::string out = ".";
   std::optional<int> domain;
   std::optional<double> lease;
+  std::optional<std::string> middleware;
   double wait_timeout_s = 120.0;
 };
 
@@ -79,10 +80,11 @@ int run(const Args& a) {
   }
   const std::string tag = "agent " + robot.id;
 
-  auto endpoint = rs::transport::make_fastdds_agent(rs::cli::dds_config(spec), robot.id, peer_ids);
+  const auto middleware = rs::cli::middleware_for(spec, me, a.middleware);
+  auto endpoint = rs::transport::make_dds_agent(middleware, rs::cli::dds_config(spec), robot.id, peer_ids);
   const std::uint64_t incarnation = random_incarnation();
-  spdlog::info("{}: pid {} on DDS domain {} partition '{}', {} peers, incarnation {:016x}", tag, ::getpid(),
-               spec.dds.domain, spec.name, peer_ids.size(), incarnation);
+  spdlog::info("{}: pid {} on {} DDS domain {} partition '{}', {} peers, incarnation {:016x}", tag, ::getpid(),
+               rs::transport::to_string(middleware), spec.dds.domain, spec.name, peer_ids.size(), incarnation);
 
   // Wait for the start command, announcing ourselves so peers hear us before the run.
   rs::plants::PlantSimulator plant(rs::cli::make_plant(robot.plant), rs::plants::JointState{robot.q0, robot.qd0},
@@ -318,6 +320,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", a.out, "where <id>.csv and <id>.json go")->capture_default_str();
   app.add_option("--domain", a.domain, "override the swarm file's DDS domain")->check(CLI::Range(0, 232));
   app.add_option("--lease", a.lease, "override the swarm file's liveliness lease [s]")->check(CLI::PositiveNumber);
+  app.add_option("--middleware", a.middleware, "override the swarm file's DDS implementation")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   app.add_option("--wait-timeout", a.wait_timeout_s, "give up waiting for the start command after [s]")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 

@@ -361,7 +361,7 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const std::string key = "robots[" + std::to_string(i) + "]";
     const YAML::Node n = robots[i];
-    r.only_keys(n, key, {"id", "plant", "controller", "initial"});
+    r.only_keys(n, key, {"id", "plant", "controller", "initial", "middleware"});
     RobotSpec robot;
     const YAML::Node idn = r.required(n, key, "id");
     robot.id = r.text(idn, key + ".id");
@@ -370,6 +370,7 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
     }
     if (robot.id == transport::SimNetwork::kCoordinatorId) r.fail(idn, key + ".id", "'coordinator' is reserved");
     if (!seen.insert(robot.id).second) r.fail(idn, key + ".id", "duplicate robot id '" + robot.id + "'");
+    if (n["middleware"].IsDefined()) robot.middleware = r.choice(n["middleware"], key + ".middleware", {"fastdds", "cyclonedds"});
 
     // A robot's section replaces the default's as a whole (no deep merge: what you read is what runs).
     auto section = [&](const char* name) -> std::pair<YAML::Node, std::string> {
@@ -513,13 +514,14 @@ void read_dds(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node n = root["dds"];
   if (!n.IsDefined()) return;
   const std::string key = "dds";
-  r.only_keys(n, key, {"domain", "lease", "deadline", "transports", "loopback_only"});
+  r.only_keys(n, key, {"domain", "lease", "deadline", "transports", "loopback_only", "middleware"});
   auto& d = s.dds;
   if (n["domain"].IsDefined()) d.domain = static_cast<int>(r.integer(n["domain"], key + ".domain", 0, 232));
   d.lease_s = r.number_or(n, key, "lease", d.lease_s, 0.0, 3600.0, true);
   d.deadline_s = r.number_or(n, key, "deadline", d.deadline_s, 0.0, 3600.0);
   if (n["transports"].IsDefined()) d.transports = r.choice(n["transports"], key + ".transports", {"udp", "shm", "builtin"});
   if (n["loopback_only"].IsDefined()) d.loopback_only = r.boolean(n["loopback_only"], key + ".loopback_only");
+  if (n["middleware"].IsDefined()) d.middleware = r.choice(n["middleware"], key + ".middleware", {"fastdds", "cyclonedds"});
 }
 
 void read_realtime(const Reader& r, const YAML::Node& root, SwarmSpec& s) {

@@ -15,7 +15,7 @@
 #include "robosync/cli/dds_config.hpp"
 #include "robosync/cli/process_main.hpp"
 #include "robosync/cli/swarm_spec.hpp"
-#include "robosync/transport/fastdds.hpp"
+#include "robosync/transport/dds.hpp"
 
 namespace {
 
@@ -27,6 +27,7 @@ struct Args {
   std::string swarm;
   std::optional<int> domain;
   std::optional<double> lease;
+  std::optional<std::string> middleware;
   std::optional<double> ready_timeout;
   bool resume = false;  // take over the run in progress
   bool stop = false;    // stop the run in progress
@@ -70,9 +71,10 @@ int run(const Args& a) {
   if (a.ready_timeout) spec.runtime.ready_timeout_s = *a.ready_timeout;
   const auto graph = rs::cli::make_coupling_graph(spec);
   const int n = spec.dim();  // q_d, or x_d in a task-space swarm
-  auto channel = rs::transport::make_fastdds_coordinator(rs::cli::dds_config(spec));
-  spdlog::info("coordinator: pid {}, swarm '{}' ({} robots) on DDS domain {}", ::getpid(), spec.name,
-               spec.robots.size(), spec.dds.domain);
+  const auto middleware = rs::cli::middleware_for(spec, -1, a.middleware);
+  auto channel = rs::transport::make_dds_coordinator(middleware, rs::cli::dds_config(spec));
+  spdlog::info("coordinator: pid {}, swarm '{}' ({} robots) on {} DDS domain {}", ::getpid(), spec.name,
+               spec.robots.size(), rs::transport::to_string(middleware), spec.dds.domain);
 
   rs::transport::RunCommand cmd;
   cmd.kind = rs::transport::CommandKind::Start;
@@ -212,6 +214,8 @@ int main(int argc, char** argv) {
   app.add_option("--swarm", a.swarm, "swarm YAML file")->required()->check(CLI::ExistingFile);
   app.add_option("--domain", a.domain, "override the swarm file's DDS domain")->check(CLI::Range(0, 232));
   app.add_option("--lease", a.lease, "override the swarm file's liveliness lease [s]")->check(CLI::PositiveNumber);
+  app.add_option("--middleware", a.middleware, "override the swarm file's DDS implementation")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   app.add_option("--ready-timeout", a.ready_timeout, "give up waiting for the agents after [s]")->check(CLI::PositiveNumber);
   auto* resume = app.add_flag("--resume", a.resume, "take over the run the agents are in (after a coordinator was lost)");
   app.add_flag("--stop", a.stop, "stop the run the agents are in, then exit")->excludes(resume);

@@ -23,8 +23,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <deque>
-#include <map>
 #include <mutex>
 #include <stdexcept>
 #include <type_traits>
@@ -32,6 +30,7 @@
 #include "robosync.h"
 #include "robosyncPubSubTypes.h"
 #include "robosync/transport/fastdds.hpp"
+#include "robosync/transport/peer_slots.hpp"
 
 namespace robosync::transport {
 
@@ -218,31 +217,23 @@ class LatestListener : public dds::DataReaderListener {
     dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == kOk) {
       if (!info.valid_data) continue;
-      std::lock_guard lock(mutex_);
-      convert(sample_, latest_);
-      has_ = true;
+      convert(sample_, plain_);
+      latest_.set(plain_);
     }
   }
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
-    matched_.store(s.current_count, std::memory_order_relaxed);
+    latest_.set_matched(s.current_count);
   }
-  bool latest(Plain& out) {
-    std::lock_guard lock(mutex_);
-    if (!has_) return false;
-    out = latest_;
-    return true;
-  }
-  [[nodiscard]] int matched() const { return matched_.load(std::memory_order_relaxed); }
+  bool latest(Plain& out) { return latest_.get(out); }
+  [[nodiscard]] int matched() const { return latest_.matched(); }
 
  protected:
   virtual void convert(const Wire& w, Plain& p) = 0;
 
  private:
   Wire sample_;
-  std::mutex mutex_;
-  Plain latest_;
-  bool has_ = false;
-  std::atomic<int> matched_{0};
+  Plain plain_;
+  Latest<Plain> latest_;
 };
 
 class DesiredListener final : public LatestListener<wire::DesiredSample, DesiredMessage> {
@@ -259,140 +250,47 @@ class CommandListener final : public LatestListener<wire::RunCommand, RunCommand
   }
 };
 
-/// The agent's state reader: sorts samples into peer slots, tracks losses and liveliness.
+/// The agent's state reader: converts samples and hands them to the shared slot bookkeeping.
 class StateListener final : public dds::DataReaderListener {
  public:
-  StateListener(std::string own_id, const std::vector<std::string>& peers)
-      : own_id_(std::move(own_id)), peers_(peers), slots_(peers.size()) {}
+  StateListener(std::string own_id, const std::vector<std::string>& peers) : slots(std::move(own_id), peers) {}
 
   void on_data_available(dds::DataReader* reader) override {
     dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == kOk) {
       if (!info.valid_data) {
         // No writer alive for this instance any more (liveliness lost, writer gone).
-        if (info.instance_state != dds::ALIVE_INSTANCE_STATE) mark_down(slot_of(info.instance_handle));
+        if (info.instance_state != dds::ALIVE_INSTANCE_STATE) slots.down(info.instance_handle);
         continue;
       }
-      const std::size_t s = slot_of(sample_.robot_id().c_str());
-      if (s == npos && own_id_ == sample_.robot_id().c_str()) continue;  // our own writer, matched locally
-      if (s == npos) {
-        unknown_.fetch_add(1, std::memory_order_relaxed);
-        continue;
-      }
-      remember(info.instance_handle, s);
-      remember(info.publication_handle, s);
-      std::lock_guard lock(mutex_);
-      Slot& slot = slots_[s];
-      ++slot.stats.received;
-      if (slot.has && sample_.incarnation() == slot.msg.incarnation && sample_.seq() > slot.msg.sequence + 1) {
-        slot.stats.lost += sample_.seq() - slot.msg.sequence - 1;
-      }
-      StateMessage& m = slot.msg;
-      m.robot_id.assign(sample_.robot_id().c_str());
-      m.incarnation = sample_.incarnation();
-      m.sequence = sample_.seq();
-      m.source_time = sample_.source_time_ns();
-      to_eigen(sample_.q(), m.q);
-      to_eigen(sample_.qd(), m.qd);
-      to_eigen(sample_.qdd(), m.qdd);
-      to_eigen(sample_.x(), m.x);
-      to_eigen(sample_.xd(), m.xd);
-      to_eigen(sample_.xdd(), m.xdd);
-      slot.has = true;
-      if (!slot.up) {
-        slot.up = true;
-        events_.push_back({s, PeerEventKind::Up, m.source_time});
-      }
+      m_.robot_id.assign(sample_.robot_id().c_str());
+      m_.incarnation = sample_.incarnation();
+      m_.sequence = sample_.seq();
+      m_.source_time = sample_.source_time_ns();
+      to_eigen(sample_.q(), m_.q);
+      to_eigen(sample_.qd(), m_.qd);
+      to_eigen(sample_.qdd(), m_.qdd);
+      to_eigen(sample_.x(), m_.x);
+      to_eigen(sample_.xd(), m_.xd);
+      to_eigen(sample_.xdd(), m_.xdd);
+      slots.accept(m_, info.instance_handle, info.publication_handle);
     }
   }
 
   void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& st) override {
     // The handle names the writer; every agent has one state writer, remembered with its slot.
-    if (st.not_alive_count_change > 0) mark_down(slot_of(st.last_publication_handle));
+    if (st.not_alive_count_change > 0) slots.down(st.last_publication_handle);
   }
 
   void on_requested_deadline_missed(dds::DataReader*, const dds::RequestedDeadlineMissedStatus& st) override {
-    const std::size_t s = slot_of(st.last_instance_handle);
-    if (s == npos) return;
-    std::lock_guard lock(mutex_);
-    ++slots_[s].stats.deadline_missed;
+    slots.deadline_missed(st.last_instance_handle);
   }
 
-  bool latest(std::size_t s, StateMessage& out) {
-    std::lock_guard lock(mutex_);
-    if (s >= slots_.size() || !slots_[s].has) return false;
-    out = slots_[s].msg;
-    return true;
-  }
-
-  bool pop_event(PeerEvent& out) {
-    std::lock_guard lock(mutex_);
-    if (events_.empty()) return false;
-    out = events_.front();
-    events_.pop_front();
-    return true;
-  }
-
-  PeerLinkStats stats(std::size_t s) {
-    std::lock_guard lock(mutex_);
-    return s < slots_.size() ? slots_[s].stats : PeerLinkStats{};
-  }
-
-  std::uint32_t heard() {
-    std::lock_guard lock(mutex_);
-    std::uint32_t n = 0;
-    for (const auto& s : slots_) n += s.has ? 1 : 0;
-    return n;
-  }
-
-  [[nodiscard]] std::uint64_t unknown() const { return unknown_.load(std::memory_order_relaxed); }
+  PeerSlots<dds::InstanceHandle_t> slots;
 
  private:
-  static constexpr std::size_t npos = static_cast<std::size_t>(-1);
-  struct Slot {
-    StateMessage msg;
-    bool has = false;
-    bool up = false;
-    PeerLinkStats stats;
-  };
-
-  std::size_t slot_of(const char* id) const {
-    for (std::size_t i = 0; i < peers_.size(); ++i) {
-      if (peers_[i] == id) return i;
-    }
-    return npos;
-  }
-  std::size_t slot_of(const dds::InstanceHandle_t& h) {
-    std::lock_guard lock(handles_mutex_);
-    for (const auto& [handle, slot] : handles_) {
-      if (handle == h) return slot;
-    }
-    return npos;
-  }
-  void remember(const dds::InstanceHandle_t& h, std::size_t s) {
-    std::lock_guard lock(handles_mutex_);
-    for (const auto& [handle, slot] : handles_) {
-      if (handle == h) return;
-    }
-    handles_.emplace_back(h, s);
-  }
-  void mark_down(std::size_t s) {
-    if (s == npos) return;
-    std::lock_guard lock(mutex_);
-    if (!slots_[s].up) return;
-    slots_[s].up = false;
-    events_.push_back({s, PeerEventKind::Down, 0});
-  }
-
-  std::string own_id_;
-  const std::vector<std::string>& peers_;
   wire::JointState sample_;
-  std::mutex mutex_;
-  std::vector<Slot> slots_;
-  std::deque<PeerEvent> events_;
-  std::mutex handles_mutex_;
-  std::vector<std::pair<dds::InstanceHandle_t, std::size_t>> handles_;
-  std::atomic<std::uint64_t> unknown_{0};
+  StateMessage m_;
 };
 
 class FastDdsAgent final : public AgentEndpoint {
@@ -431,12 +329,12 @@ class FastDdsAgent final : public AgentEndpoint {
   }
 
   bool latest_peer_state(std::size_t slot, StateMessage& out) noexcept override {
-    return state_listener_.latest(slot, out);
+    return state_listener_.slots.latest(slot, out);
   }
-  bool poll_peer_event(PeerEvent& out) noexcept override { return state_listener_.pop_event(out); }
+  bool poll_peer_event(PeerEvent& out) noexcept override { return state_listener_.slots.pop_event(out); }
   bool latest_desired(DesiredMessage& out) noexcept override { return desired_listener_.latest(out); }
   [[nodiscard]] PeerLinkStats peer_stats(std::size_t slot) const noexcept override {
-    return state_listener_.stats(slot);
+    return state_listener_.slots.stats(slot);
   }
 
   bool latest_command(RunCommand& out) override { return command_listener_.latest(out); }
@@ -449,7 +347,7 @@ class FastDdsAgent final : public AgentEndpoint {
     w.run_id(s.run_id);
     w.run_start_time_ns(s.run_start_time);
     w.run_duration_s(s.run_duration_s);
-    w.peers_heard(state_listener_.heard());
+    w.peers_heard(state_listener_.slots.heard());
     w.peers_used(s.peers_used);
     w.steps(s.steps);
     w.overruns(s.overruns);
@@ -459,7 +357,7 @@ class FastDdsAgent final : public AgentEndpoint {
     status_writer_->write(&w);
   }
   [[nodiscard]] bool coordinator_alive() const override { return command_listener_.matched() > 0; }
-  [[nodiscard]] std::uint64_t dropped_unknown_robot() const noexcept override { return state_listener_.unknown(); }
+  [[nodiscard]] std::uint64_t dropped_unknown_robot() const noexcept override { return state_listener_.slots.unknown(); }
 
  private:
   std::string id_;
@@ -486,21 +384,13 @@ class StatusListener final : public dds::DataReaderListener {
       if (!info.valid_data) continue;
       AgentStatus s;
       from_wire(sample_, s);
-      std::lock_guard lock(mutex_);
-      latest_[s.robot_id] = s;
+      table.set(s);
     }
   }
-  std::vector<AgentStatus> all() {
-    std::lock_guard lock(mutex_);
-    std::vector<AgentStatus> out;
-    for (const auto& [id, s] : latest_) out.push_back(s);
-    return out;
-  }
+  StatusTable table;
 
  private:
   wire::AgentStatus sample_;
-  std::mutex mutex_;
-  std::map<std::string, AgentStatus> latest_;
 };
 
 class FastDdsCoordinator final : public CoordinatorChannel {
@@ -533,7 +423,7 @@ class FastDdsCoordinator final : public CoordinatorChannel {
     w.trajectory_yaml(c.trajectory_yaml.c_str());
     command_writer_->write(&w);
   }
-  std::vector<AgentStatus> statuses() override { return status_listener_.all(); }
+  std::vector<AgentStatus> statuses() override { return status_listener_.table.all(); }
 
  private:
   StatusListener status_listener_;  // outlives the participant, see FastDdsAgent
@@ -545,18 +435,6 @@ class FastDdsCoordinator final : public CoordinatorChannel {
 };
 
 }  // namespace
-
-void validate(const DdsConfig& c) {
-  if (c.domain_id < 0 || c.domain_id > 232) {
-    throw std::invalid_argument("dds domain " + std::to_string(c.domain_id) + " is out of range [0, 232]");
-  }
-  if (!std::isfinite(c.lease_s) || c.lease_s <= 0.0) {
-    throw std::invalid_argument("dds lease must be > 0 s, got " + std::to_string(c.lease_s));
-  }
-  if (!std::isfinite(c.state_deadline_s) || c.state_deadline_s < 0.0) {
-    throw std::invalid_argument("dds state deadline must be >= 0 s, got " + std::to_string(c.state_deadline_s));
-  }
-}
 
 std::unique_ptr<AgentEndpoint> make_fastdds_agent(const DdsConfig& config, const std::string& robot_id,
                                                   std::vector<std::string> peers) {

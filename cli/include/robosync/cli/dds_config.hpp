@@ -1,10 +1,14 @@
 #pragma once
 
-// The swarm file's `dds:` section as the Fast DDS backend's configuration (header-only: only the
-// executables that link the backend include it).
+// The swarm file's `dds:` section as the DDS backends' configuration, and the choice of backend
+// (header-only: only the executables that link robosync_transport_dds include it).
+
+#include <optional>
+#include <stdexcept>
+#include <string>
 
 #include "robosync/cli/swarm_spec.hpp"
-#include "robosync/transport/fastdds.hpp"
+#include "robosync/transport/dds.hpp"
 
 namespace robosync::cli {
 
@@ -20,6 +24,24 @@ inline transport::DdsConfig dds_config(const SwarmSpec& s) {
                                                  : transport::DdsTransports::Udp;
   c.loopback_only = s.dds.loopback_only;
   return c;
+}
+
+/// `name` as a middleware; throws std::invalid_argument for anything but fastdds | cyclonedds.
+inline transport::Middleware middleware_named(const std::string& name) {
+  const auto m = transport::parse_middleware(name);
+  if (!m) throw std::invalid_argument("unknown middleware '" + name + "' (fastdds | cyclonedds)");
+  return *m;
+}
+
+/// The middleware of robot `robot` (an index into s.robots), or of the coordinator when
+/// robot < 0: the command line's `--middleware` wins, then robots[i].middleware, then
+/// dds.middleware.
+inline transport::Middleware middleware_for(const SwarmSpec& s, int robot, const std::optional<std::string>& override_name) {
+  if (override_name) return middleware_named(*override_name);
+  if (robot >= 0 && !s.robots[static_cast<std::size_t>(robot)].middleware.empty()) {
+    return middleware_named(s.robots[static_cast<std::size_t>(robot)].middleware);
+  }
+  return middleware_named(s.dds.middleware);
 }
 
 }  // namespace robosync::cli

@@ -61,6 +61,9 @@ struct RobotSpec {
   ControllerSpec controller;
   Vector q0;
   Vector qd0;
+  /// DDS implementation of this robot's agent (fastdds | cyclonedds); empty: the swarm's
+  /// `dds.middleware`.
+  std::string middleware;
 
   [[nodiscard]] int dof() const { return static_cast<int>(q0.size()); }
 };
@@ -118,6 +121,9 @@ struct DdsSpec {
   double deadline_s = -1.0;
   std::string transports = "udp";  ///< udp | shm | builtin
   bool loopback_only = true;   ///< keep all traffic on 127.0.0.1
+  /// DDS implementation of the coordinator and of every agent without its own
+  /// `robots[i].middleware`: fastdds | cyclonedds (they interoperate over RTPS).
+  std::string middleware = "fastdds";
 };
 
 /// What a distributed agent asks of the operating system (each is tried, and a clear warning

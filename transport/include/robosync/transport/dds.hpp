@@ -1,0 +1,64 @@
+#pragma once
+
+// What every DDS backend shares: its configuration, the agent endpoint type, the choice of
+// middleware at run time. No vendor header leaks through here: the wire types (idl/robosync.idl,
+// generated at build time by fastddsgen or idlc) and the vendor APIs stay inside each backend.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "robosync/transport/transport.hpp"
+
+namespace robosync::transport {
+
+enum class DdsTransports {
+  Udp,      ///< UDPv4 only, data-sharing off: works between processes, containers and hosts
+  Shm,      ///< shared memory only: one host, lowest latency (Fast DDS; Cyclone uses UDP)
+  Builtin,  ///< the vendor's defaults (Fast DDS: UDPv4 + shared memory)
+};
+
+struct DdsConfig {
+  int domain_id = 0;
+  std::string partition;  ///< the swarm name: swarms in one domain do not see each other
+  double lease_s = 0.5;   ///< liveliness lease of the state writers and of the participant
+  double state_deadline_s = 0.0;  ///< deadline QoS of the state topic (0: none)
+  DdsTransports transports = DdsTransports::Udp;
+  /// Keep all traffic (discovery included) on 127.0.0.1. Off for swarms across hosts.
+  bool loopback_only = true;
+};
+
+/// Throws std::invalid_argument naming the field when a value is out of range.
+void validate(const DdsConfig& config);
+
+/// An agent's view of the swarm: its state stream and its peers' (Transport) and the run
+/// protocol (AgentChannel), on one DDS participant.
+class AgentEndpoint : public Transport, public AgentChannel {
+ public:
+  /// Samples refused before any slot: they named a robot that is not a peer.
+  [[nodiscard]] virtual std::uint64_t dropped_unknown_robot() const noexcept = 0;
+};
+
+/// The DDS implementation an endpoint runs on. Both speak standard RTPS with the same types and
+/// QoS, so one swarm may mix them (docs/dds.md, "Cyclone DDS").
+enum class Middleware { FastDds, CycloneDds };
+
+/// "fastdds" or "cyclonedds"; nullopt for anything else.
+[[nodiscard]] std::optional<Middleware> parse_middleware(std::string_view name) noexcept;
+[[nodiscard]] const char* to_string(Middleware m) noexcept;
+/// Whether this build has the backend (a CMake option may leave one out).
+[[nodiscard]] bool middleware_available(Middleware m) noexcept;
+
+/// Creates the participant of robot `robot_id` coupled to `peers` on middleware `m`. Throws
+/// std::runtime_error saying which entity the vendor refused to create, or that the backend is
+/// not in this build.
+[[nodiscard]] std::unique_ptr<AgentEndpoint> make_dds_agent(Middleware m, const DdsConfig& config,
+                                                            const std::string& robot_id,
+                                                            std::vector<std::string> peers);
+/// Creates the coordinator's participant on middleware `m`.
+[[nodiscard]] std::unique_ptr<CoordinatorChannel> make_dds_coordinator(Middleware m, const DdsConfig& config);
+
+}  // namespace robosync::transport

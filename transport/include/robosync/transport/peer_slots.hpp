@@ -1,0 +1,184 @@
+#pragma once
+
+// The receive-side bookkeeping every DDS backend shares, vendor-neutral: peer slots by robot id
+// (own samples ignored, unknown ids counted), losses from sequence gaps within an incarnation,
+// Up/Down events, deadline misses, the newest sample of an unkeyed topic, the status table.
+// A backend converts its wire sample to the plain message and hands it over; `Handle` is the
+// vendor's instance/publication handle type (it only needs ==).
+
+#include <atomic>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "robosync/transport/transport.hpp"
+
+namespace robosync::transport {
+
+template <class Handle>
+class PeerSlots {
+ public:
+  static constexpr std::size_t npos = static_cast<std::size_t>(-1);
+
+  PeerSlots(std::string own_id, const std::vector<std::string>& peers)
+      : own_id_(std::move(own_id)), peers_(peers), slots_(peers.size()) {}
+
+  /// Files a valid state sample. `instance` and `publication` are remembered with the slot so
+  /// later liveliness, instance-state and deadline notifications (which name only a handle)
+  /// find it.
+  void accept(const StateMessage& m, const Handle& instance, const Handle& publication) {
+    const std::size_t s = slot_of(m.robot_id);
+    if (s == npos) {
+      if (m.robot_id != own_id_) unknown_.fetch_add(1, std::memory_order_relaxed);  // own: matched locally
+      return;
+    }
+    remember(instance, s);
+    remember(publication, s);
+    std::lock_guard lock(mutex_);
+    Slot& slot = slots_[s];
+    ++slot.stats.received;
+    if (slot.has && m.incarnation == slot.msg.incarnation && m.sequence > slot.msg.sequence + 1) {
+      slot.stats.lost += m.sequence - slot.msg.sequence - 1;
+    }
+    slot.msg = m;  // same sizes every period: Eigen reuses the storage
+    slot.has = true;
+    if (!slot.up) {
+      slot.up = true;
+      events_.push_back({s, PeerEventKind::Up, m.source_time});
+    }
+  }
+
+  /// No writer alive for the instance or writer `h` any more (liveliness lost, writer gone).
+  void down(const Handle& h) {
+    const std::size_t s = slot_of(h);
+    if (s == npos) return;
+    std::lock_guard lock(mutex_);
+    if (!slots_[s].up) return;
+    slots_[s].up = false;
+    events_.push_back({s, PeerEventKind::Down, 0});
+  }
+
+  void deadline_missed(const Handle& instance) {
+    const std::size_t s = slot_of(instance);
+    if (s == npos) return;
+    std::lock_guard lock(mutex_);
+    ++slots_[s].stats.deadline_missed;
+  }
+
+  bool latest(std::size_t s, StateMessage& out) {
+    std::lock_guard lock(mutex_);
+    if (s >= slots_.size() || !slots_[s].has) return false;
+    out = slots_[s].msg;
+    return true;
+  }
+
+  bool pop_event(PeerEvent& out) {
+    std::lock_guard lock(mutex_);
+    if (events_.empty()) return false;
+    out = events_.front();
+    events_.pop_front();
+    return true;
+  }
+
+  PeerLinkStats stats(std::size_t s) {
+    std::lock_guard lock(mutex_);
+    return s < slots_.size() ? slots_[s].stats : PeerLinkStats{};
+  }
+
+  std::uint32_t heard() {
+    std::lock_guard lock(mutex_);
+    std::uint32_t n = 0;
+    for (const auto& s : slots_) n += s.has ? 1 : 0;
+    return n;
+  }
+
+  [[nodiscard]] std::uint64_t unknown() const { return unknown_.load(std::memory_order_relaxed); }
+
+ private:
+  struct Slot {
+    StateMessage msg;
+    bool has = false;
+    bool up = false;
+    PeerLinkStats stats;
+  };
+
+  std::size_t slot_of(std::string_view id) const {
+    for (std::size_t i = 0; i < peers_.size(); ++i) {
+      if (peers_[i] == id) return i;
+    }
+    return npos;
+  }
+  std::size_t slot_of(const Handle& h) {
+    std::lock_guard lock(handles_mutex_);
+    for (const auto& [handle, slot] : handles_) {
+      if (handle == h) return slot;
+    }
+    return npos;
+  }
+  void remember(const Handle& h, std::size_t s) {
+    std::lock_guard lock(handles_mutex_);
+    for (const auto& [handle, slot] : handles_) {
+      if (handle == h) return;
+    }
+    handles_.emplace_back(h, s);
+  }
+
+  std::string own_id_;
+  const std::vector<std::string>& peers_;
+  std::mutex mutex_;
+  std::vector<Slot> slots_;
+  std::deque<PeerEvent> events_;
+  std::mutex handles_mutex_;
+  std::vector<std::pair<Handle, std::size_t>> handles_;
+  std::atomic<std::uint64_t> unknown_{0};
+};
+
+/// The newest sample of an unkeyed topic (desired, command), and how many writers match.
+template <class Plain>
+class Latest {
+ public:
+  void set(const Plain& p) {
+    std::lock_guard lock(mutex_);
+    latest_ = p;
+    has_ = true;
+  }
+  bool get(Plain& out) {
+    std::lock_guard lock(mutex_);
+    if (!has_) return false;
+    out = latest_;
+    return true;
+  }
+  void set_matched(int n) { matched_.store(n, std::memory_order_relaxed); }
+  [[nodiscard]] int matched() const { return matched_.load(std::memory_order_relaxed); }
+
+ private:
+  std::mutex mutex_;
+  Plain latest_;
+  bool has_ = false;
+  std::atomic<int> matched_{0};
+};
+
+/// The coordinator's table of the newest status per robot.
+class StatusTable {
+ public:
+  void set(const AgentStatus& s) {
+    std::lock_guard lock(mutex_);
+    latest_[s.robot_id] = s;
+  }
+  std::vector<AgentStatus> all() {
+    std::lock_guard lock(mutex_);
+    std::vector<AgentStatus> out;
+    for (const auto& [id, s] : latest_) out.push_back(s);
+    return out;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, AgentStatus> latest_;
+};
+
+}  // namespace robosync::transport
