@@ -166,6 +166,8 @@ int run(const Args& a) {
   lateness_ns.reserve(steps);
   std::vector<double> age_ns;
   age_ns.reserve(steps * std::max<std::size_t>(1, peer_ids.size()));
+  std::vector<std::vector<double>> age_by_peer_ns(peer_ids.size());  // same- vs cross-vendor pairs
+  for (auto& v : age_by_peer_ns) v.reserve(steps);
   std::uint64_t overruns = 0, late_wakeups = 0, coordinator_lost = 0;
   // When each peer left or (re)entered the coupling: the fault tests read these.
   nlohmann::json peer_events = nlohmann::json::array();
@@ -208,6 +210,7 @@ int run(const Args& a) {
       if (qj != nullptr) {
         sync = std::max(sync, (rec.position - *qj).norm());  // in the coupling space
         age_ns.push_back(static_cast<double>(agent.peer_age(j)));
+        age_by_peer_ns[j].push_back(age_ns.back());
       }
       if ((qj != nullptr) != in_use[j]) {
         in_use[j] = qj != nullptr;
@@ -269,8 +272,11 @@ int run(const Args& a) {
     lost += st.lost;
     deadline_missed += st.deadline_missed;
   }
+  nlohmann::json age_by_peer = nlohmann::json::object();
+  for (std::size_t j = 0; j < peer_ids.size(); ++j) age_by_peer[peer_ids[j]] = distribution_us(age_by_peer_ns[j]);
   nlohmann::json out = {
       {"robot", robot.id},
+      {"middleware", rs::transport::to_string(middleware)},
       {"pid", ::getpid()},
       {"incarnation", fmt::format("{:016x}", incarnation)},
       {"run_id", cmd.run_id},
@@ -282,6 +288,7 @@ int run(const Args& a) {
       {"late_wakeups", late_wakeups},
       {"wakeup_lateness_us", distribution_us(lateness_ns)},
       {"peer_age_us", distribution_us(age_ns)},
+      {"peer_age_us_by_peer", age_by_peer},
       {"samples_received", received},
       {"samples_lost", lost},
       {"samples_accepted", c.samples_accepted},

@@ -10,7 +10,7 @@ add_dependencies(sim_cli_test robosync)
 # run one at a time.
 if(ROBOSYNC_WITH_FASTDDS)
   add_executable(processes_test processes_test.cpp)
-  target_link_libraries(processes_test PRIVATE robosync::transport_fastdds nlohmann_json::nlohmann_json GTest::gtest
+  target_link_libraries(processes_test PRIVATE robosync::transport_dds nlohmann_json::nlohmann_json GTest::gtest
                         GTest::gtest_main robosync_warnings)
   target_include_directories(processes_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(processes_test PRIVATE
@@ -21,4 +21,13 @@ if(ROBOSYNC_WITH_FASTDDS)
   add_dependencies(processes_test robosync robosync-agent robosync-coordinator)
   gtest_discover_tests(processes_test DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
+endif()
+
+# Fast DDS and Cyclone DDS endpoints in one process: each wire type decodes identically across
+# vendors. Light on CPU, but it uses real participants: one at a time with the process tests.
+if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
+  add_executable(cross_vendor_test cross_vendor_test.cpp)
+  target_link_libraries(cross_vendor_test PRIVATE robosync::transport_dds GTest::gtest GTest::gtest_main robosync_warnings)
+  gtest_discover_tests(cross_vendor_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "integration;dds" RESOURCE_LOCK dds_processes TIMEOUT 120)
 endif()

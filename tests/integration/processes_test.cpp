@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <map>
 
 #include "process_util.hpp"
+#include "robosync/transport/dds.hpp"
 #include "robosync/transport/fastdds.hpp"
 
 namespace robosync::testing {
@@ -80,6 +83,29 @@ TEST(Processes, LaunchRunsTheDemoSwarmAndAgreesWithSim) {
     EXPECT_EQ(data_rows(out / (id + ".csv")), 1001U) << id;
     EXPECT_LT(max_q_difference(sim_out / (id + ".csv"), out / (id + ".csv"), 2, 0.0, 1e9), 1e-2)
         << id << ": max |q_sim - q_launch| over the run";
+  }
+}
+
+TEST(Processes, AMixedVendorSwarmSynchronizesOverRtps) {
+  // config/mixed-vendor.yaml: coordinator and arm1 on Fast DDS, arm2 and arm3 on Cyclone DDS.
+  const auto out = fresh_dir("mixed-vendor");
+  Process launch(ROBOSYNC_BIN, {"launch", (kSource / "config/mixed-vendor.yaml").string(), "--out", out.string(),
+                                "--domain", "66", "--no-plots"},
+                 out / "launch.log");
+  ASSERT_EQ(launch.wait(120), 0) << launch.output();
+  const auto s = read_json(out / "summary.json");
+  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3) << launch.output();
+  const std::map<std::string, std::string> vendor{{"arm1", "fastdds"}, {"arm2", "cyclonedds"}, {"arm3", "cyclonedds"}};
+  for (const auto& [id, mw] : vendor) {
+    const auto r = read_json(out / (id + ".json"));
+    EXPECT_EQ(r["middleware"], mw) << id;
+    EXPECT_TRUE(r["completed"].get<bool>()) << id;
+    EXPECT_GT(r["samples_received"].get<long>(), 6000) << id << ": two peers at 500 Hz for 8 s";
+    // Peer sample age, same- vs cross-vendor pairs (reported, not asserted: docs/dds.md).
+    for (const auto& [peer, age] : r["peer_age_us_by_peer"].items()) {
+      std::printf("peer age %s (%s) <- %s (%s): p50 %.1f us, p99 %.1f us\n", id.c_str(), mw.c_str(), peer.c_str(),
+                  vendor.at(peer).c_str(), age["p50"].get<double>(), age["p99"].get<double>());
+    }
   }
 }
 
