@@ -9,6 +9,7 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   gnuplot-nox
   libfastrtps-dev fastddsgen fastdds-tools
+  cyclonedds-dev cyclonedds-tools
 )
 
 missing=()
