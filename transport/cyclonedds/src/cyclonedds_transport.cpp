@@ -22,6 +22,7 @@
 #include <map>
 #include <mutex>
 #include <stdexcept>
+#include <type_traits>
 
 #include "robosync.h"
 #include "robosync/transport/cyclonedds.hpp"
@@ -49,6 +50,35 @@ void to_wire(const Vector& in, dds_sequence_double& out) {
   out._length = out._maximum = static_cast<std::uint32_t>(in.size());
   out._buffer = const_cast<double*>(in.data());  // NOLINT: only read by dds_write
   out._release = false;
+}
+
+/// Calls f(wire sequence, vector) for each of a state's vectors: one list for both directions.
+template <class W, class M, class F>
+void state_vectors(W& w, M& m, F f) {
+  f(w.q, m.q);
+  f(w.qd, m.qd);
+  f(w.qdd, m.qdd);
+  f(w.x, m.x);
+  f(w.xd, m.xd);
+  f(w.xdd, m.xdd);
+}
+
+/// Calls f(wire field, plain field) for each scalar of an AgentStatus (robot_id aside).
+template <class W, class S, class F>
+void status_fields(W& w, S& s, F f) {
+  f(w.incarnation, s.incarnation);
+  f(w.time_ns, s.time);
+  f(w.phase, s.phase);
+  f(w.run_id, s.run_id);
+  f(w.run_start_time_ns, s.run_start_time);
+  f(w.run_duration_s, s.run_duration_s);
+  f(w.peers_heard, s.peers_heard);
+  f(w.peers_used, s.peers_used);
+  f(w.steps, s.steps);
+  f(w.overruns, s.overruns);
+  f(w.sync_error, s.sync_error);
+  f(w.tracking_error, s.tracking_error);
+  f(w.coordinator_alive, s.coordinator_alive);
 }
 
 template <std::size_t N>
@@ -216,19 +246,7 @@ void from_wire(const robosync_wire_RunCommand& w, RunCommand& p) {
 
 void from_wire(const robosync_wire_AgentStatus& w, AgentStatus& s) {
   s.robot_id = w.robot_id;
-  s.incarnation = w.incarnation;
-  s.time = w.time_ns;
-  s.phase = static_cast<AgentPhase>(w.phase);
-  s.run_id = w.run_id;
-  s.run_start_time = w.run_start_time_ns;
-  s.run_duration_s = w.run_duration_s;
-  s.peers_heard = w.peers_heard;
-  s.peers_used = w.peers_used;
-  s.steps = w.steps;
-  s.overruns = w.overruns;
-  s.sync_error = w.sync_error;
-  s.tracking_error = w.tracking_error;
-  s.coordinator_alive = w.coordinator_alive;
+  status_fields(w, s, [](const auto& wire, auto& plain) { plain = static_cast<std::remove_cvref_t<decltype(plain)>>(wire); });
 }
 
 /// The newest sample of an unkeyed topic, filled from the reader's listener.
@@ -278,12 +296,7 @@ class StateReader {
         m.incarnation = w.incarnation;
         m.sequence = w.seq;
         m.source_time = w.source_time_ns;
-        to_eigen(w.q, m.q);
-        to_eigen(w.qd, m.qd);
-        to_eigen(w.qdd, m.qdd);
-        to_eigen(w.x, m.x);
-        to_eigen(w.xd, m.xd);
-        to_eigen(w.xdd, m.xdd);
+        state_vectors(w, m, [](const dds_sequence_double& in, Vector& out) { to_eigen(in, out); });
         self->slots.accept(m, info.instance_handle, info.publication_handle);
       });
     });
@@ -331,12 +344,7 @@ class CycloneAgent final : public AgentEndpoint {
     w.incarnation = s.incarnation;
     w.seq = s.sequence;
     w.source_time_ns = s.source_time;
-    to_wire(s.q, w.q);
-    to_wire(s.qd, w.qd);
-    to_wire(s.qdd, w.qdd);
-    to_wire(s.x, w.x);
-    to_wire(s.xd, w.xd);
-    to_wire(s.xdd, w.xdd);
+    state_vectors(w, s, [](dds_sequence_double& out, const Vector& in) { to_wire(in, out); });
     dds_write(state_writer_, &w);
   }
 
@@ -349,19 +357,8 @@ class CycloneAgent final : public AgentEndpoint {
   void publish_status(const AgentStatus& s) override {
     robosync_wire_AgentStatus w{};
     copy_string(w.robot_id, s.robot_id);
-    w.incarnation = s.incarnation;
-    w.time_ns = s.time;
-    w.phase = static_cast<std::uint8_t>(s.phase);
-    w.run_id = s.run_id;
-    w.run_start_time_ns = s.run_start_time;
-    w.run_duration_s = s.run_duration_s;
+    status_fields(w, s, [](auto& wire, const auto& plain) { wire = static_cast<std::remove_cvref_t<decltype(wire)>>(plain); });
     w.peers_heard = state_.slots.heard();
-    w.peers_used = s.peers_used;
-    w.steps = s.steps;
-    w.overruns = s.overruns;
-    w.sync_error = s.sync_error;
-    w.tracking_error = s.tracking_error;
-    w.coordinator_alive = s.coordinator_alive;
     dds_write(status_writer_, &w);
   }
   [[nodiscard]] bool coordinator_alive() const override { return command_.matched() > 0; }
