@@ -191,6 +191,21 @@ TEST(SwarmLoader, AMissingFileIsNamed) {
 
 TEST(SwarmLoader, AnEmptyFileIsRefused) { EXPECT_THROW((void)load_swarm_text("", "empty.yaml"), SwarmFileError); }
 
+TEST(SwarmLoader, TheMiddlewareIsChosenPerSwarmAndPerRobot) {
+  const auto def = load_swarm_text(kValid, "ok.yaml");
+  EXPECT_EQ(def.dds.middleware, "fastdds");
+  EXPECT_EQ(def.robots[1].middleware, "");
+  const auto s = load_swarm_text(edit("  - id: arm2\n", "  - id: arm2\n    middleware: cyclonedds\n") +
+                                     "dds: {middleware: fastdds}\n",
+                                 "mixed.yaml");
+  EXPECT_EQ(s.dds.middleware, "fastdds");
+  EXPECT_EQ(s.robots[0].middleware, "");
+  EXPECT_EQ(s.robots[1].middleware, "cyclonedds");
+  const auto bad = refusal(edit("  - id: arm2\n", "  - id: arm2\n    middleware: opendds\n"), "bad.yaml");
+  EXPECT_EQ(bad.key(), "robots[1].middleware");
+  EXPECT_EQ(refusal(kValid + "dds: {middleware: zenoh}\n", "bad.yaml").key(), "dds.middleware");
+}
+
 /// Every example swarm that ships in config/ loads.
 TEST(SwarmLoader, EveryShippedConfigLoads) {
   int n = 0;
