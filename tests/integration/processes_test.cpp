@@ -86,16 +86,14 @@ TEST(Processes, LaunchRunsTheDemoSwarmAndAgreesWithSim) {
   }
 }
 
-TEST(Processes, AMixedVendorSwarmSynchronizesOverRtps) {
-  // config/mixed-vendor.yaml: coordinator and arm1 on Fast DDS, arm2 and arm3 on Cyclone DDS.
-  const auto out = fresh_dir("mixed-vendor");
-  Process launch(ROBOSYNC_BIN, {"launch", (kSource / "config/mixed-vendor.yaml").string(), "--out", out.string(),
-                                "--domain", "66", "--no-plots"},
+/// Launches a mixed-vendor swarm file and checks it converges with each agent on its vendor.
+void expect_mixed_vendor_swarm_converges(const fs::path& file, const fs::path& out, int domain,
+                                         const std::map<std::string, std::string>& vendor) {
+  Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", out.string(), "--domain", std::to_string(domain), "--no-plots"},
                  out / "launch.log");
   ASSERT_EQ(launch.wait(120), 0) << launch.output();
   const auto s = read_json(out / "summary.json");
   EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3) << launch.output();
-  const std::map<std::string, std::string> vendor{{"arm1", "fastdds"}, {"arm2", "cyclonedds"}, {"arm3", "cyclonedds"}};
   for (const auto& [id, mw] : vendor) {
     const auto r = read_json(out / (id + ".json"));
     EXPECT_EQ(r["middleware"], mw) << id;
@@ -107,6 +105,26 @@ TEST(Processes, AMixedVendorSwarmSynchronizesOverRtps) {
                   vendor.at(peer).c_str(), age["p50"].get<double>(), age["p99"].get<double>());
     }
   }
+}
+
+TEST(Processes, AMixedVendorSwarmSynchronizesOverRtps) {
+  // config/mixed-vendor.yaml: coordinator and arm1 on Fast DDS, arm2 and arm3 on Cyclone DDS.
+  expect_mixed_vendor_swarm_converges(kSource / "config/mixed-vendor.yaml", fresh_dir("mixed-vendor"), 66,
+                                      {{"arm1", "fastdds"}, {"arm2", "cyclonedds"}, {"arm3", "cyclonedds"}});
+}
+
+TEST(Processes, AMixedVendorSwarmWithTheCoordinatorOnCycloneSynchronizes) {
+  // The same file with the vendors swapped: coordinator and arm1 on Cyclone, arm2 and arm3 on Fast DDS.
+  const auto out = fresh_dir("mixed-vendor-swapped");
+  std::string text = slurp(kSource / "config/mixed-vendor.yaml");
+  for (std::size_t p = 0; (p = text.find("middleware: cyclonedds", p)) != std::string::npos;) text.replace(p, 22, "middleware: @");
+  for (std::size_t p = 0; (p = text.find("middleware: fastdds", p)) != std::string::npos;) text.replace(p, 19, "middleware: cyclonedds");
+  for (std::size_t p = 0; (p = text.find("middleware: @", p)) != std::string::npos;) text.replace(p, 13, "middleware: fastdds");
+  text.replace(text.find("name: mixed-vendor"), 18, "name: mixed-vendor-swapped");
+  const fs::path file = out / "swapped.yaml";
+  std::ofstream(file) << text;
+  expect_mixed_vendor_swarm_converges(file, out / "run", 68,
+                                      {{"arm1", "cyclonedds"}, {"arm2", "fastdds"}, {"arm3", "fastdds"}});
 }
 
 TEST(Processes, AKilledAgentIsDroppedWithinALeaseAndRejoinsWhenRestarted) {
