@@ -20,7 +20,7 @@
 #include "robosync/cli/process_main.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 #include "robosync/plants/simulator.hpp"
-#include "robosync/transport/fastdds.hpp"
+#include "robosync/transport/dds.hpp"
 
 namespace {
 
@@ -34,6 +34,7 @@ struct Args {
   std::string out = ".";
   std::optional<int> domain;
   std::optional<double> lease;
+  std::optional<std::string> middleware;
   double wait_timeout_s = 120.0;
 };
 
@@ -79,10 +80,11 @@ int run(const Args& a) {
   }
   const std::string tag = "agent " + robot.id;
 
-  auto endpoint = rs::transport::make_fastdds_agent(rs::cli::dds_config(spec), robot.id, peer_ids);
+  const auto middleware = rs::cli::middleware_for(spec, me, a.middleware);
+  auto endpoint = rs::transport::make_dds_agent(middleware, rs::cli::dds_config(spec), robot.id, peer_ids);
   const std::uint64_t incarnation = random_incarnation();
-  spdlog::info("{}: pid {} on DDS domain {} partition '{}', {} peers, incarnation {:016x}", tag, ::getpid(),
-               spec.dds.domain, spec.name, peer_ids.size(), incarnation);
+  spdlog::info("{}: pid {} on {} DDS domain {} partition '{}', {} peers, incarnation {:016x}", tag, ::getpid(),
+               rs::transport::to_string(middleware), spec.dds.domain, spec.name, peer_ids.size(), incarnation);
 
   // Wait for the start command, announcing ourselves so peers hear us before the run.
   rs::plants::PlantSimulator plant(rs::cli::make_plant(robot.plant), rs::plants::JointState{robot.q0, robot.qd0},
@@ -164,6 +166,8 @@ int run(const Args& a) {
   lateness_ns.reserve(steps);
   std::vector<double> age_ns;
   age_ns.reserve(steps * std::max<std::size_t>(1, peer_ids.size()));
+  std::vector<std::vector<double>> age_by_peer_ns(peer_ids.size());  // same- vs cross-vendor pairs
+  for (auto& v : age_by_peer_ns) v.reserve(steps);
   std::uint64_t overruns = 0, late_wakeups = 0, coordinator_lost = 0;
   // When each peer left or (re)entered the coupling: the fault tests read these.
   nlohmann::json peer_events = nlohmann::json::array();
@@ -206,6 +210,7 @@ int run(const Args& a) {
       if (qj != nullptr) {
         sync = std::max(sync, (rec.position - *qj).norm());  // in the coupling space
         age_ns.push_back(static_cast<double>(agent.peer_age(j)));
+        age_by_peer_ns[j].push_back(age_ns.back());
       }
       if ((qj != nullptr) != in_use[j]) {
         in_use[j] = qj != nullptr;
@@ -267,8 +272,11 @@ int run(const Args& a) {
     lost += st.lost;
     deadline_missed += st.deadline_missed;
   }
+  nlohmann::json age_by_peer = nlohmann::json::object();
+  for (std::size_t j = 0; j < peer_ids.size(); ++j) age_by_peer[peer_ids[j]] = distribution_us(age_by_peer_ns[j]);
   nlohmann::json out = {
       {"robot", robot.id},
+      {"middleware", rs::transport::to_string(middleware)},
       {"pid", ::getpid()},
       {"incarnation", fmt::format("{:016x}", incarnation)},
       {"run_id", cmd.run_id},
@@ -280,6 +288,7 @@ int run(const Args& a) {
       {"late_wakeups", late_wakeups},
       {"wakeup_lateness_us", distribution_us(lateness_ns)},
       {"peer_age_us", distribution_us(age_ns)},
+      {"peer_age_us_by_peer", age_by_peer},
       {"samples_received", received},
       {"samples_lost", lost},
       {"deadline_missed", deadline_missed},
@@ -305,6 +314,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", a.out, "where <id>.csv and <id>.json go")->capture_default_str();
   app.add_option("--domain", a.domain, "override the swarm file's DDS domain")->check(CLI::Range(0, 232));
   app.add_option("--lease", a.lease, "override the swarm file's liveliness lease [s]")->check(CLI::PositiveNumber);
+  app.add_option("--middleware", a.middleware, "override the swarm file's DDS implementation")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   app.add_option("--wait-timeout", a.wait_timeout_s, "give up waiting for the start command after [s]")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 

@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <map>
 
 #include "process_util.hpp"
+#include "robosync/transport/dds.hpp"
 #include "robosync/transport/fastdds.hpp"
 
 namespace robosync::testing {
@@ -81,6 +84,47 @@ TEST(Processes, LaunchRunsTheDemoSwarmAndAgreesWithSim) {
     EXPECT_LT(max_q_difference(sim_out / (id + ".csv"), out / (id + ".csv"), 2, 0.0, 1e9), 1e-2)
         << id << ": max |q_sim - q_launch| over the run";
   }
+}
+
+/// Launches a mixed-vendor swarm file and checks it converges with each agent on its vendor.
+void expect_mixed_vendor_swarm_converges(const fs::path& file, const fs::path& out, int domain,
+                                         const std::map<std::string, std::string>& vendor) {
+  Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", out.string(), "--domain", std::to_string(domain), "--no-plots"},
+                 out / "launch.log");
+  ASSERT_EQ(launch.wait(120), 0) << launch.output();
+  const auto s = read_json(out / "summary.json");
+  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3) << launch.output();
+  for (const auto& [id, mw] : vendor) {
+    const auto r = read_json(out / (id + ".json"));
+    EXPECT_EQ(r["middleware"], mw) << id;
+    EXPECT_TRUE(r["completed"].get<bool>()) << id;
+    EXPECT_GT(r["samples_received"].get<long>(), 6000) << id << ": two peers at 500 Hz for 8 s";
+    // Peer sample age, same- vs cross-vendor pairs (reported, not asserted: docs/dds.md).
+    for (const auto& [peer, age] : r["peer_age_us_by_peer"].items()) {
+      std::printf("peer age %s (%s) <- %s (%s): p50 %.1f us, p99 %.1f us\n", id.c_str(), mw.c_str(), peer.c_str(),
+                  vendor.at(peer).c_str(), age["p50"].get<double>(), age["p99"].get<double>());
+    }
+  }
+}
+
+TEST(Processes, AMixedVendorSwarmSynchronizesOverRtps) {
+  // config/mixed-vendor.yaml: coordinator and arm1 on Fast DDS, arm2 and arm3 on Cyclone DDS.
+  expect_mixed_vendor_swarm_converges(kSource / "config/mixed-vendor.yaml", fresh_dir("mixed-vendor"), 66,
+                                      {{"arm1", "fastdds"}, {"arm2", "cyclonedds"}, {"arm3", "cyclonedds"}});
+}
+
+TEST(Processes, AMixedVendorSwarmWithTheCoordinatorOnCycloneSynchronizes) {
+  // The same file with the vendors swapped: coordinator and arm1 on Cyclone, arm2 and arm3 on Fast DDS.
+  const auto out = fresh_dir("mixed-vendor-swapped");
+  std::string text = slurp(kSource / "config/mixed-vendor.yaml");
+  for (std::size_t p = 0; (p = text.find("middleware: cyclonedds", p)) != std::string::npos;) text.replace(p, 22, "middleware: @");
+  for (std::size_t p = 0; (p = text.find("middleware: fastdds", p)) != std::string::npos;) text.replace(p, 19, "middleware: cyclonedds");
+  for (std::size_t p = 0; (p = text.find("middleware: @", p)) != std::string::npos;) text.replace(p, 13, "middleware: fastdds");
+  text.replace(text.find("name: mixed-vendor"), 18, "name: mixed-vendor-swapped");
+  const fs::path file = out / "swapped.yaml";
+  std::ofstream(file) << text;
+  expect_mixed_vendor_swarm_converges(file, out / "run", 68,
+                                      {{"arm1", "cyclonedds"}, {"arm2", "fastdds"}, {"arm3", "fastdds"}});
 }
 
 TEST(Processes, AKilledAgentIsDroppedWithinALeaseAndRejoinsWhenRestarted) {
