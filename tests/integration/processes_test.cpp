@@ -20,10 +20,27 @@ const fs::path kSource = ROBOSYNC_SOURCE_DIR;
 /// The three-arm demo swarm, shortened, at 500 Hz (these tests are about faults, not rate: half
 /// the CPU keeps them meaningful on a loaded 2-core machine) and on its own domain.
 constexpr double kTestPeriod = 0.002;
+
+/// The swarm name (the DDS partition) carries the test process's pid, so two test runs on one
+/// machine (two checkouts, a developer and CI) never hear each other's agents.
+std::string unique_name(const std::string& name) { return name + "-" + std::to_string(::getpid()); }
+
+/// A copy of a shipped swarm file under a unique swarm name.
+fs::path unique_copy(const fs::path& config, const fs::path& dir) {
+  std::string text = "\n" + slurp(config);  // so a `name:` on the first line is found too
+  const auto at = text.find("\nname: ") + 7;
+  const auto end = text.find('\n', at);
+  const std::string name = text.substr(at, end - at);
+  text.replace(at, end - at, unique_name(name));
+  const fs::path f = dir / config.filename();
+  std::ofstream(f) << text.substr(1);
+  return f;
+}
+
 fs::path test_swarm(const fs::path& dir, const std::string& name, int domain, double duration, double lease = 0.2) {
   std::string text = slurp(kSource / "config/three-arms-pdplus.yaml");
   text.replace(text.find("control_period: 0.001"), 21, "control_period: 0.002");
-  text.replace(text.find("name: three-arms-pdplus"), 23, "name: " + name);
+  text.replace(text.find("name: three-arms-pdplus"), 23, "name: " + unique_name(name));
   text.replace(text.find("duration: 10.0"), 14, "duration: " + std::to_string(duration));
   text += "\ndds: {domain: " + std::to_string(domain) + ", lease: " + std::to_string(lease) + "}\n";
   text += "runtime: {ready_timeout: 30, start_delay: 0.3}\n";
@@ -54,12 +71,13 @@ double seconds_into_run(const nlohmann::json& report, std::int64_t monotonic) {
 
 TEST(Processes, LaunchRunsTheDemoSwarmAndAgreesWithSim) {
   const auto out = fresh_dir("launch");
-  Process launch(ROBOSYNC_BIN, {"launch", (kSource / "config/three-arms-pdplus.yaml").string(), "--out", out.string(),
-                                "--domain", "61", "--no-plots"},
+  const auto file = unique_copy(kSource / "config/three-arms-pdplus.yaml", out);
+  Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", (out / "run").string(), "--domain", "61", "--no-plots"},
                  out / "launch.log");
   ASSERT_EQ(launch.wait(120), 0) << launch.output();
 
-  const auto s = read_json(out / "summary.json");
+  const auto run = out / "run";
+  const auto s = read_json(run / "summary.json");
   EXPECT_EQ(s["mode"], "launch");
   EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3) << launch.output();
   for (const char* id : {"arm1", "arm2", "arm3"}) {
@@ -80,8 +98,8 @@ TEST(Processes, LaunchRunsTheDemoSwarmAndAgreesWithSim) {
               sim_out / "sim.log");
   ASSERT_EQ(sim.wait(60), 0);
   for (const std::string id : {"arm1", "arm2", "arm3"}) {
-    EXPECT_EQ(data_rows(out / (id + ".csv")), 1001U) << id;
-    EXPECT_LT(max_q_difference(sim_out / (id + ".csv"), out / (id + ".csv"), 2, 0.0, 1e9), 1e-2)
+    EXPECT_EQ(data_rows(run / (id + ".csv")), 1001U) << id;
+    EXPECT_LT(max_q_difference(sim_out / (id + ".csv"), run / (id + ".csv"), 2, 0.0, 1e9), 1e-2)
         << id << ": max |q_sim - q_launch| over the run";
   }
 }
@@ -109,7 +127,8 @@ void expect_mixed_vendor_swarm_converges(const fs::path& file, const fs::path& o
 
 TEST(Processes, AMixedVendorSwarmSynchronizesOverRtps) {
   // config/mixed-vendor.yaml: coordinator and arm1 on Fast DDS, arm2 and arm3 on Cyclone DDS.
-  expect_mixed_vendor_swarm_converges(kSource / "config/mixed-vendor.yaml", fresh_dir("mixed-vendor"), 66,
+  const auto dir = fresh_dir("mixed-vendor");
+  expect_mixed_vendor_swarm_converges(unique_copy(kSource / "config/mixed-vendor.yaml", dir), dir / "run", 66,
                                       {{"arm1", "fastdds"}, {"arm2", "cyclonedds"}, {"arm3", "cyclonedds"}});
 }
 
@@ -120,7 +139,7 @@ TEST(Processes, AMixedVendorSwarmWithTheCoordinatorOnCycloneSynchronizes) {
   for (std::size_t p = 0; (p = text.find("middleware: cyclonedds", p)) != std::string::npos;) text.replace(p, 22, "middleware: @");
   for (std::size_t p = 0; (p = text.find("middleware: fastdds", p)) != std::string::npos;) text.replace(p, 19, "middleware: cyclonedds");
   for (std::size_t p = 0; (p = text.find("middleware: @", p)) != std::string::npos;) text.replace(p, 13, "middleware: fastdds");
-  text.replace(text.find("name: mixed-vendor"), 18, "name: mixed-vendor-swapped");
+  text.replace(text.find("name: mixed-vendor"), 18, "name: " + unique_name("mixed-swapped"));
   const fs::path file = out / "swapped.yaml";
   std::ofstream(file) << text;
   expect_mixed_vendor_swarm_converges(file, out / "run", 68,
@@ -268,7 +287,7 @@ TEST(Processes, AMalformedSampleFromAnotherParticipantIsDroppedAndCounted) {
 
   transport::DdsConfig cfg;
   cfg.domain_id = domain;
-  cfg.partition = "malformed";
+  cfg.partition = unique_name("malformed");
   cfg.lease_s = 0.2;  // as the swarm's: a writer offering a longer lease would not match its readers
   cfg.state_deadline_s = 5 * kTestPeriod;  // likewise its deadline
   auto intruder = transport::make_fastdds_agent(cfg, "intruder", {});
