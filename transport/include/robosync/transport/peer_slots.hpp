@@ -36,20 +36,29 @@ class PeerSlots {
       if (m.robot_id != own_id_) unknown_.fetch_add(1, std::memory_order_relaxed);  // own: matched locally
       return;
     }
-    remember(instance, s);
-    remember(publication, s);
-    std::lock_guard lock(mutex_);
-    Slot& slot = slots_[s];
-    ++slot.stats.received;
-    if (slot.has && m.incarnation == slot.msg.incarnation && m.sequence > slot.msg.sequence + 1) {
-      slot.stats.lost += m.sequence - slot.msg.sequence - 1;
+    bool new_instance = false;
+    bool new_publication = false;
+    {
+      std::lock_guard lock(mutex_);
+      Slot& slot = slots_[s];
+      ++slot.stats.received;
+      // The handles change only when a writer (re)appears: file them then, not every sample.
+      new_instance = !slot.has || !(slot.instance == instance);
+      new_publication = !slot.has || !(slot.publication == publication);
+      slot.instance = instance;
+      slot.publication = publication;
+      if (slot.has && m.incarnation == slot.msg.incarnation && m.sequence > slot.msg.sequence + 1) {
+        slot.stats.lost += m.sequence - slot.msg.sequence - 1;
+      }
+      slot.msg = m;  // same sizes every period: Eigen reuses the storage
+      slot.has = true;
+      if (!slot.up) {
+        slot.up = true;
+        events_.push_back({s, PeerEventKind::Up, m.source_time});
+      }
     }
-    slot.msg = m;  // same sizes every period: Eigen reuses the storage
-    slot.has = true;
-    if (!slot.up) {
-      slot.up = true;
-      events_.push_back({s, PeerEventKind::Up, m.source_time});
-    }
+    if (new_instance) remember(instance, s);
+    if (new_publication) remember(publication, s);
   }
 
   /// No writer alive for the instance or writer `h` any more (liveliness lost, writer gone).
@@ -101,6 +110,8 @@ class PeerSlots {
  private:
   struct Slot {
     StateMessage msg;
+    Handle instance{};     // of the newest sample, valid once `has`
+    Handle publication{};
     bool has = false;
     bool up = false;
     PeerLinkStats stats;
