@@ -164,8 +164,6 @@ int run(const Args& a) {
   const auto steps = static_cast<std::size_t>(last - first + 1);
   std::vector<double> lateness_ns;
   lateness_ns.reserve(steps);
-  std::vector<double> age_ns;
-  age_ns.reserve(steps * std::max<std::size_t>(1, peer_ids.size()));
   std::vector<std::vector<double>> age_by_peer_ns(peer_ids.size());  // same- vs cross-vendor pairs
   for (auto& v : age_by_peer_ns) v.reserve(steps);
   std::uint64_t overruns = 0, late_wakeups = 0, coordinator_lost = 0;
@@ -209,8 +207,7 @@ int run(const Args& a) {
       const auto* qj = agent.peer_position(j);
       if (qj != nullptr) {
         sync = std::max(sync, (rec.position - *qj).norm());  // in the coupling space
-        age_ns.push_back(static_cast<double>(agent.peer_age(j)));
-        age_by_peer_ns[j].push_back(age_ns.back());
+        age_by_peer_ns[j].push_back(static_cast<double>(agent.peer_age(j)));
       }
       if ((qj != nullptr) != in_use[j]) {
         in_use[j] = qj != nullptr;
@@ -272,6 +269,8 @@ int run(const Args& a) {
     lost += st.lost;
     deadline_missed += st.deadline_missed;
   }
+  std::vector<double> age_ns;  // all peers together
+  for (const auto& v : age_by_peer_ns) age_ns.insert(age_ns.end(), v.begin(), v.end());
   nlohmann::json age_by_peer = nlohmann::json::object();
   for (std::size_t j = 0; j < peer_ids.size(); ++j) age_by_peer[peer_ids[j]] = distribution_us(age_by_peer_ns[j]);
   nlohmann::json out = {
