@@ -128,7 +128,7 @@ void expect_mixed_vendor_swarm_converges(const fs::path& file, const fs::path& o
 TEST(Processes, AMixedVendorSwarmSynchronizesOverRtps) {
   // config/mixed-vendor.yaml: coordinator and arm1 on Fast DDS, arm2 and arm3 on Cyclone DDS.
   const auto dir = fresh_dir("mixed-vendor");
-  expect_mixed_vendor_swarm_converges(unique_copy(kSource / "config/mixed-vendor.yaml", dir), dir / "run", 66,
+  expect_mixed_vendor_swarm_converges(unique_copy(kSource / "config/mixed-vendor.yaml", dir), dir / "run", 69,
                                       {{"arm1", "fastdds"}, {"arm2", "cyclonedds"}, {"arm3", "cyclonedds"}});
 }
 
@@ -142,7 +142,7 @@ TEST(Processes, AMixedVendorSwarmWithTheCoordinatorOnCycloneSynchronizes) {
   text.replace(text.find("name: mixed-vendor"), 18, "name: " + unique_name("mixed-swapped"));
   const fs::path file = out / "swapped.yaml";
   std::ofstream(file) << text;
-  expect_mixed_vendor_swarm_converges(file, out / "run", 68,
+  expect_mixed_vendor_swarm_converges(file, out / "run", 70,
                                       {{"arm1", "cyclonedds"}, {"arm2", "fastdds"}, {"arm3", "fastdds"}});
 }
 
