@@ -7,6 +7,6 @@ robosync_module(swarm
   PRIVATE_DEPS yaml-cpp fmt::fmt spdlog::spdlog)
 
 add_executable(robosync src/main.cpp src/commands/validate.cpp src/commands/sim.cpp src/commands/experiment_group.cpp
-  src/commands/launch.cpp src/commands/redundant_nullspace.cpp src/commands/experiment_scara_deadband.cpp)
+  src/commands/launch.cpp src/commands/child_process.cpp src/commands/discovery_servers.cpp src/commands/redundant_nullspace.cpp src/commands/experiment_scara_deadband.cpp)
 target_link_libraries(robosync PRIVATE robosync::swarm CLI11::CLI11 spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
                       robosync_warnings)

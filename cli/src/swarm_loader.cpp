@@ -352,6 +352,17 @@ const std::regex& id_pattern() {
   return re;
 }
 
+/// The middleware a map names: `middleware` or, with the same meaning, `transport` (the name the
+/// issue tracker and early docs use); "" when it names none.
+std::string read_middleware(const Reader& r, const YAML::Node& map, const std::string& key) {
+  const YAML::Node m = map["middleware"];
+  const YAML::Node t = map["transport"];
+  if (m.IsDefined() && t.IsDefined()) r.fail(t, Reader::child(key, "transport"), "give middleware or transport, not both");
+  if (m.IsDefined()) return r.choice(m, Reader::child(key, "middleware"), {"fastdds", "cyclonedds"});
+  if (t.IsDefined()) return r.choice(t, Reader::child(key, "transport"), {"fastdds", "cyclonedds"});
+  return "";
+}
+
 void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node defaults = root["defaults"];
   if (defaults.IsDefined()) r.only_keys(defaults, "defaults", {"plant", "controller", "initial"});
@@ -361,7 +372,7 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const std::string key = "robots[" + std::to_string(i) + "]";
     const YAML::Node n = robots[i];
-    r.only_keys(n, key, {"id", "plant", "controller", "initial", "middleware"});
+    r.only_keys(n, key, {"id", "plant", "controller", "initial", "middleware", "transport"});
     RobotSpec robot;
     const YAML::Node idn = r.required(n, key, "id");
     robot.id = r.text(idn, key + ".id");
@@ -370,7 +381,7 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
     }
     if (robot.id == transport::SimNetwork::kCoordinatorId) r.fail(idn, key + ".id", "'coordinator' is reserved");
     if (!seen.insert(robot.id).second) r.fail(idn, key + ".id", "duplicate robot id '" + robot.id + "'");
-    if (n["middleware"].IsDefined()) robot.middleware = r.choice(n["middleware"], key + ".middleware", {"fastdds", "cyclonedds"});
+    robot.middleware = read_middleware(r, n, key);
 
     // A robot's section replaces the default's as a whole (no deep merge: what you read is what runs).
     auto section = [&](const char* name) -> std::pair<YAML::Node, std::string> {
@@ -510,11 +521,86 @@ void read_trajectory(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   s.trajectory = read_trajectory_node(r, r.required(root, "", "trajectory"), s.coupling.space, s.dim());
 }
 
+std::string read_host(const Reader& r, const YAML::Node& n, const std::string& key) {
+  const std::string h = r.text(n, key);
+  transport::DdsConfig probe;
+  probe.discovery.peers = {h};
+  r.check(n, key, [&] { transport::validate(probe); });
+  return h;
+}
+
+void read_discovery(const Reader& r, const YAML::Node& n, const std::string& key, SwarmSpec& s) {
+  r.only_keys(n, key, {"mode", "servers", "start_server", "peers", "max_participant_index"});
+  auto& d = s.dds.discovery;
+  const auto mode = r.choice(r.required(n, key, "mode"), key + ".mode", {"multicast", "server", "peers"});
+  d.mode = *transport::parse_discovery_mode(mode);
+  const auto only_in = [&](const char* name, transport::DiscoveryMode m) {
+    if (n[name].IsDefined() && d.mode != m) {
+      r.fail(n[name], key + "." + name, std::string("only used with mode ") + transport::to_string(m) + " (mode is " + mode + ")");
+    }
+  };
+  only_in("servers", transport::DiscoveryMode::Server);
+  only_in("start_server", transport::DiscoveryMode::Server);
+  only_in("peers", transport::DiscoveryMode::Peers);
+  only_in("max_participant_index", transport::DiscoveryMode::Peers);
+  if (d.mode == transport::DiscoveryMode::Server) {
+    const YAML::Node list = n["servers"];
+    if (!list.IsDefined()) {
+      d.servers = {transport::DiscoveryServer{}};  // one local server on Fast DDS's default port
+    } else {
+      if (!list.IsSequence() || list.size() == 0) r.fail(list, key + ".servers", "expected a non-empty list of {address, port, id}");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string k = key + ".servers[" + std::to_string(i) + "]";
+        r.only_keys(list[i], k, {"address", "port", "id"});
+        transport::DiscoveryServer srv;
+        srv.id = static_cast<int>(i);
+        if (list[i]["address"].IsDefined()) srv.address = read_host(r, list[i]["address"], k + ".address");
+        if (list[i]["port"].IsDefined()) srv.port = static_cast<int>(r.integer(list[i]["port"], k + ".port", 1, 65535));
+        if (list[i]["id"].IsDefined()) srv.id = static_cast<int>(r.integer(list[i]["id"], k + ".id", 0, 255));
+        for (const auto& other : d.servers) {
+          if (other.id == srv.id) r.fail(list[i], k + ".id", "server id " + std::to_string(srv.id) + " is used twice (each server needs its own)");
+        }
+        d.servers.push_back(srv);
+      }
+    }
+    if (n["start_server"].IsDefined()) s.dds.start_discovery_server = r.boolean(n["start_server"], key + ".start_server");
+    for (std::size_t i = 0; i < s.robots.size(); ++i) {
+      if (s.robots[i].middleware == "cyclonedds" || (s.robots[i].middleware.empty() && s.dds.middleware == "cyclonedds")) {
+        r.fail(n["mode"], key + ".mode",
+               "robot '" + s.robots[i].id + "' runs on Cyclone DDS, which cannot be a client of a Fast DDS Discovery "
+               "Server: use mode peers for swarms with Cyclone participants");
+      }
+    }
+    if (s.dds.middleware == "cyclonedds") {
+      r.fail(n["mode"], key + ".mode", "the coordinator runs on Cyclone DDS (dds.middleware), which cannot be a client of a "
+                                       "Fast DDS Discovery Server: use mode peers");
+    }
+  }
+  if (d.mode == transport::DiscoveryMode::Peers) {
+    const YAML::Node list = r.required(n, key, "peers");
+    if (!list.IsSequence() || list.size() == 0) r.fail(list, key + ".peers", "expected a non-empty list of host names or IPv4 addresses");
+    for (std::size_t i = 0; i < list.size(); ++i) d.peers.push_back(read_host(r, list[i], key + ".peers[" + std::to_string(i) + "]"));
+    if (n["max_participant_index"].IsDefined()) {
+      d.max_participant_index = static_cast<int>(r.integer(n["max_participant_index"], key + ".max_participant_index", 0, 119));
+    }
+  }
+}
+
+/// Top-level `transport: fastdds | cyclonedds`: the swarm's middleware, as `dds.middleware`.
+void read_swarm_middleware(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  const YAML::Node t = root["transport"];
+  if (!t.IsDefined()) return;
+  if (root["dds"].IsDefined() && root["dds"].IsMap() && root["dds"]["middleware"].IsDefined()) {
+    r.fail(t, "transport", "give dds.middleware or transport, not both");
+  }
+  s.dds.middleware = r.choice(t, "transport", {"fastdds", "cyclonedds"});
+}
+
 void read_dds(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node n = root["dds"];
   if (!n.IsDefined()) return;
   const std::string key = "dds";
-  r.only_keys(n, key, {"domain", "lease", "deadline", "transports", "loopback_only", "middleware"});
+  r.only_keys(n, key, {"domain", "lease", "deadline", "transports", "loopback_only", "middleware", "discovery"});
   auto& d = s.dds;
   if (n["domain"].IsDefined()) d.domain = static_cast<int>(r.integer(n["domain"], key + ".domain", 0, 232));
   d.lease_s = r.number_or(n, key, "lease", d.lease_s, 0.0, 3600.0, true);
@@ -522,6 +608,7 @@ void read_dds(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   if (n["transports"].IsDefined()) d.transports = r.choice(n["transports"], key + ".transports", {"udp", "shm", "builtin"});
   if (n["loopback_only"].IsDefined()) d.loopback_only = r.boolean(n["loopback_only"], key + ".loopback_only");
   if (n["middleware"].IsDefined()) d.middleware = r.choice(n["middleware"], key + ".middleware", {"fastdds", "cyclonedds"});
+  if (n["discovery"].IsDefined()) read_discovery(r, n["discovery"], key + ".discovery", s);
 }
 
 void read_realtime(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
@@ -626,7 +713,7 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   const Reader r(source_name);
   if (!root.IsDefined() || root.IsNull()) throw SwarmFileError(source_name, 0, 0, "", "the file is empty");
   r.only_keys(root, "", {"name", "control_period", "duration", "integration_substeps", "seed", "log_every", "defaults",
-                         "robots", "coupling", "trajectory", "agent", "network", "dds", "realtime", "runtime"});
+                         "robots", "coupling", "trajectory", "agent", "network", "dds", "realtime", "runtime", "transport"});
   SwarmSpec s;
   s.source = source_name;
   const YAML::Node name = r.required(root, "", "name");
@@ -647,6 +734,7 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   read_trajectory(r, root, s);
   read_agent(r, root, s);
   read_network(r, root, s);
+  read_swarm_middleware(r, root, s);
   read_dds(r, root, s);
   read_realtime(r, root, s);
   read_runtime(r, root, s);

@@ -6,7 +6,10 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
 #include <set>
@@ -29,6 +32,7 @@ struct Args {
   std::optional<double> lease;
   std::optional<std::string> middleware;
   std::optional<double> ready_timeout;
+  std::optional<std::string> out;  // writes coordinator.json (the readiness timeline) there
   bool resume = false;  // take over the run in progress
   bool stop = false;    // stop the run in progress
 };
@@ -105,9 +109,17 @@ int run(const Args& a) {
     // 1. Every agent up and hearing all its peers.
     const TimeNs t0 = rs::agent::steady_now();
     TimeNs last_report = t0;
+    // When each agent was first seen up, and first seen hearing all its peers (steady clock:
+    // one clock for every process on the host, so `launch` can measure discovery from its start).
+    std::map<std::string, TimeNs> seen, ready;
     while (true) {
       if (rs::cli::g_stop_requested) return 130;
       const auto statuses = channel->statuses();
+      const TimeNs seen_at = rs::agent::steady_now();
+      for (const auto& st : statuses) {
+        seen.emplace(st.robot_id, seen_at);
+        if (st.phase == rs::transport::AgentPhase::Ready) ready.emplace(st.robot_id, seen_at);
+      }
       const std::string waiting = missing(spec, statuses, graph);
       if (waiting.empty()) break;
       const TimeNs now = rs::agent::steady_now();
@@ -121,8 +133,15 @@ int run(const Args& a) {
       }
       rs::agent::sleep_until(now + 20'000'000, &rs::cli::g_stop_requested);
     }
-    spdlog::info("coordinator: all {} agents ready after {:.3f} s", spec.robots.size(),
-                 rs::transport::to_seconds(rs::agent::steady_now() - t0));
+    const TimeNs all_ready = rs::agent::steady_now();
+    spdlog::info("coordinator: all {} agents ready after {:.3f} s", spec.robots.size(), rs::transport::to_seconds(all_ready - t0));
+    if (a.out) {
+      nlohmann::json j = {{"coordinator_start_steady_ns", t0}, {"all_ready_steady_ns", all_ready},
+                          {"discovery_mode", rs::transport::to_string(spec.dds.discovery.mode)}};
+      for (const auto& [id, at] : seen) j["agents"][id]["first_seen_steady_ns"] = at;
+      for (const auto& [id, at] : ready) j["agents"][id]["ready_steady_ns"] = at;
+      std::ofstream(std::filesystem::path(*a.out) / "coordinator.json") << j.dump(2) << '\n';
+    }
 
     // 2. The start command: a common start time and the trajectory's definition.
     std::random_device rd;
@@ -217,6 +236,8 @@ int main(int argc, char** argv) {
   app.add_option("--middleware", a.middleware, "override the swarm file's DDS implementation")
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   app.add_option("--ready-timeout", a.ready_timeout, "give up waiting for the agents after [s]")->check(CLI::PositiveNumber);
+  app.add_option("--out", a.out, "write coordinator.json (when each agent was seen and ready) to this directory")
+      ->check(CLI::ExistingDirectory);
   auto* resume = app.add_flag("--resume", a.resume, "take over the run the agents are in (after a coordinator was lost)");
   app.add_flag("--stop", a.stop, "stop the run the agents are in, then exit")->excludes(resume);
   CLI11_PARSE(app, argc, argv);

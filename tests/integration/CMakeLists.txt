@@ -23,6 +23,21 @@ if(ROBOSYNC_WITH_FASTDDS)
     PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
 endif()
 
+# Discovery servers, unicast peers, a namespace without multicast, vendor configuration from the
+# environment: real launches, one at a time with the other process tests.
+if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
+  add_executable(discovery_test discovery_test.cpp)
+  target_link_libraries(discovery_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
+  target_include_directories(discovery_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(discovery_test PRIVATE
+    ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ROBOSYNC_BIN="$<TARGET_FILE:robosync>"
+    ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>")
+  add_dependencies(discovery_test robosync robosync-agent robosync-coordinator)
+  gtest_discover_tests(discovery_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 240)
+endif()
+
 # Fast DDS and Cyclone DDS endpoints in one process: each wire type decodes identically across
 # vendors. Light on CPU, but it uses real participants: one at a time with the process tests.
 if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)

@@ -17,38 +17,6 @@ namespace {
 
 const fs::path kSource = ROBOSYNC_SOURCE_DIR;
 
-/// The three-arm demo swarm, shortened, at 500 Hz (these tests are about faults, not rate: half
-/// the CPU keeps them meaningful on a loaded 2-core machine) and on its own domain.
-constexpr double kTestPeriod = 0.002;
-
-/// The swarm name (the DDS partition) carries the test process's pid, so two test runs on one
-/// machine (two checkouts, a developer and CI) never hear each other's agents.
-std::string unique_name(const std::string& name) { return name + "-" + std::to_string(::getpid()); }
-
-/// A copy of a shipped swarm file under a unique swarm name.
-fs::path unique_copy(const fs::path& config, const fs::path& dir) {
-  std::string text = "\n" + slurp(config);  // so a `name:` on the first line is found too
-  const auto at = text.find("\nname: ") + 7;
-  const auto end = text.find('\n', at);
-  const std::string name = text.substr(at, end - at);
-  text.replace(at, end - at, unique_name(name));
-  const fs::path f = dir / config.filename();
-  std::ofstream(f) << text.substr(1);
-  return f;
-}
-
-fs::path test_swarm(const fs::path& dir, const std::string& name, int domain, double duration, double lease = 0.2) {
-  std::string text = slurp(kSource / "config/three-arms-pdplus.yaml");
-  text.replace(text.find("control_period: 0.001"), 21, "control_period: 0.002");
-  text.replace(text.find("name: three-arms-pdplus"), 23, "name: " + unique_name(name));
-  text.replace(text.find("duration: 10.0"), 14, "duration: " + std::to_string(duration));
-  text += "\ndds: {domain: " + std::to_string(domain) + ", lease: " + std::to_string(lease) + "}\n";
-  text += "runtime: {ready_timeout: 30, start_delay: 0.3}\n";
-  const fs::path f = dir / (name + ".yaml");
-  std::ofstream(f) << text;
-  return f;
-}
-
 /// Coordinator and agents of a swarm file, started by hand (as on several hosts).
 struct Swarm {
   Swarm(const fs::path& file, const fs::path& out, const std::vector<std::string>& robots) : out_(out) {

@@ -1,9 +1,7 @@
 // robosync launch: the coordinator and one agent process per robot on this machine, supervised;
 // their per-robot outputs merged into the same files `robosync sim` writes.
-#include <fcntl.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,7 +14,10 @@
 #include <optional>
 #include <thread>
 
+#include "child_process.hpp"
 #include "commands.hpp"
+#include "discovery_servers.hpp"
+#include "robosync/agent/realtime.hpp"
 #include "robosync/cli/plot.hpp"
 #include "robosync/cli/run_outputs.hpp"
 #include "robosync/cli/swarm_spec.hpp"
@@ -36,6 +37,7 @@ struct LaunchArgs {
   std::string file;
   std::string out;
   std::optional<int> domain;
+  std::optional<std::string> middleware;
   bool no_plots = false;
 };
 
@@ -47,41 +49,6 @@ struct Child {
 };
 
 fs::path own_dir() { return fs::read_symlink("/proc/self/exe").parent_path(); }
-
-/// fork + exec with the child in its own process group (Ctrl-C reaches only `launch`, which
-/// forwards it) and a parent-death signal (a killed `launch` leaves no orphans).
-pid_t spawn(const fs::path& exe, const std::vector<std::string>& args, const std::optional<fs::path>& log) {
-  std::vector<std::string> argv_s{exe.string()};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
-  if (pid == 0) {
-    ::setpgid(0, 0);
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) ::_exit(127);
-    if (log) {
-      const int fd = ::open(log->c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        ::dup2(fd, 1);
-        ::dup2(fd, 2);
-        ::close(fd);
-      }
-    }
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-std::string describe_exit(int status) {
-  if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return std::string("was killed by signal ") + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
-  return "ended";
-}
 
 void signal_all(std::vector<Child>& children, int sig) {
   for (auto& c : children) {
@@ -129,7 +96,27 @@ bool supervise(std::vector<Child>& children, const fs::path& out, double timeout
 
 /// Reads every agent's CSV and JSON, recomputes the swarm's errors on the common time grid and
 /// writes summary.json (the fields of `robosync sim` plus the per-process ones) and errors.png.
-json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>& children, bool plots) {
+/// Discovery as the coordinator saw it (coordinator.json), timed from `launch_start` (the steady
+/// clock every process on the host shares): when each agent was first seen and first ready
+/// (hearing all its peers), and when all were.
+json discovery_summary(const SwarmSpec& spec, const fs::path& out, transport::TimeNs launch_start) {
+  std::ifstream in(out / "coordinator.json");
+  if (!in) return json::object();
+  const json c = json::parse(in);
+  auto since = [&](const json& ns) { return static_cast<double>(ns.get<transport::TimeNs>() - launch_start) * 1e-9; };
+  json d = {{"mode", transport::to_string(spec.dds.discovery.mode)},
+            {"all_ready_s", since(c.at("all_ready_steady_ns"))},
+            {"coordinator_up_s", since(c.at("coordinator_start_steady_ns"))}};
+  const json agents = c.value("agents", json::object());  // not a temporary in the range-for: items() would dangle
+  for (const auto& [id, a] : agents.items()) {
+    if (a.contains("first_seen_steady_ns")) d["agents"][id]["first_seen_s"] = since(a["first_seen_steady_ns"]);
+    if (a.contains("ready_steady_ns")) d["agents"][id]["ready_s"] = since(a["ready_steady_ns"]);
+  }
+  return d;
+}
+
+json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>& children, bool plots,
+           transport::TimeNs launch_start) {
   const int dim = spec.dim();
   const std::size_t p = spec.robots.size();
   std::vector<StateLog> logs;
@@ -215,6 +202,7 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
                   {"max_final_sync_error", max_sync},
                   {"max_final_tracking_error", max_track},
                   {"diverged", !std::isfinite(max_sync) || !std::isfinite(max_track)},
+                  {"discovery", discovery_summary(spec, out, launch_start)},
                   {"robots", robots}};
   std::ofstream(out / "summary.json") << summary.dump(2) << '\n';
   if (plots && gnuplot_available()) write_error_plot(series, out / "errors.png", spec.units());
@@ -224,12 +212,17 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
 int run(const LaunchArgs& a) {
   SwarmSpec spec = load_swarm_file(a.file);
   if (a.domain) spec.dds.domain = *a.domain;
+  if (a.middleware == std::string("cyclonedds") && spec.dds.discovery.mode == transport::DiscoveryMode::Server) {
+    throw std::invalid_argument("launch: --middleware cyclonedds with dds.discovery mode server: Cyclone DDS cannot be a "
+                                "client of a Fast DDS Discovery Server (use mode peers)");
+  }
   const fs::path out = fs::absolute(a.out);
   fs::create_directories(out);
   for (const auto& r : spec.robots) {
     fs::remove(out / (r.id + ".csv"));
     fs::remove(out / (r.id + ".json"));
   }
+  fs::remove(out / "coordinator.json");
   const fs::path bin = own_dir();
   const fs::path agent_exe = bin / "robosync-agent";
   const fs::path coordinator_exe = bin / "robosync-coordinator";
@@ -237,6 +230,13 @@ int run(const LaunchArgs& a) {
     if (!fs::exists(exe)) throw std::runtime_error("launch: " + exe.string() + " is missing (build it: it sits next to robosync)");
   }
   std::vector<std::string> common{"--swarm", fs::absolute(a.file).string(), "--domain", std::to_string(spec.dds.domain)};
+  if (a.middleware) common.insert(common.end(), {"--middleware", *a.middleware});
+  const transport::TimeNs launch_start = agent::steady_now();
+  std::optional<DiscoveryServers> servers;
+  if (spec.dds.discovery.mode == transport::DiscoveryMode::Server && spec.dds.start_discovery_server) {
+    servers.emplace(spec.dds.discovery.servers, out);
+    spdlog::info("launch: {} Fast DDS discovery server(s) running (logs in {})", spec.dds.discovery.servers.size(), out.string());
+  }
 
   struct sigaction sa {};
   sa.sa_handler = on_sigint;
@@ -250,22 +250,30 @@ int run(const LaunchArgs& a) {
     args.insert(args.end(), {"--robot", r.id, "--out", out.string()});
     children.push_back({r.id, spawn(agent_exe, args, out / (r.id + ".log")), true, 0});
   }
-  children.push_back({"coordinator", spawn(coordinator_exe, common, std::nullopt), true, 0});
+  auto coordinator_args = common;
+  coordinator_args.insert(coordinator_args.end(), {"--out", out.string()});
+  children.push_back({"coordinator", spawn(coordinator_exe, coordinator_args, std::nullopt), true, 0});
   spdlog::info("launch: swarm '{}': coordinator and {} agents started on DDS domain {} (logs in {})", spec.name,
                spec.robots.size(), spec.dds.domain, out.string());
 
   const double timeout = spec.runtime.ready_timeout_s + spec.runtime.start_delay_s + spec.duration_s + 30.0;
   const bool ok = supervise(children, out, timeout);
+  if (servers && !servers->failed().empty()) spdlog::warn("launch: discovery server(s) ended during the run: {}", servers->failed());
+  servers.reset();
   if (!ok) {
     spdlog::error("launch: the run failed{}", g_interrupted ? " (interrupted)" : "");
     return g_interrupted ? 130 : 1;
   }
-  const json s = merge(spec, out, children, !a.no_plots);
+  const json s = merge(spec, out, children, !a.no_plots, launch_start);
   for (const auto& r : spec.robots) {
     const auto& j = s["robots"][r.id];
     spdlog::info("launch: {:>12}  final sync {:.3e}  final tracking {:.3e} {}  overruns {}  peer age p99 {} us", r.id,
                  j["final_sync_error"].get<double>(), j["final_tracking_error"].get<double>(), spec.units(),
                  j.value("overruns", 0), j["peer_age_us"].value("p99", 0.0));
+  }
+  if (s["discovery"].contains("all_ready_s")) {
+    spdlog::info("launch: discovery ({}): all agents ready {:.3f} s after launch", s["discovery"]["mode"].get<std::string>(),
+                 s["discovery"]["all_ready_s"].get<double>());
   }
   spdlog::info("launch: max final sync error {:.3e} {}, max final tracking error {:.3e} {}",
                s["max_final_sync_error"].get<double>(), spec.units(), s["max_final_tracking_error"].get<double>(),
@@ -282,6 +290,9 @@ void add_launch(CLI::App& app, Result& result) {
   cmd->add_option("swarm", a->file, "swarm YAML file")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", a->out, "output directory")->required();
   cmd->add_option("--domain", a->domain, "override the swarm file's DDS domain")->check(CLI::Range(0, 232));
+  cmd->add_option("--middleware", a->middleware,
+                  "run the coordinator and every agent on this DDS implementation (overrides the swarm file)")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   cmd->add_flag("--no-plots", a->no_plots, "do not render DIR/errors.png");
   cmd->callback([a, &result] { result.exit_code = run(*a); });
 }

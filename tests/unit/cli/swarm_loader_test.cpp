@@ -206,6 +206,74 @@ TEST(SwarmLoader, TheMiddlewareIsChosenPerSwarmAndPerRobot) {
   EXPECT_EQ(refusal(kValid + "dds: {middleware: zenoh}\n", "bad.yaml").key(), "dds.middleware");
 }
 
+TEST(SwarmLoader, TransportIsTheSameChoiceAsMiddleware) {
+  const auto s = load_swarm_text(edit("  - id: arm2\n", "  - id: arm2\n    transport: fastdds\n") + "transport: cyclonedds\n",
+                                 "transport.yaml");
+  EXPECT_EQ(s.dds.middleware, "cyclonedds");
+  EXPECT_EQ(s.robots[1].middleware, "fastdds");
+  EXPECT_EQ(refusal(edit("  - id: arm2\n", "  - id: arm2\n    transport: fastdds\n    middleware: fastdds\n"), "bad.yaml").key(),
+            "robots[1].transport");
+  EXPECT_EQ(refusal(kValid + "transport: fastdds\ndds: {middleware: fastdds}\n", "bad.yaml").key(), "transport");
+  EXPECT_EQ(refusal(kValid + "transport: udp\n", "bad.yaml").key(), "transport");
+}
+
+TEST(SwarmLoader, DiscoveryDefaultsToMulticastAndReadsServersAndPeers) {
+  EXPECT_EQ(load_swarm_text(kValid, "ok.yaml").dds.discovery.mode, transport::DiscoveryMode::Multicast);
+
+  const auto one = load_swarm_text(kValid + "dds: {discovery: {mode: server}}\n", "server.yaml");
+  ASSERT_EQ(one.dds.discovery.servers.size(), 1U);
+  EXPECT_EQ(one.dds.discovery.servers[0].address, "127.0.0.1");
+  EXPECT_EQ(one.dds.discovery.servers[0].port, 11811);
+  EXPECT_EQ(one.dds.discovery.servers[0].id, 0);
+  EXPECT_TRUE(one.dds.start_discovery_server);
+
+  const auto two = load_swarm_text(kValid +
+                                       "dds:\n  discovery:\n    mode: server\n    start_server: false\n    servers:\n"
+                                       "      - {address: 10.0.0.5, port: 12000}\n      - {address: ds2, id: 7}\n",
+                                   "servers.yaml");
+  ASSERT_EQ(two.dds.discovery.servers.size(), 2U);
+  EXPECT_EQ(two.dds.discovery.servers[0].address, "10.0.0.5");
+  EXPECT_EQ(two.dds.discovery.servers[0].port, 12000);
+  EXPECT_EQ(two.dds.discovery.servers[1].id, 7);
+  EXPECT_EQ(two.dds.discovery.servers[1].port, 11811);
+  EXPECT_FALSE(two.dds.start_discovery_server);
+
+  const auto peers = load_swarm_text(kValid + "dds: {discovery: {mode: peers, peers: [127.0.0.1, arm2-host], max_participant_index: 20}}\n",
+                                     "peers.yaml");
+  EXPECT_EQ(peers.dds.discovery.mode, transport::DiscoveryMode::Peers);
+  EXPECT_EQ(peers.dds.discovery.peers, (std::vector<std::string>{"127.0.0.1", "arm2-host"}));
+  EXPECT_EQ(peers.dds.discovery.max_participant_index, 20);
+}
+
+TEST(SwarmLoader, BadDiscoveryIsRefusedWithTheKey) {
+  const auto key_of = [](const std::string& dds, const std::string& reason) {
+    try {
+      (void)load_swarm_text(kValid + dds, "bad.yaml");
+      ADD_FAILURE() << "accepted: " << dds;
+      return std::string();
+    } catch (const SwarmFileError& e) {
+      EXPECT_EQ(e.line(), 26) << e.what();  // the dds line, after kValid's 25
+      EXPECT_NE(e.reason().find(reason), std::string::npos) << e.what();
+      return e.key();
+    }
+  };
+  EXPECT_EQ(key_of("dds: {discovery: {mode: zeroconf}}\n", "is not one of"), "dds.discovery.mode");
+  EXPECT_EQ(key_of("dds: {discovery: {peers: [a]}}\n", "missing"), "dds.discovery.mode");
+  EXPECT_EQ(key_of("dds: {discovery: {mode: peers}}\n", "missing"), "dds.discovery.peers");
+  EXPECT_EQ(key_of("dds: {discovery: {mode: peers, peers: []}}\n", "non-empty"), "dds.discovery.peers");
+  EXPECT_EQ(key_of("dds: {discovery: {mode: peers, peers: ['a\"b']}}\n", "not a host name"), "dds.discovery.peers[0]");
+  EXPECT_EQ(key_of("dds: {discovery: {mode: multicast, peers: [a]}}\n", "only used with mode peers"), "dds.discovery.peers");
+  EXPECT_EQ(key_of("dds: {discovery: {mode: peers, peers: [a], servers: [{}]}}\n", "only used with mode server"),
+            "dds.discovery.servers");
+  EXPECT_EQ(key_of("dds: {discovery: {mode: server, servers: [{port: 70000}]}}\n", "out of range"),
+            "dds.discovery.servers[0].port");
+  EXPECT_EQ(key_of("dds: {discovery: {mode: server, servers: [{id: 1}, {id: 1}]}}\n", "used twice"),
+            "dds.discovery.servers[1].id");
+  EXPECT_EQ(key_of("dds: {middleware: cyclonedds, discovery: {mode: server}}\n", "Cyclone"), "dds.discovery.mode");
+  EXPECT_EQ(key_of("dds: {discovery: {mode: peers, peers: [a], max_participant_index: 500}}\n", "out of range"),
+            "dds.discovery.max_participant_index");
+}
+
 /// Every example swarm that ships in config/ loads.
 TEST(SwarmLoader, EveryShippedConfigLoads) {
   int n = 0;

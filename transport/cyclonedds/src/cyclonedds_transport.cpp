@@ -431,19 +431,31 @@ class CycloneCoordinator final : public CoordinatorChannel {
 }  // namespace
 
 std::string cyclonedds_domain_config(const DdsConfig& c) {
+  const auto& d = c.discovery;
+  if (d.mode == DiscoveryMode::Server) {
+    throw std::invalid_argument(
+        "dds discovery mode server: Cyclone DDS cannot be a client of a Fast DDS Discovery Server (use mode peers "
+        "for swarms with Cyclone participants)");
+  }
   // Participant lease as the Fast DDS backend's: a few state leases, at least 1 s.
   const double participant_lease = std::max(3.0 * c.lease_s, 1.0);
-  std::string x = "<CycloneDDS><Domain id=\"any\">";
-  if (c.loopback_only) {
-    x += "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General>";
-  }
-  x += "<Discovery><LeaseDuration>" + std::to_string(participant_lease) + "s</LeaseDuration>";
-  if (c.loopback_only) {
-    // Unicast discovery on loopback: Cyclone probes the well-known ports of participant
-    // indices 0..MaxAutoParticipantIndex at the peer, so every participant on the host (either
+  const bool unicast = c.loopback_only || d.mode == DiscoveryMode::Peers;
+  std::string x = "<CycloneDDS><Domain id=\"any\"><General>";
+  if (c.loopback_only) x += "<Interfaces><NetworkInterface name=\"lo\"/></Interfaces>";
+  if (unicast) x += "<AllowMulticast>false</AllowMulticast>";
+  x += "</General><Discovery><LeaseDuration>" + std::to_string(participant_lease) + "s</LeaseDuration>";
+  if (unicast) {
+    // Unicast discovery: Cyclone probes the well-known ports of participant indices
+    // 0..MaxAutoParticipantIndex at each peer, so every participant on a peer host (either
     // vendor's) must have one in that range.
-    x += "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>63</MaxAutoParticipantIndex>"
-         "<Peers><Peer address=\"127.0.0.1\"/></Peers>";
+    x += "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>" +
+         std::to_string(d.max_participant_index) + "</MaxAutoParticipantIndex><Peers>";
+    if (d.mode == DiscoveryMode::Peers) {
+      for (const auto& p : d.peers) x += "<Peer address=\"" + p + "\"/>";
+    } else {
+      x += "<Peer address=\"127.0.0.1\"/>";
+    }
+    x += "</Peers>";
   }
   x += "</Discovery></Domain></CycloneDDS>";
   return x;

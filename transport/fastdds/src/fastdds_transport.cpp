@@ -17,7 +17,12 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/common/Locator.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <arpa/inet.h>
+#include <netdb.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <algorithm>
@@ -64,12 +69,82 @@ void to_wire(const Vector& in, Seq& out) {
   for (std::size_t i = 0; i < out.size(); ++i) out[i] = in[static_cast<Eigen::Index>(i)];
 }
 
+/// The IPv4 address of `host` (a dotted quad or a name: containers find each other by name).
+std::string resolve_ipv4(const std::string& host) {
+  addrinfo hints{};
+  hints.ai_family = AF_INET;
+  hints.ai_socktype = SOCK_DGRAM;
+  addrinfo* found = nullptr;
+  const int rc = ::getaddrinfo(host.c_str(), nullptr, &hints, &found);
+  if (rc != 0 || found == nullptr) {
+    throw std::runtime_error("dds discovery: cannot resolve '" + host + "': " + ::gai_strerror(rc));
+  }
+  char text[INET_ADDRSTRLEN] = {};
+  ::inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(found->ai_addr)->sin_addr, text, sizeof text);
+  ::freeaddrinfo(found);
+  return text;
+}
+
+eprosima::fastrtps::rtps::Locator_t udp_locator(const std::string& address, std::uint32_t port) {
+  eprosima::fastrtps::rtps::Locator_t l;
+  l.kind = LOCATOR_KIND_UDPv4;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(l, address);
+  l.port = port;
+  return l;
+}
+
+/// RTPS well-known metatraffic unicast port of participant `index` in `domain` (PB 7400, DG 250,
+/// PG 2, d1 10): the port a peer's SPDP is sent to when no multicast is used.
+std::uint32_t metatraffic_unicast_port(int domain, int index) {
+  return static_cast<std::uint32_t>(7400 + 250 * domain + 10 + 2 * index);
+}
+
+void configure_discovery(dds::DomainParticipantQos& pqos, const DdsConfig& c) {
+  auto& builtin = pqos.wire_protocol().builtin;
+  const auto& d = c.discovery;
+  if (d.mode == DiscoveryMode::Server) {
+    builtin.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+    for (const auto& s : d.servers) {
+      eprosima::fastdds::rtps::RemoteServerAttributes server;
+      if (!eprosima::fastdds::rtps::get_server_client_default_guidPrefix(s.id, server.guidPrefix)) {
+        throw std::runtime_error("dds discovery: no GUID prefix for server id " + std::to_string(s.id));
+      }
+      server.metatrafficUnicastLocatorList.push_back(udp_locator(resolve_ipv4(s.address), static_cast<std::uint32_t>(s.port)));
+      builtin.discovery_config.m_DiscoveryServers.push_back(server);
+    }
+    // Clients ping the server every sync period until it answers: the default 450 ms would be
+    // most of a small swarm's discovery time (docs/dds.md, "Discovery": measured).
+    builtin.discovery_config.discoveryServer_client_syncperiod = duration(0.1);
+  } else if (d.mode == DiscoveryMode::Peers) {
+    // An explicit metatraffic unicast locator (port 0: the participant's well-known port) and no
+    // multicast one: Fast DDS then neither listens to nor sends discovery multicast.
+    builtin.metatrafficMulticastLocatorList.clear();
+    builtin.metatrafficUnicastLocatorList.clear();
+    eprosima::fastrtps::rtps::Locator_t own;
+    own.kind = LOCATOR_KIND_UDPv4;
+    if (c.loopback_only) eprosima::fastrtps::rtps::IPLocator::setIPv4(own, "127.0.0.1");
+    builtin.metatrafficUnicastLocatorList.push_back(own);
+    for (const auto& peer : d.peers) {
+      const std::string ip = resolve_ipv4(peer);
+      for (int i = 0; i <= d.max_participant_index; ++i) {
+        builtin.initialPeersList.push_back(udp_locator(ip, metatraffic_unicast_port(c.domain_id, i)));
+      }
+    }
+  }
+}
+
 /// Owns a participant and deletes everything it created, in order.
 class Participant {
  public:
   Participant(const DdsConfig& c, const std::string& name) {
     validate(c);
-    dds::DomainParticipantQos pqos = dds::PARTICIPANT_QOS_DEFAULT;
+    // Start from the defaults of the user's XML profiles (FASTRTPS_DEFAULT_PROFILES_FILE or
+    // ./DEFAULT_FASTRTPS_PROFILES.xml), not from the built-in constants: what robosync sets below
+    // goes on top, everything else in the profile takes effect.
+    auto* factory = dds::DomainParticipantFactory::get_instance();
+    factory->load_profiles();
+    dds::DomainParticipantQos pqos;
+    factory->get_default_participant_qos(pqos);
     pqos.name(name);
     auto& builtin = pqos.wire_protocol().builtin;
     // A killed process is unmatched after a few leases, not after Fast DDS's default 20 s. Not
@@ -93,6 +168,7 @@ class Participant {
         pqos.transport().user_transports.push_back(udp);
       }
     }
+    configure_discovery(pqos, c);
     participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(
         static_cast<dds::DomainId_t>(c.domain_id), pqos, nullptr, dds::StatusMask::none());
     if (participant_ == nullptr) {
@@ -125,6 +201,10 @@ class Participant {
     if (t == nullptr) throw std::runtime_error(std::string("Fast DDS refused topic ") + name);
     return t;
   }
+
+  /// The publisher's and subscriber's defaults: the XML profile's when there is one.
+  [[nodiscard]] dds::DataWriterQos default_writer_qos() const { return publisher_->get_default_datawriter_qos(); }
+  [[nodiscard]] dds::DataReaderQos default_reader_qos() const { return subscriber_->get_default_datareader_qos(); }
 
   dds::DataWriter* writer(dds::Topic* t, const dds::DataWriterQos& q) {
     dds::DataWriter* w = publisher_->create_datawriter(t, q);
@@ -175,14 +255,6 @@ Qos command_qos(Qos q, const DdsConfig& c) {
   return q;
 }
 
-dds::DataWriterQos stream_writer_qos(const DdsConfig& c, bool with_liveliness) {
-  return stream_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c, with_liveliness);
-}
-dds::DataReaderQos stream_reader_qos(const DdsConfig& c, bool with_liveliness) {
-  return stream_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT), c, with_liveliness);
-}
-dds::DataWriterQos command_writer_qos(const DdsConfig& c) { return command_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c); }
-dds::DataReaderQos command_reader_qos(const DdsConfig& c) { return command_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT), c); }
 
 void from_wire(const wire::DesiredSample& w, DesiredMessage& m) {
   m.sequence = w.seq();
@@ -301,11 +373,11 @@ class FastDdsAgent final : public AgentEndpoint {
     dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesiredTopic);
     dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommandTopic);
     dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatusTopic);
-    state_writer_ = dds_.writer(state, stream_writer_qos(c, true));
-    status_writer_ = dds_.writer(status, stream_writer_qos(c, false));
-    state_reader_ = dds_.reader(state, stream_reader_qos(c, true), &state_listener_);
-    desired_reader_ = dds_.reader(desired, stream_reader_qos(c, false), &desired_listener_);
-    command_reader_ = dds_.reader(command, command_reader_qos(c), &command_listener_);
+    state_writer_ = dds_.writer(state, stream_qos(dds_.default_writer_qos(), c, true));
+    status_writer_ = dds_.writer(status, stream_qos(dds_.default_writer_qos(), c, false));
+    state_reader_ = dds_.reader(state, stream_qos(dds_.default_reader_qos(), c, true), &state_listener_);
+    desired_reader_ = dds_.reader(desired, stream_qos(dds_.default_reader_qos(), c, false), &desired_listener_);
+    command_reader_ = dds_.reader(command, command_qos(dds_.default_reader_qos(), c), &command_listener_);
     (void)state_reader_;
     (void)desired_reader_;
     (void)command_reader_;
@@ -399,9 +471,9 @@ class FastDdsCoordinator final : public CoordinatorChannel {
     dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesiredTopic);
     dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommandTopic);
     dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatusTopic);
-    desired_writer_ = dds_.writer(desired, stream_writer_qos(c, false));
-    command_writer_ = dds_.writer(command, command_writer_qos(c));
-    status_reader_ = dds_.reader(status, stream_reader_qos(c, false), &status_listener_);
+    desired_writer_ = dds_.writer(desired, stream_qos(dds_.default_writer_qos(), c, false));
+    command_writer_ = dds_.writer(command, command_qos(dds_.default_writer_qos(), c));
+    status_reader_ = dds_.reader(status, stream_qos(dds_.default_reader_qos(), c, false), &status_listener_);
     (void)status_reader_;
   }
 

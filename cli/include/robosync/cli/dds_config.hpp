@@ -23,6 +23,7 @@ inline transport::DdsConfig dds_config(const SwarmSpec& s) {
                  : s.dds.transports == "builtin" ? transport::DdsTransports::Builtin
                                                  : transport::DdsTransports::Udp;
   c.loopback_only = s.dds.loopback_only;
+  c.discovery = s.dds.discovery;
   return c;
 }
 

@@ -17,6 +17,7 @@
 #include "robosync/control/tracker.hpp"
 #include "robosync/control/trajectory.hpp"
 #include "robosync/plants/planar_arm.hpp"
+#include "robosync/transport/dds.hpp"
 #include "robosync/transport/sim_transport.hpp"
 
 namespace robosync::cli {
@@ -124,6 +125,10 @@ struct DdsSpec {
   /// DDS implementation of the coordinator and of every agent without its own
   /// `robots[i].middleware`: fastdds | cyclonedds (they interoperate over RTPS).
   std::string middleware = "fastdds";
+  /// `dds.discovery`: multicast (default) | server (Fast DDS Discovery Server) | peers (unicast).
+  transport::DdsDiscovery discovery;
+  /// `dds.discovery.start_server`: `robosync launch` runs the servers itself (mode server).
+  bool start_discovery_server = true;
 };
 
 /// What a distributed agent asks of the operating system (each is tried, and a clear warning

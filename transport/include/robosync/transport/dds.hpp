@@ -21,6 +21,29 @@ enum class DdsTransports {
   Builtin,  ///< the vendor's defaults (Fast DDS: UDPv4 + shared memory)
 };
 
+/// How participants find each other (docs/dds.md, "Discovery").
+enum class DiscoveryMode {
+  Multicast,  ///< the vendors' default SPDP (Cyclone on loopback: unicast to 127.0.0.1)
+  Server,     ///< Fast DDS Discovery Server: every participant is a client of `servers`
+  Peers,      ///< no multicast at all: unicast SPDP to the `peers` addresses
+};
+
+/// A Fast DDS Discovery Server (the `fast-discovery-server` tool of fastdds-tools).
+struct DiscoveryServer {
+  std::string address = "127.0.0.1";  ///< IPv4 address or host name
+  int port = 11811;
+  int id = 0;  ///< the server id (`fast-discovery-server -i`): it fixes the server's GUID prefix
+};
+
+struct DdsDiscovery {
+  DiscoveryMode mode = DiscoveryMode::Multicast;
+  std::vector<DiscoveryServer> servers;  ///< mode Server
+  std::vector<std::string> peers;        ///< mode Peers: IPv4 addresses or host names
+  /// Mode Peers: the participant indices whose well-known ports are probed at each peer (both
+  /// vendors number participants on a host from 0; Cyclone's MaxAutoParticipantIndex).
+  int max_participant_index = 63;
+};
+
 struct DdsConfig {
   int domain_id = 0;
   std::string partition;  ///< the swarm name: swarms in one domain do not see each other
@@ -29,10 +52,15 @@ struct DdsConfig {
   DdsTransports transports = DdsTransports::Udp;
   /// Keep all traffic (discovery included) on 127.0.0.1. Off for swarms across hosts.
   bool loopback_only = true;
+  DdsDiscovery discovery;
 };
 
 /// Throws std::invalid_argument naming the field when a value is out of range.
 void validate(const DdsConfig& config);
+
+/// "multicast", "server" or "peers"; nullopt for anything else.
+[[nodiscard]] std::optional<DiscoveryMode> parse_discovery_mode(std::string_view name) noexcept;
+[[nodiscard]] const char* to_string(DiscoveryMode m) noexcept;
 
 /// An agent's view of the swarm: its state stream and its peers' (Transport) and the run
 /// protocol (AgentChannel), on one DDS participant.
