@@ -233,6 +233,73 @@ INSTANTIATE_TEST_SUITE_P(Vendors, CrossVendor,
                            return std::string(to_string(p.param.writer)) + "_to_" + to_string(p.param.reader);
                          });
 
+/// More robots than Fast DDS's default max_instances (10) on the keyed state and status topics:
+/// every agent must hear every peer and the coordinator every agent (a swarm of 16 once stalled
+/// with each reader holding 10 instances).
+class SwarmSize : public ::testing::TestWithParam<Middleware> {};
+
+TEST_P(SwarmSize, EveryAgentOfATwelveRobotSwarmHearsAllItsPeers) {
+  constexpr int kRobots = 12;
+  DdsConfig cfg = private_config(std::string("size-") + to_string(GetParam()));
+  std::vector<std::string> ids;
+  for (int i = 0; i < kRobots; ++i) ids.push_back("r" + std::to_string(i));
+  std::vector<std::unique_ptr<AgentEndpoint>> agents;
+  for (const auto& id : ids) {
+    std::vector<std::string> peers;
+    for (const auto& other : ids) {
+      if (other != id) peers.push_back(other);
+    }
+    agents.push_back(make_dds_agent(GetParam(), cfg, id, peers));
+  }
+  auto coordinator = make_dds_coordinator(GetParam(), cfg);
+  std::uint64_t seq = 0;
+  auto tick = [&] {
+    ++seq;
+    for (std::size_t i = 0; i < agents.size(); ++i) {
+      StateMessage st;
+      st.robot_id = ids[i];
+      st.sequence = seq;
+      st.source_time = static_cast<TimeNs>(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count());
+      st.q = vec({0.1, 0.2});
+      st.qd = vec({0.0, 0.0});
+      st.qdd = vec({0.0, 0.0});
+      agents[i]->publish_state(st);
+      AgentStatus status;
+      status.robot_id = ids[i];
+      status.time = st.source_time;
+      agents[i]->publish_status(status);
+    }
+  };
+  auto all_heard = [&] {
+    for (const auto& a : agents) {
+      for (std::size_t k = 0; k < kRobots - 1; ++k) {
+        if (a->peer_stats(k).received == 0) return false;
+      }
+    }
+    return coordinator->statuses().size() == static_cast<std::size_t>(kRobots);
+  };
+  EXPECT_TRUE(eventually(tick, all_heard, 20.0)) << "coordinator hears " << coordinator->statuses().size() << " of " << kRobots;
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, SwarmSize, ::testing::Values(Middleware::FastDds, Middleware::CycloneDds),
+                         [](const auto& p) { return std::string(to_string(p.param)); });
+
+TEST(CycloneConfig, PeersModeListsThePeersAndTurnsMulticastOff) {
+  DdsConfig c;
+  c.loopback_only = false;
+  c.discovery.mode = DiscoveryMode::Peers;
+  c.discovery.peers = {"10.0.0.2", "arm2"};
+  c.discovery.max_participant_index = 20;
+  const std::string x = cyclonedds_domain_config(c);
+  EXPECT_NE(x.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos) << x;
+  EXPECT_NE(x.find("<Peer address=\"10.0.0.2\"/><Peer address=\"arm2\"/>"), std::string::npos) << x;
+  EXPECT_NE(x.find("<MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>"), std::string::npos) << x;
+  EXPECT_EQ(x.find("127.0.0.1"), std::string::npos) << x;
+  c.discovery.mode = DiscoveryMode::Server;
+  c.discovery.servers = {DiscoveryServer{}};
+  EXPECT_THROW((void)cyclonedds_domain_config(c), std::invalid_argument);
+}
+
 TEST(CycloneConfig, LoopbackOnlyTurnsMulticastOffAndPeersWithLoopback) {
   DdsConfig c;
   const std::string x = cyclonedds_domain_config(c);

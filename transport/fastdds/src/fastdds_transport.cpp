@@ -47,6 +47,9 @@ namespace {
 
 const auto kOk = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
 
+/// Robots (instances of the keyed state and status topics) one reader keeps apart.
+constexpr std::int32_t kMaxSwarmSize = 1024;
+
 constexpr const char* kStateTopic = "robosync_state";
 constexpr const char* kDesiredTopic = "robosync_desired";
 constexpr const char* kCommandTopic = "robosync_command";
@@ -232,6 +235,13 @@ Qos stream_qos(Qos q, const DdsConfig& c, bool with_liveliness) {
   q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = 1;
+  // One instance per robot on the keyed topics: Fast DDS's default max_instances is 10, which
+  // silently capped a swarm at 10 robots (a reader took 10 instances, its own included, and
+  // ignored the rest; found by bench/discovery_time.py at N = 16). Bounded, not LENGTH_UNLIMITED:
+  // with unlimited limits Fast DDS 2.9.1 wrote nothing at all.
+  q.resource_limits().max_instances = kMaxSwarmSize;
+  q.resource_limits().max_samples_per_instance = 1;
+  q.resource_limits().max_samples = kMaxSwarmSize;
   if (with_liveliness) {
     q.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     q.liveliness().lease_duration = duration(c.lease_s);
