@@ -44,7 +44,7 @@ defaults:
     links:
       - {{length: 0.5, mass: 2.0, friction: 0.1}}
       - {{length: 0.4, mass: 1.5, friction: 0.05}}
-  controller: {{type: pdplus, kp: 100, kd: 20}}
+  controller: {{type: pdplus, kp: 25, kd: 5}}   # stable at the 100 Hz default period
 robots:
 {robots}
 coupling: {{topology: all-to-all, gain: 1.0}}
@@ -90,7 +90,8 @@ def main():
                 proc = subprocess.run([a.robosync, "launch", swarm, "--out", run_dir, "--no-plots"],
                                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
                 wall = time.monotonic() - t0
-                row = {"n": n, "mode": mode, "run": r, "ok": proc.returncode == 0, "wall_s": round(wall, 3)}
+                row = {"n": n, "mode": mode, "run": r, "ok": proc.returncode == 0, "wall_s": round(wall, 3),
+                       "load1": round(os.getloadavg()[0], 2)}
                 if proc.returncode == 0:
                     with open(os.path.join(run_dir, "summary.json")) as f:
                         d = json.load(f)["discovery"]
@@ -104,9 +105,10 @@ def main():
                         f.write(proc.stdout)
                 rows.append(row)
                 print(f"[{done}/{total}] N={n:2d} {mode:13s} run {r}: "
-                      + (f"all ready {row['all_ready_s']:.3f} s" if row["ok"] else "FAILED (see launch.log)"),
+                      + (f"all ready {row['all_ready_s']:.3f} s" if row["ok"] else "FAILED (see launch.log)")
+                      + f" (load average {row['load1']})",
                       file=sys.stderr, flush=True)
-    keys = ["n", "mode", "run", "ok", "wall_s", "all_ready_s", "coordinator_up_s", "first_agent_seen_s",
+    keys = ["n", "mode", "run", "ok", "wall_s", "load1", "all_ready_s", "coordinator_up_s", "first_agent_seen_s",
             "last_agent_seen_s", "first_agent_ready_s"]
     with open(os.path.join(a.out, "discovery.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -265,19 +266,23 @@ int run(const LaunchArgs& a) {
     return g_interrupted ? 130 : 1;
   }
   const json s = merge(spec, out, children, !a.no_plots, launch_start);
+  // NaN is written as null (an agent that used no peer sample has no age percentiles): print it
+  // as nan, never fail on it.
+  const auto number = [](const json& j, const char* key) {
+    return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::numeric_limits<double>::quiet_NaN();
+  };
   for (const auto& r : spec.robots) {
     const auto& j = s["robots"][r.id];
     spdlog::info("launch: {:>12}  final sync {:.3e}  final tracking {:.3e} {}  overruns {}  peer age p99 {} us", r.id,
-                 j["final_sync_error"].get<double>(), j["final_tracking_error"].get<double>(), spec.units(),
-                 j.value("overruns", 0), j["peer_age_us"].value("p99", 0.0));
+                 number(j, "final_sync_error"), number(j, "final_tracking_error"), spec.units(), j.value("overruns", 0),
+                 j.contains("peer_age_us") ? number(j["peer_age_us"], "p99") : std::numeric_limits<double>::quiet_NaN());
   }
   if (s["discovery"].contains("all_ready_s")) {
     spdlog::info("launch: discovery ({}): all agents ready {:.3f} s after launch", s["discovery"]["mode"].get<std::string>(),
                  s["discovery"]["all_ready_s"].get<double>());
   }
-  spdlog::info("launch: max final sync error {:.3e} {}, max final tracking error {:.3e} {}",
-               s["max_final_sync_error"].get<double>(), spec.units(), s["max_final_tracking_error"].get<double>(),
-               spec.units());
+  spdlog::info("launch: max final sync error {:.3e} {}, max final tracking error {:.3e} {}", number(s, "max_final_sync_error"),
+               spec.units(), number(s, "max_final_tracking_error"), spec.units());
   std::cout << "results: " << out.string() << " (summary.json, errors.png, and per robot <id>.csv, <id>.json, <id>.log)\n";
   return 0;
 }
