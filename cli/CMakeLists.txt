@@ -1,12 +1,37 @@
 # The edge of the system: the swarm file format and the in-process simulation live here, so the
 # math core never sees YAML or files.
 robosync_module(swarm
-  SOURCES src/swarm_loader.cpp src/swarm_builder.cpp src/simulation.cpp src/plot.cpp src/run_outputs.cpp
+  SOURCES src/swarm_loader.cpp src/swarm_builder.cpp src/simulation.cpp src/plot.cpp src/run_outputs.cpp src/spawn.cpp
     src/experiments/redundant_nullspace.cpp src/experiments/scara_deadband.cpp
   PUBLIC_DEPS robosync::agent robosync::plants robosync::control robosync::transport nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp fmt::fmt spdlog::spdlog)
 
-add_executable(robosync src/main.cpp src/commands/validate.cpp src/commands/sim.cpp src/commands/experiment_group.cpp
-  src/commands/launch.cpp src/commands/redundant_nullspace.cpp src/commands/experiment_scara_deadband.cpp)
-target_link_libraries(robosync PRIVATE robosync::swarm CLI11::CLI11 spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
+# `robosync latency`: the ping-pong paths. The raw vendor paths use the backends' generated wire
+# types and their internal QoS headers (transport/*/src/*_qos.hpp), so they share the QoS by
+# construction; nothing else of the backends is in their data path.
+set(latency_sources src/latency/latency_run.cpp src/latency/udp_pingpong.cpp src/latency/robosync_pingpong.cpp)
+if(TARGET robosync_fastdds_types)
+  list(APPEND latency_sources src/latency/fastdds_pingpong.cpp)
+endif()
+if(TARGET robosync_cyclonedds_types)
+  list(APPEND latency_sources src/latency/cyclonedds_pingpong.cpp)
+endif()
+add_library(robosync_latency STATIC ${latency_sources})
+target_link_libraries(robosync_latency PUBLIC robosync::swarm PRIVATE robosync::transport_dds spdlog::spdlog fmt::fmt
                       robosync_warnings)
+if(TARGET robosync_fastdds_types)
+  target_link_libraries(robosync_latency PRIVATE robosync_fastdds_types)
+  target_include_directories(robosync_latency PRIVATE ${PROJECT_SOURCE_DIR}/transport/fastdds/src)
+  target_compile_definitions(robosync_latency PRIVATE ROBOSYNC_HAVE_FASTDDS)
+endif()
+if(TARGET robosync_cyclonedds_types)
+  target_link_libraries(robosync_latency PRIVATE robosync_cyclonedds_types)
+  target_include_directories(robosync_latency PRIVATE ${PROJECT_SOURCE_DIR}/transport/cyclonedds/src)
+  target_compile_definitions(robosync_latency PRIVATE ROBOSYNC_HAVE_CYCLONEDDS)
+endif()
+
+add_executable(robosync src/main.cpp src/commands/validate.cpp src/commands/sim.cpp src/commands/experiment_group.cpp
+  src/commands/launch.cpp src/commands/redundant_nullspace.cpp src/commands/experiment_scara_deadband.cpp
+  src/commands/latency.cpp src/commands/scale.cpp src/commands/report.cpp src/report.cpp src/scale.cpp)
+target_link_libraries(robosync PRIVATE robosync::swarm robosync_latency CLI11::CLI11 spdlog::spdlog fmt::fmt
+                      nlohmann_json::nlohmann_json robosync_warnings)

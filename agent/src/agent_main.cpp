@@ -17,6 +17,7 @@
 #include "robosync/agent/realtime.hpp"
 #include "robosync/cli/run_outputs.hpp"
 #include "robosync/cli/dds_config.hpp"
+#include "robosync/cli/measure.hpp"
 #include "robosync/cli/process_main.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 #include "robosync/plants/simulator.hpp"
@@ -58,6 +59,7 @@ nlohmann::json distribution_us(std::vector<double>& ns) {
 }
 
 int run(const Args& a) {
+  const TimeNs process_start = rs::agent::steady_now();  // `robosync scale`: discovery time
   rs::cli::SwarmSpec spec = rs::cli::load_swarm_file(a.swarm);
   if (a.domain) spec.dds.domain = *a.domain;
   if (a.lease) spec.dds.lease_s = *a.lease;
@@ -97,6 +99,7 @@ int run(const Args& a) {
   status.incarnation = incarnation;
   rs::transport::RunCommand cmd;
   const TimeNs waited_from = rs::agent::steady_now();
+  TimeNs all_heard_at = 0;  // first instant every peer's samples had arrived
   while (true) {
     if (rs::cli::g_stop_requested) return 0;
     const TimeNs now = rs::agent::steady_now();
@@ -120,6 +123,7 @@ int run(const Args& a) {
     // samples reach us, so the coupling can start complete.
     std::uint32_t heard = 0;
     for (std::size_t k = 0; k < peer_ids.size(); ++k) heard += endpoint->peer_stats(k).received > 0 ? 1 : 0;
+    if (heard == peer_ids.size() && all_heard_at == 0) all_heard_at = now;
     status.time = now;
     status.phase = heard == peer_ids.size() ? rs::transport::AgentPhase::Ready : rs::transport::AgentPhase::Waiting;
     status.coordinator_alive = endpoint->coordinator_alive();
@@ -182,6 +186,8 @@ int run(const Args& a) {
   TimeNs last_wake = 0;
   std::uint64_t fallbacks_seen = 0;
   long k = first;
+  const double cpu_run_begin = rs::cli::process_cpu_s();
+  const TimeNs run_begin = rs::agent::steady_now();
   for (; k <= last && !rs::cli::g_stop_requested; ++k) {
     const TimeNs deadline = cmd.start_time + k * period;
     rs::agent::sleep_until(deadline, &rs::cli::g_stop_requested);
@@ -255,6 +261,8 @@ int run(const Args& a) {
     }
     if (rs::agent::steady_now() > deadline + period) ++overruns;
   }
+  const double cpu_run_s = rs::cli::process_cpu_s() - cpu_run_begin;
+  const double run_wall_s = rs::transport::to_seconds(rs::agent::steady_now() - run_begin);
   csv.flush();
   status.phase = rs::transport::AgentPhase::Done;
   status.steps = agent.counters().steps;
@@ -294,6 +302,12 @@ int run(const Args& a) {
       {"coordinator_lost", coordinator_lost},
       {"realtime_warnings", warnings},
       {"peer_events", peer_events},
+      // CLOCK_MONOTONIC ns, comparable across the host's processes (`robosync scale`).
+      {"process_start_ns", process_start},
+      {"all_peers_heard_ns", all_heard_at},
+      {"cpu_run_s", cpu_run_s},
+      {"run_wall_s", run_wall_s},
+      {"cpu_total_s", rs::cli::process_cpu_s()},
   };
   out.update(rs::cli::agent_counters_json(c));
   out["dropped"]["unknown_robot"] = endpoint->dropped_unknown_robot();

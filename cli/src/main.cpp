@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
   cmd::add_launch(app, result);
   cmd::add_experiment_scara_deadband(app, result);
   cmd::add_redundant_nullspace(app, result);
+  cmd::add_latency(app, result, argc, argv);
+  cmd::add_scale(app, result, argc, argv);
+  cmd::add_report(app, result);
 
   try {
     app.parse(argc, argv);

@@ -31,3 +31,17 @@ if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
   gtest_discover_tests(cross_vendor_test DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS "integration;dds" RESOURCE_LOCK dds_processes TIMEOUT 120)
 endif()
+
+# robosync latency / scale / report on tiny configurations: real processes on DDS domains 81-82,
+# one at a time with the process tests. Well-formed files only; no timing is asserted.
+if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
+  add_executable(bench_commands_test bench_commands_test.cpp)
+  target_link_libraries(bench_commands_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main
+                        robosync_warnings)
+  target_include_directories(bench_commands_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
+  target_compile_definitions(bench_commands_test PRIVATE ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             ROBOSYNC_BIN="$<TARGET_FILE:robosync>")
+  add_dependencies(bench_commands_test robosync robosync-agent robosync-coordinator)
+  gtest_discover_tests(bench_commands_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "bench;integration" RESOURCE_LOCK dds_processes TIMEOUT 180)
+endif()

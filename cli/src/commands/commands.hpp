@@ -22,5 +22,11 @@ CLI::App& experiment_group(CLI::App& app);
 void add_redundant_nullspace(CLI::App& app, Result& result);
 /// `robosync experiment scara-deadband` (seed B, docs/scara-sliding-mode.md).
 void add_experiment_scara_deadband(CLI::App& app, Result& result);
+/// `robosync latency` (docs/latency.md) and its hidden partner `latency-echo`; argv is recorded.
+void add_latency(CLI::App& app, Result& result, int argc, char** argv);
+/// `robosync scale` (docs/scale.md).
+void add_scale(CLI::App& app, Result& result, int argc, char** argv);
+/// `robosync report DIR` (docs/report.md).
+void add_report(CLI::App& app, Result& result);
 
 }  // namespace robosync::cli::commands

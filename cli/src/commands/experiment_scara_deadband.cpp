@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "robosync/cli/report.hpp"
 #include "robosync/cli/experiments/scara_deadband.hpp"
 
 namespace robosync::cli::commands {
@@ -19,6 +20,7 @@ struct ScaraDeadbandArgs {
   bool no_pid = false;
   bool no_latch = false;
   bool no_plots = false;
+  bool report = false;
 };
 
 int run(ScaraDeadbandArgs& a) {
@@ -48,6 +50,7 @@ int run(ScaraDeadbandArgs& a) {
       return 3;
     }
   }
+  if (a.report) write_report(a.out);
   return 0;
 }
 
@@ -78,6 +81,7 @@ void add_experiment_scara_deadband(CLI::App& app, Result& result) {
   cmd->add_flag("--j1-after-move", a->options.j1_after_move,
                 "not the seed's J1: count D only after the move too (chattering at rest alone)");
   cmd->add_flag("--no-plots", a->no_plots, "do not render the PNG figures");
+  cmd->add_flag("--report", a->report, "also write DIR/report.html and DIR/report.md (robosync report)");
   cmd->callback([a, &result] { result.exit_code = run(*a); });
 }
 

@@ -1,9 +1,7 @@
 // robosync launch: the coordinator and one agent process per robot on this machine, supervised;
 // their per-robot outputs merged into the same files `robosync sim` writes.
-#include <fcntl.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,8 +15,10 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "robosync/cli/report.hpp"
 #include "robosync/cli/plot.hpp"
 #include "robosync/cli/run_outputs.hpp"
+#include "robosync/cli/spawn.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 #include "robosync/control/metrics.hpp"
 
@@ -37,6 +37,7 @@ struct LaunchArgs {
   std::string out;
   std::optional<int> domain;
   bool no_plots = false;
+  bool report = false;
 };
 
 struct Child {
@@ -46,42 +47,7 @@ struct Child {
   int status = 0;
 };
 
-fs::path own_dir() { return fs::read_symlink("/proc/self/exe").parent_path(); }
-
-/// fork + exec with the child in its own process group (Ctrl-C reaches only `launch`, which
-/// forwards it) and a parent-death signal (a killed `launch` leaves no orphans).
-pid_t spawn(const fs::path& exe, const std::vector<std::string>& args, const std::optional<fs::path>& log) {
-  std::vector<std::string> argv_s{exe.string()};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
-  if (pid == 0) {
-    ::setpgid(0, 0);
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) ::_exit(127);
-    if (log) {
-      const int fd = ::open(log->c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        ::dup2(fd, 1);
-        ::dup2(fd, 2);
-        ::close(fd);
-      }
-    }
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-std::string describe_exit(int status) {
-  if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return std::string("was killed by signal ") + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
-  return "ended";
-}
+fs::path own_dir() { return own_exe().parent_path(); }
 
 void signal_all(std::vector<Child>& children, int sig) {
   for (auto& c : children) {
@@ -270,6 +236,7 @@ int run(const LaunchArgs& a) {
   spdlog::info("launch: max final sync error {:.3e} {}, max final tracking error {:.3e} {}",
                s["max_final_sync_error"].get<double>(), spec.units(), s["max_final_tracking_error"].get<double>(),
                spec.units());
+  if (a.report) write_report(out);
   std::cout << "results: " << out.string() << " (summary.json, errors.png, and per robot <id>.csv, <id>.json, <id>.log)\n";
   return 0;
 }
@@ -283,6 +250,7 @@ void add_launch(CLI::App& app, Result& result) {
   cmd->add_option("--out", a->out, "output directory")->required();
   cmd->add_option("--domain", a->domain, "override the swarm file's DDS domain")->check(CLI::Range(0, 232));
   cmd->add_flag("--no-plots", a->no_plots, "do not render DIR/errors.png");
+  cmd->add_flag("--report", a->report, "also write DIR/report.html and DIR/report.md (robosync report)");
   cmd->callback([a, &result] { result.exit_code = run(*a); });
 }
 

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "robosync/cli/report.hpp"
 #include "robosync/cli/experiments/redundant_nullspace.hpp"
 
 namespace robosync::cli::commands {
@@ -19,6 +20,7 @@ struct Args {
   std::vector<double> q0;
   bool quiet = false;
   bool no_plots = false;
+  bool report = false;
 };
 
 /// Progress and results go to stderr, so stdout carries only the results line.
@@ -55,6 +57,7 @@ int run(const Args& a) {
   report(r.sim2);
   std::cout << "results: " << std::filesystem::absolute(a.out).string()
             << " (summary.json, sim1.csv, sim2.csv, sim{1,2}_{arm,torques,energy_error}.png)\n";
+  if (a.report) write_report(a.out);
   return r.sim1.diverged || r.sim2.diverged ? 3 : 0;
 }
 
@@ -79,6 +82,7 @@ void add_redundant_nullspace(CLI::App& app, Result& result) {
       ->delimiter(',');
   cmd->add_flag("-q,--quiet", a->quiet, "no progress output");
   cmd->add_flag("--no-plots", a->no_plots, "do not render the PNGs");
+  cmd->add_flag("--report", a->report, "also write DIR/report.html and DIR/report.md (robosync report)");
   cmd->callback([a, &result] { result.exit_code = run(*a); });
 }
 

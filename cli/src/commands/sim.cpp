@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "robosync/cli/report.hpp"
 #include "robosync/cli/simulation.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 
@@ -19,6 +20,7 @@ struct SimArgs {
   std::optional<double> duration;
   bool quiet = false;
   bool no_plots = false;
+  bool report = false;
 };
 
 int run(const SimArgs& a) {
@@ -51,6 +53,7 @@ int run(const SimArgs& a) {
                   r.diverged_robot, r.diverged_at_s);
     return 3;
   }
+  if (a.report) write_report(a.out);
   return 0;
 }
 
@@ -65,6 +68,7 @@ void add_sim(CLI::App& app, Result& result) {
   cmd->add_option("--duration", a->duration, "override the swarm file's duration [s]")->check(CLI::PositiveNumber);
   cmd->add_flag("-q,--quiet", a->quiet, "no progress output");
   cmd->add_flag("--no-plots", a->no_plots, "do not render DIR/errors.png");
+  cmd->add_flag("--report", a->report, "also write DIR/report.html and DIR/report.md (robosync report)");
   cmd->callback([a, &result] { result.exit_code = run(*a); });
 }
 

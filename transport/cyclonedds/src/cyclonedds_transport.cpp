@@ -25,10 +25,13 @@
 #include <type_traits>
 
 #include "robosync.h"
+#include "cyclonedds_qos.hpp"
 #include "robosync/transport/cyclonedds.hpp"
 #include "robosync/transport/peer_slots.hpp"
 
 namespace robosync::transport {
+
+using namespace cyclonedds_detail;  // NOLINT: this backend's own helpers
 
 namespace {
 
@@ -36,8 +39,6 @@ constexpr const char* kStateTopic = "robosync_state";
 constexpr const char* kDesiredTopic = "robosync_desired";
 constexpr const char* kCommandTopic = "robosync_command";
 constexpr const char* kStatusTopic = "robosync_status";
-
-dds_duration_t duration(double s) { return static_cast<dds_duration_t>(std::llround(s * 1e9)); }
 
 void to_eigen(const dds_sequence_double& in, Vector& out) {
   const auto n = static_cast<Eigen::Index>(in._length);
@@ -100,18 +101,6 @@ struct Qos {
   Qos& operator=(const Qos&) = delete;
   dds_qos_t* q;
 };
-
-// QoS profiles: one place, writer and reader the same (only a writer offers liveliness, but the
-// reader requests the same lease so the two match, with either vendor on the other side).
-void stream_qos(dds_qos_t* q, const DdsConfig& c, bool with_liveliness) {
-  dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
-  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
-  if (with_liveliness) {
-    dds_qset_liveliness(q, DDS_LIVELINESS_MANUAL_BY_TOPIC, duration(c.lease_s));
-    if (c.state_deadline_s > 0.0) dds_qset_deadline(q, duration(c.state_deadline_s));
-  }
-}
 
 void command_qos(dds_qos_t* q, const DdsConfig& c) {
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
@@ -352,6 +341,9 @@ class CycloneAgent final : public AgentEndpoint {
   bool poll_peer_event(PeerEvent& out) noexcept override { return state_.slots.pop_event(out); }
   bool latest_desired(DesiredMessage& out) noexcept override { return desired_.latest(out); }
   [[nodiscard]] PeerLinkStats peer_stats(std::size_t slot) const noexcept override { return state_.slots.stats(slot); }
+  bool wait_peer_sample(std::uint64_t& seen, TimeNs timeout_ns) noexcept override {
+    return state_.slots.wait(seen, timeout_ns);
+  }
 
   bool latest_command(RunCommand& out) override { return command_.latest(out); }
   void publish_status(const AgentStatus& s) override {

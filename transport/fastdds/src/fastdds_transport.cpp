@@ -29,6 +29,7 @@
 
 #include "robosync.h"
 #include "robosyncPubSubTypes.h"
+#include "fastdds_qos.hpp"
 #include "robosync/transport/fastdds.hpp"
 #include "robosync/transport/peer_slots.hpp"
 
@@ -38,6 +39,8 @@ namespace dds = eprosima::fastdds::dds;
 using eprosima::fastrtps::Duration_t;
 namespace wire = robosync::wire;
 
+using namespace fastdds_detail;  // NOLINT: this backend's own helpers
+
 namespace {
 
 const auto kOk = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
@@ -46,11 +49,6 @@ constexpr const char* kStateTopic = "robosync_state";
 constexpr const char* kDesiredTopic = "robosync_desired";
 constexpr const char* kCommandTopic = "robosync_command";
 constexpr const char* kStatusTopic = "robosync_status";
-
-Duration_t duration(double s) {
-  const auto sec = static_cast<std::int32_t>(std::floor(s));
-  return {sec, static_cast<std::uint32_t>(std::llround((s - sec) * 1e9))};
-}
 
 template <class Seq>
 void to_eigen(const Seq& in, Vector& out) {
@@ -69,30 +67,7 @@ class Participant {
  public:
   Participant(const DdsConfig& c, const std::string& name) {
     validate(c);
-    dds::DomainParticipantQos pqos = dds::PARTICIPANT_QOS_DEFAULT;
-    pqos.name(name);
-    auto& builtin = pqos.wire_protocol().builtin;
-    // A killed process is unmatched after a few leases, not after Fast DDS's default 20 s. Not
-    // after one lease: Fast DDS 2.9.1 aborts (PDP.cpp check_remote_participant_liveliness) under
-    // load with a 0.1 s participant lease (docs/dds-topic-layout.md). A dead or hung peer is
-    // detected faster anyway, by the state writers' liveliness and the agent's staleness check.
-    const double participant_lease = std::max(3.0 * c.lease_s, 1.0);
-    builtin.discovery_config.leaseDuration = duration(participant_lease);
-    builtin.discovery_config.leaseDuration_announcementperiod = duration(participant_lease / 3.0);
-    if (c.transports != DdsTransports::Builtin) {
-      pqos.transport().use_builtin_transports = false;
-      if (c.transports == DdsTransports::Udp) {
-        auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-        if (c.loopback_only) udp->interfaceWhiteList.emplace_back("127.0.0.1");
-        pqos.transport().user_transports.push_back(udp);
-      } else {
-        pqos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
-        // Discovery still needs a UDP path; keep it on loopback.
-        auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-        udp->interfaceWhiteList.emplace_back("127.0.0.1");
-        pqos.transport().user_transports.push_back(udp);
-      }
-    }
+    const dds::DomainParticipantQos pqos = participant_qos(c, name);
     participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(
         static_cast<dds::DomainId_t>(c.domain_id), pqos, nullptr, dds::StatusMask::none());
     if (participant_ == nullptr) {
@@ -143,24 +118,6 @@ class Participant {
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
 };
-
-// QoS profiles (one place, so the agent and coordinator sides always match). The same settings
-// go on writer and reader; only a writer announces its liveliness.
-template <class Qos>
-Qos stream_qos(Qos q, const DdsConfig& c, bool with_liveliness) {
-  q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
-  q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
-  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 1;
-  if (with_liveliness) {
-    q.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
-    q.liveliness().lease_duration = duration(c.lease_s);
-    if constexpr (std::is_same_v<Qos, dds::DataWriterQos>) q.liveliness().announcement_period = duration(c.lease_s / 3.0);
-    if (c.state_deadline_s > 0.0) q.deadline().period = duration(c.state_deadline_s);
-  }
-  if (c.transports == DdsTransports::Udp) q.data_sharing().off();  // else unkeyed types bypass UDP
-  return q;
-}
 
 template <class Qos>
 Qos command_qos(Qos q, const DdsConfig& c) {
@@ -335,6 +292,9 @@ class FastDdsAgent final : public AgentEndpoint {
   bool latest_desired(DesiredMessage& out) noexcept override { return desired_listener_.latest(out); }
   [[nodiscard]] PeerLinkStats peer_stats(std::size_t slot) const noexcept override {
     return state_listener_.slots.stats(slot);
+  }
+  bool wait_peer_sample(std::uint64_t& seen, TimeNs timeout_ns) noexcept override {
+    return state_listener_.slots.wait(seen, timeout_ns);
   }
 
   bool latest_command(RunCommand& out) override { return command_listener_.latest(out); }

@@ -7,6 +7,8 @@
 // vendor's instance/publication handle type (it only needs ==).
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <deque>
 #include <map>
 #include <mutex>
@@ -56,7 +58,10 @@ class PeerSlots {
         slot.up = true;
         events_.push_back({s, PeerEventKind::Up, m.source_time});
       }
+      ++filed_;
     }
+    // Without a waiter this is a user-space check only (glibc): the receive path pays nothing.
+    filed_cv_.notify_all();
     if (new_instance) remember(instance, s);
     if (new_publication) remember(publication, s);
   }
@@ -83,6 +88,14 @@ class PeerSlots {
     if (s >= slots_.size() || !slots_[s].has) return false;
     out = slots_[s].msg;
     return true;
+  }
+
+  /// Waits until more than `seen` samples were filed (any peer) or `timeout_ns` passed.
+  bool wait(std::uint64_t& seen, std::int64_t timeout_ns) {
+    std::unique_lock lock(mutex_);
+    const bool got = filed_cv_.wait_for(lock, std::chrono::nanoseconds(timeout_ns), [&] { return filed_ > seen; });
+    seen = filed_;
+    return got;
   }
 
   bool pop_event(PeerEvent& out) {
@@ -141,6 +154,8 @@ class PeerSlots {
   std::string own_id_;
   const std::vector<std::string>& peers_;
   std::mutex mutex_;
+  std::condition_variable filed_cv_;
+  std::uint64_t filed_ = 0;  // samples filed, all slots (guarded by mutex_)
   std::vector<Slot> slots_;
   std::deque<PeerEvent> events_;
   std::mutex handles_mutex_;

@@ -57,6 +57,11 @@ class Transport {
   virtual bool latest_desired(DesiredMessage& out) noexcept = 0;
   /// What arrived from peer `slot` and what was lost on the way (zeros where not tracked).
   [[nodiscard]] virtual PeerLinkStats peer_stats(std::size_t /*slot*/) const noexcept { return {}; }
+  /// Blocks until a peer sample beyond `seen` arrived (a count of all samples filed from every
+  /// peer; updated here) or `timeout_ns` passed; false on timeout or where the backend cannot
+  /// wait. NOT for the control step, which never blocks: for event-driven readers (the latency
+  /// measurement's echo, `robosync latency`), so they need not spin on latest_peer_state().
+  virtual bool wait_peer_sample(std::uint64_t& /*seen*/, TimeNs /*timeout_ns*/) noexcept { return false; }
 };
 
 /// The coordinator's side: distributes the desired trajectory.

@@ -1,0 +1,26 @@
+#pragma once
+
+// Child processes of the supervising commands (`launch`, `latency`, `scale`).
+
+#include <sys/types.h>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace robosync::cli {
+
+/// fork + exec with the child in its own process group (Ctrl-C reaches only the parent, which
+/// forwards it) and a parent-death signal (a killed parent leaves no orphans). stdout and stderr
+/// go to `log` when given. Throws std::runtime_error when fork fails.
+pid_t spawn(const std::filesystem::path& exe, const std::vector<std::string>& args,
+            const std::optional<std::filesystem::path>& log);
+
+/// "exited with status N" / "was killed by signal N (name)".
+[[nodiscard]] std::string describe_exit(int status);
+
+/// This executable (/proc/self/exe).
+[[nodiscard]] std::filesystem::path own_exe();
+
+}  // namespace robosync::cli

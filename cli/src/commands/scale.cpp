@@ -1,0 +1,45 @@
+// robosync scale: real swarms of N agent processes at several rates (docs/scale.md).
+#include <unistd.h>
+
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "commands.hpp"
+#include "robosync/cli/report.hpp"
+#include "robosync/cli/scale.hpp"
+
+namespace robosync::cli::commands {
+
+void add_scale(CLI::App& app, Result& result, int argc, char** argv) {
+  auto o = std::make_shared<ScaleOptions>();
+  auto domain = std::make_shared<std::optional<int>>();
+  auto no_plots = std::make_shared<bool>(false);
+  auto report = std::make_shared<bool>(false);
+  auto* cmd = app.add_subcommand("scale", "swarms of N agent processes (all-to-all) at 1 kHz and 100 Hz: overruns, discovery, "
+                                          "peer age, CPU, losses against N");
+  cmd->add_option("--out", o->out, "output directory")->required();
+  cmd->add_option("--n", o->agents, "swarm sizes")->delimiter(',')->capture_default_str();
+  cmd->add_option("--rates", o->rates, "control rates [Hz]")->delimiter(',')->capture_default_str();
+  cmd->add_option("--duration", o->duration_s, "run length of each swarm [s]")->check(CLI::Range(0.2, 600.0))->capture_default_str();
+  cmd->add_option("--middleware", o->middleware, "DDS implementation of every process")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}))
+      ->capture_default_str();
+  cmd->add_option("--transports", o->transports, "dds.transports (Fast DDS)")
+      ->check(CLI::IsMember({"udp", "shm"}))
+      ->capture_default_str();
+  cmd->add_option("--domain", *domain, "DDS domain (default: 110 + pid % 60; every swarm has its own partition)")
+      ->check(CLI::Range(0, 232));
+  cmd->add_flag("--no-plots", *no_plots, "no PNG figure");
+  cmd->add_flag("--report", *report, "also write DIR/report.html and DIR/report.md (robosync report)");
+  cmd->callback([o, domain, no_plots, report, &result, argc, argv] {
+    o->domain = domain->value_or(110 + static_cast<int>(::getpid() % 60));
+    o->plots = !*no_plots;
+    for (int i = 0; i < argc; ++i) o->command_line += (i ? " " : "") + std::string(argv[i]);
+    result.exit_code = run_scale(*o);
+    if (*report) write_report(o->out);
+    std::cout << "results: " << std::filesystem::absolute(o->out).string() << " (summary.json, scale.csv, scale.png, n<N>_<rate>hz/)\n";
+  });
+}
+
+}  // namespace robosync::cli::commands

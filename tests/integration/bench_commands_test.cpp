@@ -1,0 +1,125 @@
+// `robosync latency`, `robosync scale` and `robosync report` on tiny configurations: each runs
+// real processes and writes well-formed files. No timing is asserted (docs/latency.md): only that
+// every figure is there, finite and positive.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "process_util.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using robosync::testing::fresh_dir;
+using robosync::testing::read_json;
+using robosync::testing::slurp;
+
+struct Run {
+  int exit_code = -1;
+  std::string output;
+};
+
+Run robosync(const std::string& args) {
+  Run r;
+  FILE* p = popen((std::string(ROBOSYNC_BIN) + " " + args + " 2>&1").c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) r.output += buf;
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+bool positive(const json& v) { return v.is_number() && std::isfinite(v.get<double>()) && v.get<double>() > 0.0; }
+
+bool gnuplot() { return std::system("gnuplot -e 'set terminal pngcairo' >/dev/null 2>&1") == 0; }
+
+void expect_report(const fs::path& dir, const std::vector<std::string>& must_mention) {
+  const Run r = robosync("report " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string html = slurp(dir / "report.html");
+  const std::string md = slurp(dir / "report.md");
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0U);
+  EXPECT_NE(html.find("</html>"), std::string::npos);
+  EXPECT_EQ(html.find("src=\"" + dir.string()), std::string::npos) << "figures must be embedded, not linked";
+  if (gnuplot()) EXPECT_NE(html.find("src=\"data:image/png;base64,"), std::string::npos);
+  for (const auto& word : must_mention) {
+    EXPECT_NE(html.find(word), std::string::npos) << word;
+    EXPECT_NE(md.find(word), std::string::npos) << word;
+  }
+}
+
+TEST(LatencyCommand, MeasuresEveryPathAndWritesFiniteRatios) {
+  const fs::path dir = fresh_dir("latency");
+  const Run r = robosync("latency --out " + dir.string() + " --samples 40 --warmup 5 --joints 2,6 --rates 1000,0 --domain 81");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json s = read_json(dir / "summary.json");
+  for (const char* key : {"robosync_vs_fastdds", "robosync_vs_udp", "robosync_cyclonedds_vs_cyclonedds"}) {
+    ASSERT_TRUE(s.contains(key)) << key;
+    EXPECT_TRUE(positive(s[key]["p50"])) << key << " " << s[key].dump();
+    EXPECT_TRUE(positive(s[key]["p99"])) << key << " " << s[key].dump();
+  }
+  EXPECT_EQ(s["paths"].size(), 8U);
+  EXPECT_TRUE(s["paths_failed"].empty());
+  ASSERT_EQ(s["cases"].size(), 8U * 2 * 2);
+  for (const auto& c : s["cases"]) {
+    EXPECT_GT(c["round_trips"].get<int>(), 0) << c.dump();
+    for (const char* k : {"min", "p50", "p99", "p99_9", "max"}) EXPECT_TRUE(positive(c["rtt_us"][k])) << c.dump();
+    EXPECT_LE(c["rtt_us"]["min"].get<double>(), c["rtt_us"]["max"].get<double>());
+    EXPECT_TRUE(positive(c["oneway_us"]["p50"])) << c.dump();
+  }
+  EXPECT_GT(robosync::testing::data_rows(dir / "latency.csv"), 0U);
+  if (gnuplot()) {
+    for (const char* png : {"cdf_fastdds.png", "cdf_cyclonedds.png", "hist_fastdds.png", "rtt_vs_joints.png"}) {
+      EXPECT_GT(fs::file_size(dir / png), 1000U) << png;
+    }
+  }
+  expect_report(dir, {"robosync_vs_fastdds", "robosync-cyclonedds"});
+}
+
+TEST(ScaleCommand, RunsATwoAgentSwarmAndReportsEveryFigure) {
+  const fs::path dir = fresh_dir("scale");
+  const Run r = robosync("scale --out " + dir.string() + " --n 2 --rates 1000 --duration 1 --domain 82");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json s = read_json(dir / "summary.json");
+  ASSERT_EQ(s["points"].size(), 1U);
+  const json& p = s["points"][0];
+  EXPECT_TRUE(p["ok"].get<bool>()) << p.dump();
+  EXPECT_TRUE(positive(p["discovery_ms"])) << p.dump();
+  EXPECT_TRUE(positive(p["steps"])) << p.dump();
+  EXPECT_TRUE(positive(p["peer_age_us"]["p50"])) << p.dump();
+  EXPECT_TRUE(positive(p["peer_age_us"]["p99"])) << p.dump();
+  EXPECT_TRUE(positive(p["cpu_pct_per_agent"]["median"])) << p.dump();
+  EXPECT_TRUE(p["overrun_pct"].is_number());
+  EXPECT_TRUE(p["lost_pct"].is_number());
+  EXPECT_TRUE(s["largest_n_under_1pct_overruns"].contains("1000"));
+  if (gnuplot()) EXPECT_GT(fs::file_size(dir / "scale.png"), 1000U);
+  expect_report(dir, {"Per swarm size"});
+  // The swarm's own folder is a `launch` run: its report has the per-robot tables.
+  expect_report(dir / "n2_1000hz", {"a00", "a01", "peer age p99"});
+}
+
+TEST(ReportCommand, SimWithReportFlagWritesAPageWithTorques) {
+  const fs::path dir = fresh_dir("report-sim");
+  const Run r = robosync("sim " + std::string(ROBOSYNC_SOURCE_DIR) + "/config/three-arms-pdplus.yaml --duration 0.5 -q --out " +
+                         dir.string() + " --report");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(fs::exists(dir / "report.html"));
+  const std::string md = slurp(dir / "report.md");
+  for (const char* id : {"arm1", "arm2", "arm3", "final sync"}) EXPECT_NE(md.find(id), std::string::npos) << id;
+  if (gnuplot()) EXPECT_TRUE(fs::exists(dir / "report_torques.png"));
+}
+
+TEST(ReportCommand, RefusesAFolderWithoutSummary) {
+  const fs::path dir = fresh_dir("report-empty");
+  fs::create_directories(dir);
+  const Run r = robosync("report " + dir.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("summary.json is missing"), std::string::npos) << r.output;
+}
+
+}  // namespace
