@@ -9,24 +9,25 @@ robosync_module(swarm
 # `robosync latency`: the ping-pong paths. The raw vendor paths use the backends' generated wire
 # types and their internal QoS headers (transport/*/src/*_qos.hpp), so they share the QoS by
 # construction; nothing else of the backends is in their data path.
-set(latency_sources src/latency/latency_run.cpp src/latency/udp_pingpong.cpp src/latency/robosync_pingpong.cpp)
-if(TARGET robosync_fastdds_types)
-  list(APPEND latency_sources src/latency/fastdds_pingpong.cpp)
-endif()
-if(TARGET robosync_cyclonedds_types)
-  list(APPEND latency_sources src/latency/cyclonedds_pingpong.cpp)
-endif()
-add_library(robosync_latency STATIC ${latency_sources})
+add_library(robosync_latency STATIC src/latency/latency_run.cpp src/latency/udp_pingpong.cpp
+  src/latency/robosync_pingpong.cpp)
 target_link_libraries(robosync_latency PUBLIC robosync::swarm PRIVATE robosync::transport_dds spdlog::spdlog fmt::fmt
                       robosync_warnings)
+# One library per vendor: both generators name their header robosync.h.
 if(TARGET robosync_fastdds_types)
-  target_link_libraries(robosync_latency PRIVATE robosync_fastdds_types)
-  target_include_directories(robosync_latency PRIVATE ${PROJECT_SOURCE_DIR}/transport/fastdds/src)
+  add_library(robosync_latency_fastdds STATIC src/latency/fastdds_pingpong.cpp)
+  target_link_libraries(robosync_latency_fastdds PRIVATE robosync::agent robosync_fastdds_types robosync::transport
+                        robosync_warnings)
+  target_include_directories(robosync_latency_fastdds PRIVATE ${PROJECT_SOURCE_DIR}/transport/fastdds/src)
+  target_link_libraries(robosync_latency PRIVATE robosync_latency_fastdds)
   target_compile_definitions(robosync_latency PRIVATE ROBOSYNC_HAVE_FASTDDS)
 endif()
 if(TARGET robosync_cyclonedds_types)
-  target_link_libraries(robosync_latency PRIVATE robosync_cyclonedds_types)
-  target_include_directories(robosync_latency PRIVATE ${PROJECT_SOURCE_DIR}/transport/cyclonedds/src)
+  add_library(robosync_latency_cyclonedds STATIC src/latency/cyclonedds_pingpong.cpp)
+  target_link_libraries(robosync_latency_cyclonedds PRIVATE robosync::agent robosync_cyclonedds_types
+                        robosync::transport_cyclonedds robosync_warnings)
+  target_include_directories(robosync_latency_cyclonedds PRIVATE ${PROJECT_SOURCE_DIR}/transport/cyclonedds/src)
+  target_link_libraries(robosync_latency PRIVATE robosync_latency_cyclonedds)
   target_compile_definitions(robosync_latency PRIVATE ROBOSYNC_HAVE_CYCLONEDDS)
 endif()
 

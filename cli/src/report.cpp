@@ -330,7 +330,9 @@ ReportFiles write_report(const fs::path& dir) {
   html += "<h2>Figures</h2>\n";
   for (const auto& p : pngs) {
     std::ifstream f(p, std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::stringstream buf;
+    buf << f.rdbuf();
+    const std::string bytes = buf.str();
     md += "![" + p.filename().string() + "](" + p.filename().string() + ")\n\n";
     html += "<h3>" + html_escape(p.filename().string()) + "</h3>\n<img alt=\"" + html_escape(p.filename().string()) +
             "\" src=\"data:image/png;base64," + base64(bytes) + "\">\n";

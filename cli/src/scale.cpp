@@ -72,13 +72,13 @@ json run_point(const ScaleOptions& o, int n, int rate, int index) {
     const double h = get(r, "all_peers_heard_ns");
     if (h > 0) heard.push_back((h - static_cast<double>(t_launch)) * 1e-6);
   }
-  auto median = [](std::vector<double> v) {
+  auto median = [](std::vector<double> v) -> double {
     std::erase_if(v, [](double x) { return !std::isfinite(x); });
     if (v.empty()) return NAN;
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  auto maxv = [](const std::vector<double>& v) {
+  auto maxv = [](const std::vector<double>& v) -> double {
     double m = NAN;
     for (const double x : v) m = std::isfinite(m) ? std::max(m, x) : x;
     return m;

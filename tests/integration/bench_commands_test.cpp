@@ -18,35 +18,25 @@ using robosync::testing::fresh_dir;
 using robosync::testing::read_json;
 using robosync::testing::slurp;
 
-struct Run {
-  int exit_code = -1;
-  std::string output;
-};
+using Outcome = robosync::testing::CommandResult;
 
-Run robosync(const std::string& args) {
-  Run r;
-  FILE* p = popen((std::string(ROBOSYNC_BIN) + " " + args + " 2>&1").c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p) != nullptr) r.output += buf;
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Outcome robosync(const std::string& args) { return robosync::testing::run_command(std::string(ROBOSYNC_BIN) + " " + args); }
 
 bool positive(const json& v) { return v.is_number() && std::isfinite(v.get<double>()) && v.get<double>() > 0.0; }
 
 bool gnuplot() { return std::system("gnuplot -e 'set terminal pngcairo' >/dev/null 2>&1") == 0; }
 
 void expect_report(const fs::path& dir, const std::vector<std::string>& must_mention) {
-  const Run r = robosync("report " + dir.string());
+  const Outcome r = robosync("report " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string html = slurp(dir / "report.html");
   const std::string md = slurp(dir / "report.md");
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0U);
   EXPECT_NE(html.find("</html>"), std::string::npos);
   EXPECT_EQ(html.find("src=\"" + dir.string()), std::string::npos) << "figures must be embedded, not linked";
-  if (gnuplot()) EXPECT_NE(html.find("src=\"data:image/png;base64,"), std::string::npos);
+  if (gnuplot()) {
+    EXPECT_NE(html.find("src=\"data:image/png;base64,"), std::string::npos);
+  }
   for (const auto& word : must_mention) {
     EXPECT_NE(html.find(word), std::string::npos) << word;
     EXPECT_NE(md.find(word), std::string::npos) << word;
@@ -55,7 +45,7 @@ void expect_report(const fs::path& dir, const std::vector<std::string>& must_men
 
 TEST(LatencyCommand, MeasuresEveryPathAndWritesFiniteRatios) {
   const fs::path dir = fresh_dir("latency");
-  const Run r = robosync("latency --out " + dir.string() + " --samples 40 --warmup 5 --joints 2,6 --rates 1000,0 --domain 81");
+  const Outcome r = robosync("latency --out " + dir.string() + " --samples 40 --warmup 5 --joints 2,6 --rates 1000,0 --domain 81");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json s = read_json(dir / "summary.json");
   for (const char* key : {"robosync_vs_fastdds", "robosync_vs_udp", "robosync_cyclonedds_vs_cyclonedds"}) {
@@ -83,7 +73,7 @@ TEST(LatencyCommand, MeasuresEveryPathAndWritesFiniteRatios) {
 
 TEST(ScaleCommand, RunsATwoAgentSwarmAndReportsEveryFigure) {
   const fs::path dir = fresh_dir("scale");
-  const Run r = robosync("scale --out " + dir.string() + " --n 2 --rates 1000 --duration 1 --domain 82");
+  const Outcome r = robosync("scale --out " + dir.string() + " --n 2 --rates 1000 --duration 1 --domain 82");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json s = read_json(dir / "summary.json");
   ASSERT_EQ(s["points"].size(), 1U);
@@ -97,7 +87,9 @@ TEST(ScaleCommand, RunsATwoAgentSwarmAndReportsEveryFigure) {
   EXPECT_TRUE(p["overrun_pct"].is_number());
   EXPECT_TRUE(p["lost_pct"].is_number());
   EXPECT_TRUE(s["largest_n_under_1pct_overruns"].contains("1000"));
-  if (gnuplot()) EXPECT_GT(fs::file_size(dir / "scale.png"), 1000U);
+  if (gnuplot()) {
+    EXPECT_GT(fs::file_size(dir / "scale.png"), 1000U);
+  }
   expect_report(dir, {"Per swarm size"});
   // The swarm's own folder is a `launch` run: its report has the per-robot tables.
   expect_report(dir / "n2_1000hz", {"a00", "a01", "peer age p99"});
@@ -105,19 +97,21 @@ TEST(ScaleCommand, RunsATwoAgentSwarmAndReportsEveryFigure) {
 
 TEST(ReportCommand, SimWithReportFlagWritesAPageWithTorques) {
   const fs::path dir = fresh_dir("report-sim");
-  const Run r = robosync("sim " + std::string(ROBOSYNC_SOURCE_DIR) + "/config/three-arms-pdplus.yaml --duration 0.5 -q --out " +
+  const Outcome r = robosync("sim " + std::string(ROBOSYNC_SOURCE_DIR) + "/config/three-arms-pdplus.yaml --duration 0.5 -q --out " +
                          dir.string() + " --report");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   ASSERT_TRUE(fs::exists(dir / "report.html"));
   const std::string md = slurp(dir / "report.md");
   for (const char* id : {"arm1", "arm2", "arm3", "final sync"}) EXPECT_NE(md.find(id), std::string::npos) << id;
-  if (gnuplot()) EXPECT_TRUE(fs::exists(dir / "report_torques.png"));
+  if (gnuplot()) {
+    EXPECT_TRUE(fs::exists(dir / "report_torques.png"));
+  }
 }
 
 TEST(ReportCommand, RefusesAFolderWithoutSummary) {
   const fs::path dir = fresh_dir("report-empty");
   fs::create_directories(dir);
-  const Run r = robosync("report " + dir.string());
+  const Outcome r = robosync("report " + dir.string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("summary.json is missing"), std::string::npos) << r.output;
 }

@@ -3,6 +3,7 @@
 // and nothing else of robosync in the path.
 #include <dds/dds.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -51,6 +52,10 @@ class RawCyclone final : public PingPong {
     dds_qos_t* q = dds_create_qos();
     transport::cyclonedds_detail::stream_qos(q, c, true);
     writer_ = dds_create_writer(pub, topic, q, nullptr);
+    // Own samples are not delivered to our own reader: Cyclone delivers a local write
+    // synchronously, so a reply written from the listener would re-enter it and deadlock. (The
+    // backend's agents read their own samples and drop them in PeerSlots; not on the wire.)
+    dds_qset_ignorelocal(q, DDS_IGNORELOCAL_PARTICIPANT);
     dds_listener_t* l = dds_create_listener(this);
     dds_lset_data_available(l, [](dds_entity_t rd, void* arg) { static_cast<RawCyclone*>(arg)->on_data(rd); });
     reader_ = dds_create_reader(sub, topic, q, l);
@@ -61,7 +66,11 @@ class RawCyclone final : public PingPong {
     std::memcpy(out_.robot_id, own_.c_str(), own_.size() + 1);
   }
   ~RawCyclone() override {
-    dds_delete(participant_);  // waits for a listener still running
+    // Detach the listener first (this waits for a callback under way): Cyclone 0.10 deadlocks
+    // deleting a participant while its reader's listener is writing a reply.
+    stopping_ = true;
+    dds_set_listener(reader_, nullptr);
+    dds_delete(participant_);
     if (domain_ > 0) dds_delete(domain_);
   }
   RawCyclone(const RawCyclone&) = delete;
@@ -88,7 +97,7 @@ class RawCyclone final : public PingPong {
       const auto& w = *static_cast<const robosync_wire_JointState*>(buf[0]);
       if (info[0].valid_data && std::strcmp(w.robot_id, own_.c_str()) != 0) {
         Arrival a{{w.incarnation, w.seq, w.source_time_ns, static_cast<int>(w.q._length)}, t};
-        if (reply_in_listener_) {
+        if (reply_in_listener_ && !stopping_) {
           std::lock_guard lock(write_mutex_);
           fill(a.sample);
           dds_write(writer_, &out_);
@@ -123,6 +132,7 @@ class RawCyclone final : public PingPong {
   std::string own_;
   bool reply_in_listener_;
   bool stamp_in_thread_;
+  std::atomic<bool> stopping_{false};
   dds_entity_t domain_ = 0;
   dds_entity_t participant_ = 0;
   dds_entity_t writer_ = 0;

@@ -119,7 +119,15 @@ bool run_path(const LatencyOptions& o, const std::string& path, std::vector<Segm
   auto stop_echo = [&] {
     ::kill(echo, SIGTERM);
     int status = 0;
-    ::waitpid(echo, &status, 0);
+    // An echo that hangs in its vendor's teardown must not hang the measurement.
+    for (int i = 0; i < 100 && ::waitpid(echo, &status, WNOHANG) == 0; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (i == 99) {
+        spdlog::warn("latency: {}: the echo process did not end within 5 s of SIGTERM: killed", path);
+        ::kill(echo, SIGKILL);
+        ::waitpid(echo, &status, 0);
+      }
+    }
     return status;
   };
   const std::int64_t t0 = agent::steady_now();
@@ -149,6 +157,10 @@ bool run_path(const LatencyOptions& o, const std::string& path, std::vector<Segm
   for (auto& s : segments) {
     const std::string key = std::to_string(s.id);
     if (r["oneway_ns"].contains(key)) s.oneway_ns = r["oneway_ns"][key].get<std::vector<std::int64_t>>();
+  }
+  if (std::all_of(segments.begin(), segments.end(), [](const Segment& s) { return s.rtt_ns.empty(); })) {
+    spdlog::error("latency: {}: no ping came back (see {})", path, (o.out / ("echo-" + path + ".log")).string());
+    return false;
   }
   return true;
 }
@@ -334,7 +346,7 @@ int run_latency(const LatencyOptions& opt) {
       csv << path << ',' << s.joints << ',' << s.rate << ',' << s.rtt_ns.size() << ',' << s.lost << ',' << f(d.min) << ','
           << f(d.p50) << ',' << f(d.p99) << ',' << f(d.p99_9) << ',' << f(d.max) << ',' << f(ow.p50) << ',' << f(ow.p99)
           << ',' << f(ow.max) << ',' << f(cpu) << '\n';
-      for (const auto x : s.rtt_ns) samples << path << ',' << s.joints << ',' << s.rate << ',' << fmt::format("{:.3f}", x * 1e-3) << '\n';
+      for (const auto x : s.rtt_ns) samples << path << ',' << s.joints << ',' << s.rate << ',' << fmt::format("{:.3f}", static_cast<double>(x) * 1e-3) << '\n';
     }
   }
   // Ratios of round-trip times, same run, per joints x rate.

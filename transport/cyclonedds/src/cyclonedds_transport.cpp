@@ -280,13 +280,11 @@ class StateReader {
           if (info.instance_state != DDS_IST_ALIVE) self->slots.down(info.instance_handle);
           return;
         }
-        StateMessage& m = self->m_;
-        m.robot_id.assign(w.robot_id);
-        m.incarnation = w.incarnation;
-        m.sequence = w.seq;
-        m.source_time = w.source_time_ns;
-        state_vectors(w, m, [](const dds_sequence_double& in, Vector& out) { to_eigen(in, out); });
-        self->slots.accept(m, info.instance_handle, info.publication_handle);
+        // Straight from the loaned wire sample into the peer's slot: one copy per sample.
+        self->slots.file(w.robot_id, w.incarnation, w.seq, w.source_time_ns, info.instance_handle, info.publication_handle,
+                         [&](StateMessage& m) {
+                           state_vectors(w, m, [](const dds_sequence_double& in, Vector& out) { to_eigen(in, out); });
+                         });
       });
     });
     dds_lset_liveliness_changed(l, [](dds_entity_t, const dds_liveliness_changed_status_t st, void* arg) {
@@ -300,9 +298,6 @@ class StateReader {
   }
 
   PeerSlots<dds_instance_handle_t> slots;
-
- private:
-  StateMessage m_;
 };
 
 class CycloneAgent final : public AgentEndpoint {

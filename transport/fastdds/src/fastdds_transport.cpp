@@ -220,17 +220,16 @@ class StateListener final : public dds::DataReaderListener {
         if (info.instance_state != dds::ALIVE_INSTANCE_STATE) slots.down(info.instance_handle);
         continue;
       }
-      m_.robot_id.assign(sample_.robot_id().c_str());
-      m_.incarnation = sample_.incarnation();
-      m_.sequence = sample_.seq();
-      m_.source_time = sample_.source_time_ns();
-      to_eigen(sample_.q(), m_.q);
-      to_eigen(sample_.qd(), m_.qd);
-      to_eigen(sample_.qdd(), m_.qdd);
-      to_eigen(sample_.x(), m_.x);
-      to_eigen(sample_.xd(), m_.xd);
-      to_eigen(sample_.xdd(), m_.xdd);
-      slots.accept(m_, info.instance_handle, info.publication_handle);
+      // Straight from the wire sample into the peer's slot: one copy per sample.
+      slots.file(sample_.robot_id().c_str(), sample_.incarnation(), sample_.seq(), sample_.source_time_ns(),
+                 info.instance_handle, info.publication_handle, [&](StateMessage& m) {
+                   to_eigen(sample_.q(), m.q);
+                   to_eigen(sample_.qd(), m.qd);
+                   to_eigen(sample_.qdd(), m.qdd);
+                   to_eigen(sample_.x(), m.x);
+                   to_eigen(sample_.xd(), m.xd);
+                   to_eigen(sample_.xdd(), m.xdd);
+                 });
     }
   }
 
@@ -247,7 +246,6 @@ class StateListener final : public dds::DataReaderListener {
 
  private:
   wire::JointState sample_;
-  StateMessage m_;
 };
 
 class FastDdsAgent final : public AgentEndpoint {

@@ -33,9 +33,25 @@ class PeerSlots {
   /// later liveliness, instance-state and deadline notifications (which name only a handle)
   /// find it.
   void accept(const StateMessage& m, const Handle& instance, const Handle& publication) {
-    const std::size_t s = slot_of(m.robot_id);
+    file(m.robot_id, m.incarnation, m.sequence, m.source_time, instance, publication, [&](StateMessage& slot) {
+      slot.q = m.q;
+      slot.qd = m.qd;
+      slot.qdd = m.qdd;
+      slot.x = m.x;
+      slot.xd = m.xd;
+      slot.xdd = m.xdd;
+    });
+  }
+
+  /// The same, converting straight from the wire sample into the slot: `vectors(StateMessage&)`
+  /// writes q, qd, qdd, x, xd, xdd under the slot lock (the header fields are set here). A
+  /// backend's receive path then copies each sample once, not twice (wire -> scratch -> slot).
+  template <class Vectors>
+  void file(std::string_view robot_id, std::uint64_t incarnation, std::uint64_t sequence, TimeNs source_time,
+            const Handle& instance, const Handle& publication, Vectors&& vectors) {
+    const std::size_t s = slot_of(robot_id);
     if (s == npos) {
-      if (m.robot_id != own_id_) unknown_.fetch_add(1, std::memory_order_relaxed);  // own: matched locally
+      if (robot_id != own_id_) unknown_.fetch_add(1, std::memory_order_relaxed);  // own: matched locally
       return;
     }
     bool new_instance = false;
@@ -49,14 +65,18 @@ class PeerSlots {
       new_publication = !slot.has || !(slot.publication == publication);
       slot.instance = instance;
       slot.publication = publication;
-      if (slot.has && m.incarnation == slot.msg.incarnation && m.sequence > slot.msg.sequence + 1) {
-        slot.stats.lost += m.sequence - slot.msg.sequence - 1;
+      if (slot.has && incarnation == slot.msg.incarnation && sequence > slot.msg.sequence + 1) {
+        slot.stats.lost += sequence - slot.msg.sequence - 1;
       }
-      slot.msg = m;  // same sizes every period: Eigen reuses the storage
+      if (slot.msg.robot_id != robot_id) slot.msg.robot_id.assign(robot_id);
+      slot.msg.incarnation = incarnation;
+      slot.msg.sequence = sequence;
+      slot.msg.source_time = source_time;
+      vectors(slot.msg);  // same sizes every period: Eigen reuses the storage
       slot.has = true;
       if (!slot.up) {
         slot.up = true;
-        events_.push_back({s, PeerEventKind::Up, m.source_time});
+        events_.push_back({s, PeerEventKind::Up, source_time});
       }
       ++filed_;
     }
