@@ -114,15 +114,20 @@ void write_plots(const ScaleOptions& o, const json& rows) {
     }
     return p;
   };
-  auto v = [](const json& j) { return j.is_number() ? j.get<double>() : NAN; };
+  // A failed point has only its exit status: every figure of it is NaN (a gap in the curve).
+  auto field = [](const json& r, const char* a, const char* b = nullptr) -> double {
+    if (!r.contains(a)) return NAN;
+    const json& x = b == nullptr ? r[a] : (r[a].is_object() && r[a].contains(b) ? r[a][b] : json());
+    return x.is_number() ? x.get<double>() : NAN;
+  };
   std::vector<Panel> panels{
-      panel("overruns", "% of steps", false, [&](const json& r) { return v(r["overrun_pct"]); }),
-      panel("discovery: launch to all peers heard", "ms", true, [&](const json& r) { return v(r["discovery_ms"]); }),
-      panel("peer sample age p50 (median over agents)", "us", true, [&](const json& r) { return v(r["peer_age_us"]["p50"]); }),
-      panel("peer sample age p99 (median over agents)", "us", true, [&](const json& r) { return v(r["peer_age_us"]["p99"]); }),
+      panel("overruns", "% of steps", false, [&](const json& r) { return field(r, "overrun_pct"); }),
+      panel("discovery: launch to all peers heard", "ms", true, [&](const json& r) { return field(r, "discovery_ms"); }),
+      panel("peer sample age p50 (median over agents)", "us", true, [&](const json& r) { return field(r, "peer_age_us", "p50"); }),
+      panel("peer sample age p99 (median over agents)", "us", true, [&](const json& r) { return field(r, "peer_age_us", "p99"); }),
       panel("CPU per agent during the run (median)", "% of one core", false,
-            [&](const json& r) { return v(r["cpu_pct_per_agent"]["median"]); }),
-      panel("lost samples (sequence gaps)", "% of samples", false, [&](const json& r) { return v(r["lost_pct"]); })};
+            [&](const json& r) { return field(r, "cpu_pct_per_agent", "median"); }),
+      panel("lost samples (sequence gaps)", "% of samples", false, [&](const json& r) { return field(r, "lost_pct"); })};
   write_png(panels, o.out / "scale.png", 2, 1200, 360);
 }
 
