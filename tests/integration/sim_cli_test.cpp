@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "process_util.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -22,15 +24,8 @@ struct Run {
 };
 
 Run run(const std::string& args) {
-  Run r;
-  const std::string cmd = std::string(ROBOSYNC_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p) != nullptr) r.output += buf;
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const auto r = robosync::testing::run_command(std::string(ROBOSYNC_BIN) + " " + args);
+  return {r.exit_code, r.output};
 }
 
 fs::path fresh_dir(const std::string& name) {
