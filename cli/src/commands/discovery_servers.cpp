@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "child_process.hpp"
+#include "robosync/cli/spawn.hpp"
 
 namespace robosync::cli::commands {
 

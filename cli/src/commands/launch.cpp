@@ -15,12 +15,13 @@
 #include <optional>
 #include <thread>
 
-#include "child_process.hpp"
 #include "commands.hpp"
 #include "discovery_servers.hpp"
 #include "robosync/agent/realtime.hpp"
+#include "robosync/cli/report.hpp"
 #include "robosync/cli/plot.hpp"
 #include "robosync/cli/run_outputs.hpp"
+#include "robosync/cli/spawn.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 #include "robosync/control/metrics.hpp"
 
@@ -40,6 +41,7 @@ struct LaunchArgs {
   std::optional<int> domain;
   std::optional<std::string> middleware;
   bool no_plots = false;
+  bool report = false;
 };
 
 struct Child {
@@ -49,7 +51,7 @@ struct Child {
   int status = 0;
 };
 
-fs::path own_dir() { return fs::read_symlink("/proc/self/exe").parent_path(); }
+fs::path own_dir() { return own_exe().parent_path(); }
 
 void signal_all(std::vector<Child>& children, int sig) {
   for (auto& c : children) {
@@ -283,6 +285,7 @@ int run(const LaunchArgs& a) {
   }
   spdlog::info("launch: max final sync error {:.3e} {}, max final tracking error {:.3e} {}", number(s, "max_final_sync_error"),
                spec.units(), number(s, "max_final_tracking_error"), spec.units());
+  if (a.report) write_report(out);
   std::cout << "results: " << out.string() << " (summary.json, errors.png, and per robot <id>.csv, <id>.json, <id>.log)\n";
   return 0;
 }
@@ -299,6 +302,7 @@ void add_launch(CLI::App& app, Result& result) {
                   "run the coordinator and every agent on this DDS implementation (overrides the swarm file)")
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   cmd->add_flag("--no-plots", a->no_plots, "do not render DIR/errors.png");
+  cmd->add_flag("--report", a->report, "also write DIR/report.html and DIR/report.md (robosync report)");
   cmd->callback([a, &result] { result.exit_code = run(*a); });
 }
 

@@ -17,12 +17,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/attributes/ServerAttributes.h>
-#include <fastdds/rtps/common/Locator.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
-#include <arpa/inet.h>
-#include <netdb.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <algorithm>
@@ -34,6 +29,7 @@
 
 #include "robosync.h"
 #include "robosyncPubSubTypes.h"
+#include "fastdds_qos.hpp"
 #include "robosync/transport/fastdds.hpp"
 #include "robosync/transport/peer_slots.hpp"
 
@@ -43,22 +39,16 @@ namespace dds = eprosima::fastdds::dds;
 using eprosima::fastrtps::Duration_t;
 namespace wire = robosync::wire;
 
+using namespace fastdds_detail;  // NOLINT: this backend's own helpers
+
 namespace {
 
 const auto kOk = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
-
-/// Robots (instances of the keyed state and status topics) one reader keeps apart.
-constexpr std::int32_t kMaxSwarmSize = 1024;
 
 constexpr const char* kStateTopic = "robosync_state";
 constexpr const char* kDesiredTopic = "robosync_desired";
 constexpr const char* kCommandTopic = "robosync_command";
 constexpr const char* kStatusTopic = "robosync_status";
-
-Duration_t duration(double s) {
-  const auto sec = static_cast<std::int32_t>(std::floor(s));
-  return {sec, static_cast<std::uint32_t>(std::llround((s - sec) * 1e9))};
-}
 
 template <class Seq>
 void to_eigen(const Seq& in, Vector& out) {
@@ -72,106 +62,12 @@ void to_wire(const Vector& in, Seq& out) {
   for (std::size_t i = 0; i < out.size(); ++i) out[i] = in[static_cast<Eigen::Index>(i)];
 }
 
-/// The IPv4 address of `host` (a dotted quad or a name: containers find each other by name).
-std::string resolve_ipv4(const std::string& host) {
-  addrinfo hints{};
-  hints.ai_family = AF_INET;
-  hints.ai_socktype = SOCK_DGRAM;
-  addrinfo* found = nullptr;
-  const int rc = ::getaddrinfo(host.c_str(), nullptr, &hints, &found);
-  if (rc != 0 || found == nullptr) {
-    throw std::runtime_error("dds discovery: cannot resolve '" + host + "': " + ::gai_strerror(rc));
-  }
-  char text[INET_ADDRSTRLEN] = {};
-  ::inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(found->ai_addr)->sin_addr, text, sizeof text);
-  ::freeaddrinfo(found);
-  return text;
-}
-
-eprosima::fastrtps::rtps::Locator_t udp_locator(const std::string& address, std::uint32_t port) {
-  eprosima::fastrtps::rtps::Locator_t l;
-  l.kind = LOCATOR_KIND_UDPv4;
-  eprosima::fastrtps::rtps::IPLocator::setIPv4(l, address);
-  l.port = port;
-  return l;
-}
-
-/// RTPS well-known metatraffic unicast port of participant `index` in `domain` (PB 7400, DG 250,
-/// PG 2, d1 10): the port a peer's SPDP is sent to when no multicast is used.
-std::uint32_t metatraffic_unicast_port(int domain, int index) {
-  return static_cast<std::uint32_t>(7400 + 250 * domain + 10 + 2 * index);
-}
-
-void configure_discovery(dds::DomainParticipantQos& pqos, const DdsConfig& c) {
-  auto& builtin = pqos.wire_protocol().builtin;
-  const auto& d = c.discovery;
-  if (d.mode == DiscoveryMode::Server) {
-    builtin.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
-    for (const auto& s : d.servers) {
-      eprosima::fastdds::rtps::RemoteServerAttributes server;
-      if (!eprosima::fastdds::rtps::get_server_client_default_guidPrefix(s.id, server.guidPrefix)) {
-        throw std::runtime_error("dds discovery: no GUID prefix for server id " + std::to_string(s.id));
-      }
-      server.metatrafficUnicastLocatorList.push_back(udp_locator(resolve_ipv4(s.address), static_cast<std::uint32_t>(s.port)));
-      builtin.discovery_config.m_DiscoveryServers.push_back(server);
-    }
-    // Clients ping the server every sync period until it answers: the default 450 ms would be
-    // most of a small swarm's discovery time (docs/dds.md, "Discovery": measured).
-    builtin.discovery_config.discoveryServer_client_syncperiod = duration(0.1);
-  } else if (d.mode == DiscoveryMode::Peers) {
-    // An explicit metatraffic unicast locator (port 0: the participant's well-known port) and no
-    // multicast one: Fast DDS then neither listens to nor sends discovery multicast.
-    builtin.metatrafficMulticastLocatorList.clear();
-    builtin.metatrafficUnicastLocatorList.clear();
-    eprosima::fastrtps::rtps::Locator_t own;
-    own.kind = LOCATOR_KIND_UDPv4;
-    if (c.loopback_only) eprosima::fastrtps::rtps::IPLocator::setIPv4(own, "127.0.0.1");
-    builtin.metatrafficUnicastLocatorList.push_back(own);
-    for (const auto& peer : d.peers) {
-      const std::string ip = resolve_ipv4(peer);
-      for (int i = 0; i <= d.max_participant_index; ++i) {
-        builtin.initialPeersList.push_back(udp_locator(ip, metatraffic_unicast_port(c.domain_id, i)));
-      }
-    }
-  }
-}
-
 /// Owns a participant and deletes everything it created, in order.
 class Participant {
  public:
   Participant(const DdsConfig& c, const std::string& name) {
     validate(c);
-    // Start from the defaults of the user's XML profiles (FASTRTPS_DEFAULT_PROFILES_FILE or
-    // ./DEFAULT_FASTRTPS_PROFILES.xml), not from the built-in constants: what robosync sets below
-    // goes on top, everything else in the profile takes effect.
-    auto* factory = dds::DomainParticipantFactory::get_instance();
-    factory->load_profiles();
-    dds::DomainParticipantQos pqos;
-    factory->get_default_participant_qos(pqos);
-    pqos.name(name);
-    auto& builtin = pqos.wire_protocol().builtin;
-    // A killed process is unmatched after a few leases, not after Fast DDS's default 20 s. Not
-    // after one lease: Fast DDS 2.9.1 aborts (PDP.cpp check_remote_participant_liveliness) under
-    // load with a 0.1 s participant lease (docs/dds-topic-layout.md). A dead or hung peer is
-    // detected faster anyway, by the state writers' liveliness and the agent's staleness check.
-    const double participant_lease = std::max(3.0 * c.lease_s, 1.0);
-    builtin.discovery_config.leaseDuration = duration(participant_lease);
-    builtin.discovery_config.leaseDuration_announcementperiod = duration(participant_lease / 3.0);
-    if (c.transports != DdsTransports::Builtin) {
-      pqos.transport().use_builtin_transports = false;
-      if (c.transports == DdsTransports::Udp) {
-        auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-        if (c.loopback_only) udp->interfaceWhiteList.emplace_back("127.0.0.1");
-        pqos.transport().user_transports.push_back(udp);
-      } else {
-        pqos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
-        // Discovery still needs a UDP path; keep it on loopback.
-        auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-        udp->interfaceWhiteList.emplace_back("127.0.0.1");
-        pqos.transport().user_transports.push_back(udp);
-      }
-    }
-    configure_discovery(pqos, c);
+    const dds::DomainParticipantQos pqos = participant_qos(c, name);
     participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(
         static_cast<dds::DomainId_t>(c.domain_id), pqos, nullptr, dds::StatusMask::none());
     if (participant_ == nullptr) {
@@ -226,31 +122,6 @@ class Participant {
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
 };
-
-// QoS profiles (one place, so the agent and coordinator sides always match). The same settings
-// go on writer and reader; only a writer announces its liveliness.
-template <class Qos>
-Qos stream_qos(Qos q, const DdsConfig& c, bool with_liveliness) {
-  q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
-  q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
-  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 1;
-  // One instance per robot on the keyed topics: Fast DDS's default max_instances is 10, which
-  // silently capped a swarm at 10 robots (a reader took 10 instances, its own included, and
-  // ignored the rest; found by bench/discovery_time.py at N = 16). Bounded, not LENGTH_UNLIMITED:
-  // with unlimited limits Fast DDS 2.9.1 wrote nothing at all.
-  q.resource_limits().max_instances = kMaxSwarmSize;
-  q.resource_limits().max_samples_per_instance = 1;
-  q.resource_limits().max_samples = kMaxSwarmSize;
-  if (with_liveliness) {
-    q.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
-    q.liveliness().lease_duration = duration(c.lease_s);
-    if constexpr (std::is_same_v<Qos, dds::DataWriterQos>) q.liveliness().announcement_period = duration(c.lease_s / 3.0);
-    if (c.state_deadline_s > 0.0) q.deadline().period = duration(c.state_deadline_s);
-  }
-  if (c.transports == DdsTransports::Udp) q.data_sharing().off();  // else unkeyed types bypass UDP
-  return q;
-}
 
 template <class Qos>
 Qos command_qos(Qos q, const DdsConfig& c) {
@@ -345,17 +216,16 @@ class StateListener final : public dds::DataReaderListener {
         if (info.instance_state != dds::ALIVE_INSTANCE_STATE) slots.down(info.instance_handle);
         continue;
       }
-      m_.robot_id.assign(sample_.robot_id().c_str());
-      m_.incarnation = sample_.incarnation();
-      m_.sequence = sample_.seq();
-      m_.source_time = sample_.source_time_ns();
-      to_eigen(sample_.q(), m_.q);
-      to_eigen(sample_.qd(), m_.qd);
-      to_eigen(sample_.qdd(), m_.qdd);
-      to_eigen(sample_.x(), m_.x);
-      to_eigen(sample_.xd(), m_.xd);
-      to_eigen(sample_.xdd(), m_.xdd);
-      slots.accept(m_, info.instance_handle, info.publication_handle);
+      // Straight from the wire sample into the peer's slot: one copy per sample.
+      slots.file(sample_.robot_id().c_str(), sample_.incarnation(), sample_.seq(), sample_.source_time_ns(),
+                 info.instance_handle, info.publication_handle, [&](StateMessage& m) {
+                   to_eigen(sample_.q(), m.q);
+                   to_eigen(sample_.qd(), m.qd);
+                   to_eigen(sample_.qdd(), m.qdd);
+                   to_eigen(sample_.x(), m.x);
+                   to_eigen(sample_.xd(), m.xd);
+                   to_eigen(sample_.xdd(), m.xdd);
+                 });
     }
   }
 
@@ -372,7 +242,6 @@ class StateListener final : public dds::DataReaderListener {
 
  private:
   wire::JointState sample_;
-  StateMessage m_;
 };
 
 class FastDdsAgent final : public AgentEndpoint {
@@ -417,6 +286,9 @@ class FastDdsAgent final : public AgentEndpoint {
   bool latest_desired(DesiredMessage& out) noexcept override { return desired_listener_.latest(out); }
   [[nodiscard]] PeerLinkStats peer_stats(std::size_t slot) const noexcept override {
     return state_listener_.slots.stats(slot);
+  }
+  bool wait_peer_sample(std::uint64_t& seen, TimeNs timeout_ns) noexcept override {
+    return state_listener_.slots.wait(seen, timeout_ns);
   }
 
   bool latest_command(RunCommand& out) override { return command_listener_.latest(out); }

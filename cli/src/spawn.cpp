@@ -1,4 +1,4 @@
-#include "child_process.hpp"
+#include "robosync/cli/spawn.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -8,11 +8,11 @@
 
 #include <cerrno>
 #include <cstdlib>
-#include <cstring>
 #include <sstream>
+#include <cstring>
 #include <stdexcept>
 
-namespace robosync::cli::commands {
+namespace robosync::cli {
 
 pid_t spawn(const std::filesystem::path& exe, const std::vector<std::string>& args,
             const std::optional<std::filesystem::path>& log) {
@@ -50,6 +50,8 @@ std::string describe_exit(int status) {
   return "ended";
 }
 
+std::filesystem::path own_exe() { return std::filesystem::read_symlink("/proc/self/exe"); }
+
 std::optional<std::filesystem::path> find_on_path(const std::string& name) {
   const char* path = std::getenv("PATH");
   std::stringstream dirs(path != nullptr ? path : "/usr/local/bin:/usr/bin:/bin");
@@ -62,4 +64,4 @@ std::optional<std::filesystem::path> find_on_path(const std::string& name) {
   return std::nullopt;
 }
 
-}  // namespace robosync::cli::commands
+}  // namespace robosync::cli
