@@ -40,3 +40,16 @@ if(ROBOSYNC_WITH_FASTDDS AND TARGET robosync_fastdds_types)
     set_tests_properties(bench_dds_topic_layout_smoke PROPERTIES LABELS bench TIMEOUT 90 RESOURCE_LOCK dds_processes)
   endif()
 endif()
+
+# The ROS 2 mirror's cost next to the state publish every step already pays (docs/ros2.md).
+# Run: robosync_bench_ros2_mirror --benchmark_min_time=2 --benchmark_repetitions=3
+if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
+  add_executable(robosync_bench_ros2_mirror ros2_mirror_bench.cpp ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
+  target_include_directories(robosync_bench_ros2_mirror PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(robosync_bench_ros2_mirror PRIVATE benchmark::benchmark robosync::transport_dds
+                        robosync_cyclonedds_ros2_types robosync_warnings)
+  if(ROBOSYNC_BUILD_TESTS)
+    add_test(NAME bench_ros2_mirror_smoke COMMAND robosync_bench_ros2_mirror --benchmark_min_time=0.01)
+    set_tests_properties(bench_ros2_mirror_smoke PROPERTIES LABELS bench TIMEOUT 90 RESOURCE_LOCK dds_processes)
+  endif()
+endif()

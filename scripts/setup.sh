@@ -10,6 +10,7 @@ PACKAGES=(
   gnuplot-nox
   libfastrtps-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
+  libssl-dev
 )
 
 missing=()

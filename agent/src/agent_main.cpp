@@ -18,6 +18,7 @@
 #include "robosync/cli/run_outputs.hpp"
 #include "robosync/cli/dds_config.hpp"
 #include "robosync/cli/process_main.hpp"
+#include "robosync/cli/ros2_mirror.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 #include "robosync/plants/simulator.hpp"
 #include "robosync/transport/dds.hpp"
@@ -86,6 +87,12 @@ int run(const Args& a) {
   spdlog::info("{}: pid {} on {} DDS domain {} partition '{}', {} peers, incarnation {:016x}", tag, ::getpid(),
                rs::transport::to_string(middleware), spec.dds.domain, spec.name, peer_ids.size(), incarnation);
 
+  // Mirrored to ROS 2 (ros2.mirror): also at rest before the run, so ROS 2 tools see the arm at once.
+  const auto mirror = rs::cli::Ros2Mirror::create(spec, me, middleware, rs::cli::dds_config(spec),
+                                                  static_cast<std::size_t>(std::lround(spec.duration_s / spec.control_period_s)) + 1);
+  if (mirror) spdlog::info("{}: mirrored to ROS 2 on {} every {} control period(s)", tag, mirror->topic(), mirror->every());
+  const rs::agent::Vector no_torque = rs::agent::Vector::Zero(n);
+
   // Wait for the start command, announcing ourselves so peers hear us before the run.
   rs::plants::PlantSimulator plant(rs::cli::make_plant(robot.plant), rs::plants::JointState{robot.q0, robot.qd0},
                                    spec.integration_substeps);
@@ -116,6 +123,7 @@ int run(const Args& a) {
       hold.xdd = rs::agent::Vector::Zero(dim);
     }
     endpoint->publish_state(hold);
+    if (mirror) mirror->publish(now, hold.q, hold.qd, no_torque);
     // A peer that has never been heard from is not matched yet: "ready" means every peer's
     // samples reach us, so the coupling can start complete.
     std::uint32_t heard = 0;
@@ -202,6 +210,7 @@ int run(const Args& a) {
     agent.step(rs::agent::Measurement{&s.q, &s.qd, &plant.acceleration()}, u);
     tau = plant.model().input_gain().cwiseProduct(u);
     const auto& rec = agent.last_step();
+    if (mirror) mirror->step(k - first, rec.time, s.q, s.qd, tau);
     double sync = 0.0;
     for (std::size_t j = 0; j < agent.peer_count(); ++j) {
       const auto* qj = agent.peer_position(j);
@@ -297,6 +306,12 @@ int run(const Args& a) {
   };
   out.update(rs::cli::agent_counters_json(c));
   out["dropped"]["unknown_robot"] = endpoint->dropped_unknown_robot();
+  if (mirror) {
+    out["ros2_mirror"] = {{"topic", mirror->topic()},
+                          {"every", mirror->every()},
+                          {"matched_at_end", mirror->matched()},
+                          {"publish_us", distribution_us(mirror->publish_ns())}};
+  }
   std::ofstream(std::filesystem::path(a.out) / (robot.id + ".json")) << out.dump(2) << '\n';
   spdlog::info("{}: {} steps, {} overruns, {} late wake-ups, {} samples received, {} lost", tag, c.steps, overruns,
                late_wakeups, received, lost);

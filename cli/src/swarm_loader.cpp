@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "robosync/cli/swarm_spec.hpp"
+#include "robosync/transport/ros2.hpp"
 
 namespace robosync::cli {
 
@@ -21,6 +22,24 @@ SwarmFileError::SwarmFileError(std::string file, int line, int column, std::stri
       line_(line),
       key_(std::move(key)),
       reason_(std::move(reason)) {}
+
+bool SwarmSpec::ros2_mirror(int robot) const {
+  return robots[static_cast<std::size_t>(robot)].ros2_mirror.value_or(ros2.mirror);
+}
+
+std::vector<std::string> SwarmSpec::ros2_joint_names(int robot) const {
+  const auto& r = robots[static_cast<std::size_t>(robot)];
+  if (!r.ros2_joint_names.empty()) return r.ros2_joint_names;
+  if (!ros2.joint_names.empty()) return ros2.joint_names;
+  std::vector<std::string> names;  // ROS 2's usual default (joint_state_publisher, MoveIt setups)
+  for (int j = 1; j <= r.dof(); ++j) names.push_back("joint" + std::to_string(j));
+  return names;
+}
+
+long SwarmSpec::ros2_mirror_every() const {
+  if (ros2.period_s <= 0.0) return 1;
+  return std::max(1L, std::lround(ros2.period_s / control_period_s));
+}
 
 int SwarmSpec::index_of(const std::string& id) const {
   for (std::size_t i = 0; i < robots.size(); ++i) {
@@ -352,6 +371,33 @@ const std::regex& id_pattern() {
   return re;
 }
 
+/// ROS 2 joint names (any string a URDF may use): `dof` of them, non-empty, distinct, at most
+/// 255 characters (what the generated Fast DDS type preallocates per string).
+std::vector<std::string> read_joint_names(const Reader& r, const YAML::Node& n, const std::string& key, int dof) {
+  if (!n.IsSequence()) r.fail(n, key, "expected a list of " + std::to_string(dof) + " joint names");
+  if (static_cast<int>(n.size()) != dof) {
+    r.fail(n, key, "expected " + std::to_string(dof) + " joint names (one per joint), got " + std::to_string(n.size()));
+  }
+  std::vector<std::string> names;
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string k = key + "[" + std::to_string(i) + "]";
+    std::string name = r.text(n[i], k);
+    if (name.empty() || name.size() > 255) r.fail(n[i], k, "a joint name has 1 to 255 characters");
+    if (!seen.insert(name).second) r.fail(n[i], k, "duplicate joint name '" + name + "'");
+    names.push_back(std::move(name));
+  }
+  return names;
+}
+
+void read_robot_ros2(const Reader& r, const YAML::Node& n, const std::string& key, RobotSpec& robot) {
+  r.only_keys(n, key, {"mirror", "joint_names"});
+  if (n["mirror"].IsDefined()) robot.ros2_mirror = r.boolean(n["mirror"], key + ".mirror");
+  if (n["joint_names"].IsDefined()) {
+    robot.ros2_joint_names = read_joint_names(r, n["joint_names"], key + ".joint_names", robot.dof());
+  }
+}
+
 void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node defaults = root["defaults"];
   if (defaults.IsDefined()) r.only_keys(defaults, "defaults", {"plant", "controller", "initial"});
@@ -361,7 +407,7 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const std::string key = "robots[" + std::to_string(i) + "]";
     const YAML::Node n = robots[i];
-    r.only_keys(n, key, {"id", "plant", "controller", "initial", "middleware"});
+    r.only_keys(n, key, {"id", "plant", "controller", "initial", "middleware", "ros2"});
     RobotSpec robot;
     const YAML::Node idn = r.required(n, key, "id");
     robot.id = r.text(idn, key + ".id");
@@ -394,6 +440,7 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
     robot.q0 = r.vector(r.required(in, ik, "q"), ik + ".q", dof, true);
     robot.qd0 = in["qd"].IsDefined() ? r.vector(in["qd"], ik + ".qd", dof, true) : Vector::Zero(dof);
     r.check(cn, ck, [&] { (void)make_tracker(robot, s.coupling.space); });
+    if (n["ros2"].IsDefined()) read_robot_ros2(r, n["ros2"], key + ".ros2", robot);
     s.robots.push_back(std::move(robot));
   }
 }
@@ -524,6 +571,65 @@ void read_dds(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   if (n["middleware"].IsDefined()) d.middleware = r.choice(n["middleware"], key + ".middleware", {"fastdds", "cyclonedds"});
 }
 
+/// A robosync name that ROS 2 must accept once mapped ('-' -> '_').
+void require_ros_token(const Reader& r, const YAML::Node& at, const std::string& key, const std::string& name) {
+  const std::string token = transport::ros2::ros_token(name);
+  if (const auto why = transport::ros2::token_problem(token)) {
+    r.fail(at, key, "'" + name + "' is '" + token + "' as a ROS 2 name, which " + *why +
+                        ": ROS 2 refuses it (docs/ros2.md, \"Names\"); rename it or turn ros2 off");
+  }
+}
+
+void read_ros2(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  const YAML::Node n = root["ros2"];
+  const std::string key = "ros2";
+  auto& o = s.ros2;
+  if (n.IsDefined()) {
+    r.only_keys(n, key, {"mirror", "joint_names", "period", "stamp", "desired_trajectory"});
+    if (n["mirror"].IsDefined()) o.mirror = r.boolean(n["mirror"], key + ".mirror");
+    if (n["joint_names"].IsDefined()) {
+      // Swarm-wide names fit every robot that has none of its own (all of them in joint space).
+      const YAML::Node jn = n["joint_names"];
+      int dof = -1;
+      for (const auto& robot : s.robots) {
+        if (!robot.ros2_joint_names.empty()) continue;
+        if (dof >= 0 && robot.dof() != dof) {
+          r.fail(jn, key + ".joint_names", "robots have different joint counts (" + std::to_string(dof) + " and " +
+                                               std::to_string(robot.dof()) + "): give robots[i].ros2.joint_names instead");
+        }
+        dof = robot.dof();
+      }
+      o.joint_names = read_joint_names(r, jn, key + ".joint_names", dof < 0 ? static_cast<int>(jn.size()) : dof);
+    }
+    if (n["period"].IsDefined()) {
+      o.period_s = r.number(n["period"], key + ".period", s.control_period_s, 3600.0);
+    }
+    if (n["stamp"].IsDefined()) o.realtime_stamp = r.choice(n["stamp"], key + ".stamp", {"monotonic", "realtime"}) == "realtime";
+    if (n["desired_trajectory"].IsDefined()) {
+      o.desired_trajectory = r.boolean(n["desired_trajectory"], key + ".desired_trajectory");
+      if (o.desired_trajectory && s.task_space()) {
+        r.fail(n["desired_trajectory"], key + ".desired_trajectory",
+               "a JointTrajectory gives joint positions: only a joint-space swarm (coupling.space: joint) can take one");
+      }
+    }
+  }
+  // Every name that appears in a ROS 2 topic must be a valid ROS 2 name, and two robots must not
+  // map to one topic.
+  const YAML::Node robots = root["robots"];
+  std::set<std::string> topics;
+  bool any = o.desired_trajectory;
+  for (std::size_t i = 0; i < s.robots.size(); ++i) {
+    if (!s.ros2_mirror(static_cast<int>(i))) continue;
+    any = true;
+    const std::string k = "robots[" + std::to_string(i) + "].id";
+    require_ros_token(r, robots[i]["id"], k, s.robots[i].id);
+    if (!topics.insert(transport::ros2::ros_token(s.robots[i].id)).second) {
+      r.fail(robots[i]["id"], k, "'" + s.robots[i].id + "' maps to the same ROS 2 name as another robot ('-' becomes '_')");
+    }
+  }
+  if (any) require_ros_token(r, root["name"], "name", s.name);
+}
+
 void read_realtime(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node n = root["realtime"];
   if (!n.IsDefined()) return;
@@ -626,7 +732,7 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   const Reader r(source_name);
   if (!root.IsDefined() || root.IsNull()) throw SwarmFileError(source_name, 0, 0, "", "the file is empty");
   r.only_keys(root, "", {"name", "control_period", "duration", "integration_substeps", "seed", "log_every", "defaults",
-                         "robots", "coupling", "trajectory", "agent", "network", "dds", "realtime", "runtime"});
+                         "robots", "coupling", "trajectory", "agent", "network", "dds", "realtime", "runtime", "ros2"});
   SwarmSpec s;
   s.source = source_name;
   const YAML::Node name = r.required(root, "", "name");
@@ -650,6 +756,7 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   read_dds(r, root, s);
   read_realtime(r, root, s);
   read_runtime(r, root, s);
+  read_ros2(r, root, s);
   return s;
 }
 

@@ -14,6 +14,7 @@
 #include "robosync/agent/realtime.hpp"
 #include "robosync/cli/dds_config.hpp"
 #include "robosync/cli/process_main.hpp"
+#include "robosync/cli/ros2_trajectory_input.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 #include "robosync/transport/dds.hpp"
 
@@ -73,6 +74,9 @@ int run(const Args& a) {
   const int n = spec.dim();  // q_d, or x_d in a task-space swarm
   const auto middleware = rs::cli::middleware_for(spec, -1, a.middleware);
   auto channel = rs::transport::make_dds_coordinator(middleware, rs::cli::dds_config(spec));
+  // ros2.desired_trajectory: a JointTrajectory from ROS 2 replaces the swarm file's trajectory.
+  const auto ros2_input = rs::cli::Ros2TrajectoryInput::create(spec, middleware, rs::cli::dds_config(spec));
+  if (ros2_input) spdlog::info("coordinator: takes trajectory_msgs/msg/JointTrajectory on {}", ros2_input->topic());
   spdlog::info("coordinator: pid {}, swarm '{}' ({} robots) on {} DDS domain {}", ::getpid(), spec.name,
                spec.robots.size(), rs::transport::to_string(middleware), spec.dds.domain);
 
@@ -175,7 +179,11 @@ int run(const Args& a) {
   for (long k = first; k <= last && !rs::cli::g_stop_requested; ++k) {
     const TimeNs at = cmd.start_time + k * period;
     rs::agent::sleep_until(at, &rs::cli::g_stop_requested);
-    trajectory->evaluate(static_cast<double>(k) * spec.control_period_s, sample);
+    if (ros2_input) {
+      ros2_input->evaluate(at, *trajectory, static_cast<double>(k) * spec.control_period_s, sample);
+    } else {
+      trajectory->evaluate(static_cast<double>(k) * spec.control_period_s, sample);
+    }
     d.sequence = static_cast<std::uint64_t>(k + 1);
     d.source_time = at;
     d.q = sample.pos;
@@ -201,6 +209,10 @@ int run(const Args& a) {
   cmd.kind = rs::transport::CommandKind::Stop;
   channel->publish_command(cmd);
   spdlog::info("coordinator: run {:016x} {}", cmd.run_id, rs::cli::g_stop_requested ? "interrupted: stop sent" : "complete");
+  if (ros2_input) {
+    spdlog::info("coordinator: ROS 2 trajectories: {} received, {} followed, {} refused", ros2_input->received(),
+                 ros2_input->accepted(), ros2_input->refused());
+  }
   // Reliable delivery of the stop needs the participant alive for a moment.
   rs::agent::sleep_until(rs::agent::steady_now() + 200'000'000);
   return rs::cli::g_stop_requested ? 130 : 0;

@@ -31,3 +31,34 @@ if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
   gtest_discover_tests(cross_vendor_test DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS "integration;dds" RESOURCE_LOCK dds_processes TIMEOUT 120)
 endif()
+
+# robosync as ROS 2 sees it: plain Cyclone readers/writers of the ROS 2 types (idl/ros2/)
+# against real agents and coordinators whose ROS 2 endpoints are on Fast DDS (docs/ros2.md).
+if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
+  add_executable(ros2_wire_test ros2_wire_test.cpp)
+  target_link_libraries(ros2_wire_test PRIVATE robosync::transport_dds robosync_cyclonedds_ros2_types
+                        nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
+  target_include_directories(ros2_wire_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(ros2_wire_test PRIVATE
+    ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>"
+    ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
+  add_dependencies(ros2_wire_test robosync-agent robosync-coordinator)
+  gtest_discover_tests(ros2_wire_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "process;ros2" RESOURCE_LOCK dds_processes TIMEOUT 180)
+endif()
+# The other direction: plain Fast DDS peers of the Cyclone ROS 2 endpoints. An executable of its
+# own: the Fast DDS and the Cyclone generated ROS 2 headers have the same names.
+if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
+  add_executable(ros2_wire_fastdds_test ros2_wire_fastdds_test.cpp)
+  target_link_libraries(ros2_wire_fastdds_test PRIVATE robosync::transport_dds robosync_fastdds_ros2_types
+                        nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
+  target_include_directories(ros2_wire_fastdds_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(ros2_wire_fastdds_test PRIVATE
+    ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>"
+    ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
+  add_dependencies(ros2_wire_fastdds_test robosync-agent robosync-coordinator)
+  gtest_discover_tests(ros2_wire_fastdds_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "process;ros2" RESOURCE_LOCK dds_processes TIMEOUT 180)
+endif()

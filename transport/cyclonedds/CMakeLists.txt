@@ -26,3 +26,32 @@ target_include_directories(robosync_transport_cyclonedds PUBLIC $<BUILD_INTERFAC
 target_link_libraries(robosync_transport_cyclonedds
   PUBLIC robosync::transport
   PRIVATE robosync_cyclonedds_types robosync_warnings)
+
+# The ROS 2 types (idl/ros2/), one idlc run per file into gen/ros2/<package>/msg/ (-b keeps the
+# package layout the generated headers include each other by). Final extensibility, stated
+# rather than defaulted: ROS 2 writes these types in plain XCDR1, where final is what it means.
+include(${PROJECT_SOURCE_DIR}/idl/ros2/ros2_idl.cmake)
+set(ros2_gen ${CMAKE_CURRENT_BINARY_DIR}/gen/ros2)
+set(ros2_sources)
+foreach(type IN LISTS ROBOSYNC_ROS2_IDL)
+  set(deps)
+  foreach(other IN LISTS ROBOSYNC_ROS2_IDL)
+    list(APPEND deps ${ROBOSYNC_ROS2_IDL_DIR}/${other}.idl)
+  endforeach()
+  add_custom_command(
+    OUTPUT ${ros2_gen}/${type}.c ${ros2_gen}/${type}.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${ros2_gen}
+    COMMAND ${IDLC} -x final -I ${ROBOSYNC_ROS2_IDL_DIR} -b ${ROBOSYNC_ROS2_IDL_DIR} -o ${ros2_gen}
+            ${ROBOSYNC_ROS2_IDL_DIR}/${type}.idl
+    DEPENDS ${deps}
+    COMMENT "idlc: generating Cyclone DDS types from idl/ros2/${type}.idl"
+    VERBATIM)
+  list(APPEND ros2_sources ${ros2_gen}/${type}.c)
+endforeach()
+# Also what the tests' plain Cyclone readers and writers of ROS 2 types use.
+add_library(robosync_cyclonedds_ros2_types STATIC ${ros2_sources})
+target_include_directories(robosync_cyclonedds_ros2_types SYSTEM PUBLIC ${ros2_gen})
+target_link_libraries(robosync_cyclonedds_ros2_types PUBLIC CycloneDDS::ddsc)
+set_target_properties(robosync_cyclonedds_ros2_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_sources(robosync_transport_cyclonedds PRIVATE src/ros2_cyclonedds.cpp)
+target_link_libraries(robosync_transport_cyclonedds PRIVATE robosync_cyclonedds_ros2_types)

@@ -1,6 +1,6 @@
 robosync_test(control_test
   SOURCES trajectory_test.cpp coupling_test.cpp pd_plus_test.cpp metrics_test.cpp optimal_torque_test.cpp
-    sliding_mode_test.cpp
+    sliding_mode_test.cpp waypoint_trajectory_test.cpp
   LIBS robosync::control
   LABELS unit)
 

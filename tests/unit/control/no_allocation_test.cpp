@@ -14,6 +14,7 @@
 #include "robosync/control/pd_plus.hpp"
 #include "robosync/control/sliding_mode.hpp"
 #include "robosync/control/trajectory.hpp"
+#include "robosync/control/waypoint_trajectory.hpp"
 #include "robosync/plants/planar_arm.hpp"
 
 #include "support/allocation_counter.hpp"
@@ -154,6 +155,17 @@ TEST(SlidingModeStepAllocation, UpdateAllocatesNothingThroughHandOverAndDeadBand
   // Assert
   EXPECT_TRUE(handed_over_during_loop);
   EXPECT_EQ(after - before, 0) << "allocations in the sliding-mode step";
+}
+
+TEST(WaypointTrajectoryAllocation, EvaluateAllocatesNothingOnAnySegmentOrHold) {
+  const WaypointTrajectory sut({{0.0, Vector::Zero(3), Vector::Ones(3), Vector::Zero(3)},
+                                {0.5, Vector::Constant(3, 0.4), Vector::Zero(3), Vector::Zero(3)},
+                                {1.0, Vector::Constant(3, 0.2), Vector::Zero(3), Vector()},
+                                {1.5, Vector::Constant(3, 0.1), Vector(), Vector()}});
+  TrajectorySample s = sut.make_sample();
+  const long before = robosync::testing::allocation_count();
+  for (int k = -10; k < 200; ++k) sut.evaluate(0.01 * k, s);
+  EXPECT_EQ(robosync::testing::allocation_count() - before, 0) << "allocations in WaypointTrajectory::evaluate";
 }
 
 TEST(AllocationCounter, SeesOperatorNewAndEigenTemporaries) {

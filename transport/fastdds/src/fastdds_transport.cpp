@@ -29,6 +29,7 @@
 
 #include "robosync.h"
 #include "robosyncPubSubTypes.h"
+#include "participant.hpp"
 #include "robosync/transport/fastdds.hpp"
 #include "robosync/transport/peer_slots.hpp"
 
@@ -40,17 +41,15 @@ namespace wire = robosync::wire;
 
 namespace {
 
+using fastdds_detail::duration;
+using fastdds_detail::Participant;
+
 const auto kOk = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
 
 constexpr const char* kStateTopic = "robosync_state";
 constexpr const char* kDesiredTopic = "robosync_desired";
 constexpr const char* kCommandTopic = "robosync_command";
 constexpr const char* kStatusTopic = "robosync_status";
-
-Duration_t duration(double s) {
-  const auto sec = static_cast<std::int32_t>(std::floor(s));
-  return {sec, static_cast<std::uint32_t>(std::llround((s - sec) * 1e9))};
-}
 
 template <class Seq>
 void to_eigen(const Seq& in, Vector& out) {
@@ -63,86 +62,6 @@ void to_wire(const Vector& in, Seq& out) {
   out.resize(static_cast<std::size_t>(in.size()));
   for (std::size_t i = 0; i < out.size(); ++i) out[i] = in[static_cast<Eigen::Index>(i)];
 }
-
-/// Owns a participant and deletes everything it created, in order.
-class Participant {
- public:
-  Participant(const DdsConfig& c, const std::string& name) {
-    validate(c);
-    dds::DomainParticipantQos pqos = dds::PARTICIPANT_QOS_DEFAULT;
-    pqos.name(name);
-    auto& builtin = pqos.wire_protocol().builtin;
-    // A killed process is unmatched after a few leases, not after Fast DDS's default 20 s. Not
-    // after one lease: Fast DDS 2.9.1 aborts (PDP.cpp check_remote_participant_liveliness) under
-    // load with a 0.1 s participant lease (docs/dds-topic-layout.md). A dead or hung peer is
-    // detected faster anyway, by the state writers' liveliness and the agent's staleness check.
-    const double participant_lease = std::max(3.0 * c.lease_s, 1.0);
-    builtin.discovery_config.leaseDuration = duration(participant_lease);
-    builtin.discovery_config.leaseDuration_announcementperiod = duration(participant_lease / 3.0);
-    if (c.transports != DdsTransports::Builtin) {
-      pqos.transport().use_builtin_transports = false;
-      if (c.transports == DdsTransports::Udp) {
-        auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-        if (c.loopback_only) udp->interfaceWhiteList.emplace_back("127.0.0.1");
-        pqos.transport().user_transports.push_back(udp);
-      } else {
-        pqos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
-        // Discovery still needs a UDP path; keep it on loopback.
-        auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-        udp->interfaceWhiteList.emplace_back("127.0.0.1");
-        pqos.transport().user_transports.push_back(udp);
-      }
-    }
-    participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(
-        static_cast<dds::DomainId_t>(c.domain_id), pqos, nullptr, dds::StatusMask::none());
-    if (participant_ == nullptr) {
-      throw std::runtime_error("Fast DDS refused to create a participant on domain " + std::to_string(c.domain_id));
-    }
-    dds::PublisherQos pub = dds::PUBLISHER_QOS_DEFAULT;
-    dds::SubscriberQos sub = dds::SUBSCRIBER_QOS_DEFAULT;
-    if (!c.partition.empty()) {
-      pub.partition().push_back(c.partition.c_str());
-      sub.partition().push_back(c.partition.c_str());
-    }
-    publisher_ = participant_->create_publisher(pub);
-    subscriber_ = participant_->create_subscriber(sub);
-    if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("Fast DDS refused a publisher or subscriber");
-  }
-
-  ~Participant() {
-    if (participant_ == nullptr) return;
-    participant_->delete_contained_entities();
-    dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
-  }
-  Participant(const Participant&) = delete;
-  Participant& operator=(const Participant&) = delete;
-
-  template <class PubSubType>
-  dds::Topic* topic(const char* name) {
-    dds::TypeSupport type(new PubSubType());
-    type.register_type(participant_);
-    dds::Topic* t = participant_->create_topic(name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
-    if (t == nullptr) throw std::runtime_error(std::string("Fast DDS refused topic ") + name);
-    return t;
-  }
-
-  dds::DataWriter* writer(dds::Topic* t, const dds::DataWriterQos& q) {
-    dds::DataWriter* w = publisher_->create_datawriter(t, q);
-    if (w == nullptr) throw std::runtime_error("Fast DDS refused a writer on " + t->get_name());
-    return w;
-  }
-
-  dds::DataReader* reader(dds::Topic* t, const dds::DataReaderQos& q, dds::DataReaderListener* l) {
-    dds::DataReader* r = subscriber_->create_datareader(t, q, l, dds::StatusMask::all());
-    if (r == nullptr) throw std::runtime_error("Fast DDS refused a reader on " + t->get_name());
-    return r;
-  }
-
- private:
-  dds::DomainParticipant* participant_ = nullptr;
-  dds::Publisher* publisher_ = nullptr;
-  dds::Subscriber* subscriber_ = nullptr;
-};
 
 // QoS profiles (one place, so the agent and coordinator sides always match). The same settings
 // go on writer and reader; only a writer announces its liveliness.

@@ -64,6 +64,9 @@ struct RobotSpec {
   /// DDS implementation of this robot's agent (fastdds | cyclonedds); empty: the swarm's
   /// `dds.middleware`.
   std::string middleware;
+  /// `robots[i].ros2`: overrides the swarm's `ros2.mirror` / `ros2.joint_names` for this robot.
+  std::optional<bool> ros2_mirror;
+  std::vector<std::string> ros2_joint_names;
 
   [[nodiscard]] int dof() const { return static_cast<int>(q0.size()); }
 };
@@ -134,6 +137,17 @@ struct RealtimeSpec {
   int cpu = -1;            ///< pin the control thread to this CPU; -1: no affinity
 };
 
+/// What robosync shows to, and takes from, ROS 2 (docs/ros2.md): plain DDS with ROS 2's topic
+/// names, types and QoS, no ROS 2 installed and no bridge.
+struct Ros2Spec {
+  bool mirror = false;  ///< every agent (unless robots[i].ros2.mirror) publishes sensor_msgs/JointState
+  std::vector<std::string> joint_names;  ///< empty: joint1..n (robots[i].ros2.joint_names wins)
+  double period_s = 0.0;  ///< mirror period; 0: every control period. A multiple of control_period.
+  bool realtime_stamp = false;  ///< stamp: realtime (CLOCK_REALTIME) instead of monotonic (the source time)
+  /// The coordinator takes its desired trajectory from trajectory_msgs/JointTrajectory.
+  bool desired_trajectory = false;
+};
+
 /// Timing of the run protocol.
 struct RuntimeSpec {
   double ready_timeout_s = 30.0;  ///< the coordinator waits this long for every agent to be ready
@@ -159,6 +173,13 @@ struct SwarmSpec {
   DdsSpec dds;
   RealtimeSpec realtime;
   RuntimeSpec runtime;
+  Ros2Spec ros2;
+
+  /// Whether robots[i]'s agent mirrors its joint state to ROS 2, and under which joint names.
+  [[nodiscard]] bool ros2_mirror(int robot) const;
+  [[nodiscard]] std::vector<std::string> ros2_joint_names(int robot) const;
+  /// Control steps between two mirror samples (ros2.period in control periods, at least 1).
+  [[nodiscard]] long ros2_mirror_every() const;
 
   /// Joints of robots[0]: every robot's in a joint-space swarm; in a task-space swarm they may
   /// differ (use RobotSpec::dof()).

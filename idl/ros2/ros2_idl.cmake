@@ -1,0 +1,11 @@
+# The ROS 2 message types robosync speaks (docs/ros2.md), as paths under idl/ros2/, laid out as
+# rosidl lays out its .idl files (<package>/msg/<Message>.idl), so `#include
+# "std_msgs/msg/Header.idl"` resolves and the generated headers include each other the same way.
+set(ROBOSYNC_ROS2_IDL_DIR ${CMAKE_CURRENT_LIST_DIR})
+set(ROBOSYNC_ROS2_IDL
+  builtin_interfaces/msg/Time
+  builtin_interfaces/msg/Duration
+  std_msgs/msg/Header
+  sensor_msgs/msg/JointState
+  trajectory_msgs/msg/JointTrajectoryPoint
+  trajectory_msgs/msg/JointTrajectory)

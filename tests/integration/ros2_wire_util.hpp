@@ -1,0 +1,116 @@
+#pragma once
+
+// What the ROS 2 wire tests share (ros2_wire_test.cpp: plain Cyclone peers of Fast DDS endpoints;
+// ros2_wire_fastdds_test.cpp: plain Fast DDS peers of Cyclone endpoints). Each test executable
+// links one vendor's generated ROS 2 types only: both generate sensor_msgs/msg/JointState.h.
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "process_util.hpp"
+
+namespace robosync::testing {
+
+inline const fs::path kSource = ROBOSYNC_SOURCE_DIR;
+inline constexpr double kPeriod = 0.002;
+
+inline std::string unique_name(const std::string& name) { return name + "-" + std::to_string(::getpid()); }
+
+/// The three-arm demo swarm at 500 Hz, every step logged, with `extra` appended (the ros2 section).
+inline fs::path ros2_swarm(const fs::path& dir, const std::string& name, int domain, double duration, const std::string& extra) {
+  std::string text = slurp(kSource / "config/three-arms-pdplus.yaml");
+  auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  };
+  replace("control_period: 0.001", "control_period: 0.002");
+  replace("name: three-arms-pdplus", "name: " + unique_name(name));
+  replace("duration: 10.0", "duration: " + std::to_string(duration));
+  replace("log_every: 10", "log_every: 1");
+  text += "\ndds: {domain: " + std::to_string(domain) + ", lease: 0.2}\n";
+  text += "runtime: {ready_timeout: 30, start_delay: 0.3}\n";
+  text += extra;
+  const fs::path f = dir / (name + ".yaml");
+  std::ofstream(f) << text;
+  return f;
+}
+
+struct JointStateSample {
+  std::int32_t sec = 0;
+  std::uint32_t nanosec = 0;
+  std::string frame_id;
+  std::vector<std::string> name;
+  std::vector<double> position, velocity, effort;
+};
+
+/// Rows of a robosync state CSV: column name -> values, every row.
+inline std::map<std::string, std::vector<double>> read_csv(const fs::path& f) {
+  std::ifstream in(f);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
+  std::map<std::string, std::vector<double>> cols;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::size_t i = 0;
+    for (std::string c; std::getline(ls, c, ',') && i < names.size(); ++i) cols[names[i]].push_back(std::stod(c));
+  }
+  return cols;
+}
+
+inline bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+
+
+/// Every sample a plain reader got of `robot`'s mirror (every 5th step of a 3 s run at 500 Hz)
+/// is a row of the agent's own CSV, bit for bit (q, q̇ and τ), with the swarm file's joint names;
+/// none was lost; the samples before the run show the arm at rest.
+inline void expect_mirror_is_the_log(const std::vector<JointStateSample>& got, const fs::path& out, const std::string& robot,
+                                     const std::string& ros_topic, const std::vector<std::string>& names) {
+  const auto report = read_json(out / (robot + ".json"));
+  const auto start = report["start_time_ns"].get<std::int64_t>();
+  const auto published = report["ros2_mirror"]["publish_us"]["count"].get<std::size_t>();
+  EXPECT_EQ(report["ros2_mirror"]["topic"], ros_topic);
+  EXPECT_EQ(report["ros2_mirror"]["every"], 5);
+  auto csv = read_csv(out / (robot + ".csv"));
+  ASSERT_FALSE(csv["t"].empty());
+  std::size_t during_run = 0, before_run = 0;
+  for (const auto& s : got) {
+    ASSERT_EQ(s.name, names);
+    EXPECT_EQ(s.frame_id, "");
+    ASSERT_EQ(s.position.size(), 2U);
+    ASSERT_EQ(s.velocity.size(), 2U);
+    ASSERT_EQ(s.effort.size(), 2U);
+    ASSERT_LT(s.nanosec, 1'000'000'000U);
+    const std::int64_t stamp = static_cast<std::int64_t>(s.sec) * 1'000'000'000 + s.nanosec;
+    if (stamp < start) {  // at rest before the run: no torque yet
+      ++before_run;
+      EXPECT_EQ(s.effort, (std::vector<double>{0.0, 0.0}));
+      continue;
+    }
+    ++during_run;
+    // The CSV's t is the wake-up (µs resolution); the stamp is taken in the step right after it.
+    const double t = static_cast<double>(stamp - start) * 1e-9;
+    bool found = false;
+    for (std::size_t row = 0; row < csv["t"].size() && !found; ++row) {
+      if (csv["t"][row] > t + 1e-6 || csv["t"][row] < t - kPeriod) continue;
+      found = same_bits(csv["q1"][row], s.position[0]) && same_bits(csv["q2"][row], s.position[1]) &&
+              same_bits(csv["dq1"][row], s.velocity[0]) && same_bits(csv["dq2"][row], s.velocity[1]) &&
+              same_bits(csv["tau1"][row], s.effort[0]) && same_bits(csv["tau2"][row], s.effort[1]);
+    }
+    EXPECT_TRUE(found) << "a sample at t = " << t << " s is no row of " << robot << ".csv: q = " << s.position[0] << ", "
+                       << s.position[1];
+  }
+  EXPECT_GT(before_run, 0U) << "the mirror shows the arm at rest before the start";
+  // Reliable, keep last 10, read every 5 ms at 100 Hz: nothing is lost on loopback.
+  EXPECT_EQ(during_run, published) << got.size() << " samples in all";
+  EXPECT_GE(published, 290U) << "3 s at every 5th of 500 Hz";
+}
+
+}  // namespace robosync::testing

@@ -1,0 +1,21 @@
+#pragma once
+
+// The Cyclone DDS side of ros2.hpp (chosen through make_joint_state_writer & co.). No Cyclone header here.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "robosync/transport/ros2.hpp"
+
+namespace robosync::transport::ros2 {
+
+[[nodiscard]] std::unique_ptr<JointStateWriter> make_cyclonedds_joint_state_writer(const DdsConfig& config,
+                                                                                const std::string& participant_name,
+                                                                                const std::string& topic,
+                                                                                std::vector<std::string> joint_names);
+[[nodiscard]] std::unique_ptr<JointTrajectoryReader> make_cyclonedds_joint_trajectory_reader(const DdsConfig& config,
+                                                                                          const std::string& participant_name,
+                                                                                          const std::string& topic);
+
+}  // namespace robosync::transport::ros2

@@ -1,0 +1,146 @@
+// ROS 2 endpoints on Cyclone DDS 0.10 (ros2.hpp), with the types idlc generates from idl/ros2/:
+// the same topic names, type names, XCDR1, default partition and rmw_qos_profile_default as the
+// Fast DDS side (ros2_fastdds.cpp; docs/ros2.md).
+#include <cstring>
+#include <stdexcept>
+
+#include "participant.hpp"
+#include "robosync/transport/ros2.hpp"
+#include "robosync/transport/ros2_cyclonedds.hpp"
+#include "sensor_msgs/msg/JointState.h"
+#include "trajectory_msgs/msg/JointTrajectory.h"
+
+namespace robosync::transport::ros2 {
+
+namespace {
+
+using cyclonedds_detail::check;
+using cyclonedds_detail::Participant;
+using cyclonedds_detail::Qos;
+
+DdsConfig without_partition(DdsConfig c) {
+  c.partition.clear();
+  return c;
+}
+
+/// rmw_qos_profile_default: reliable (ROS 2's max blocking time 100 ms), volatile, keep last N;
+/// USER_DATA the type hash of ROS 2 type `type`, as Iron and later announce it.
+void ros2_default_qos(dds_qos_t* q, int depth, const char* type) {
+  const std::string user_data = type_hash_user_data(type);
+  dds_qset_userdata(q, user_data.data(), user_data.size());
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
+}
+
+/// Points the wire sequence at the vector's storage: dds_write serializes from it, no copy.
+dds_sequence_double view(const Vector& v) {
+  return {static_cast<std::uint32_t>(v.size()), static_cast<std::uint32_t>(v.size()), const_cast<double*>(v.data()), false};
+}
+
+void copy(const dds_sequence_double& in, Vector& out) {
+  out.resize(static_cast<Eigen::Index>(in._length));
+  for (std::uint32_t i = 0; i < in._length; ++i) out[static_cast<Eigen::Index>(i)] = in._buffer[i];
+}
+
+class CycloneJointStateWriter final : public JointStateWriter {
+ public:
+  CycloneJointStateWriter(const DdsConfig& c, const std::string& participant_name, const std::string& topic,
+                          std::vector<std::string> names)
+      : names_(std::move(names)), dds_(without_partition(c), participant_name) {
+    for (auto& n : names_) name_ptrs_.push_back(n.data());
+    const dds_entity_t t = dds_.topic(sensor_msgs_msg_dds__JointState__desc, topic.c_str());
+    Qos q;
+    ros2_default_qos(q.q, kHistoryDepth, "sensor_msgs/msg/JointState");
+    writer_ = dds_.writer(t, q.q, topic.c_str());
+  }
+
+  void publish(TimeNs stamp, const Vector& position, const Vector& velocity, const Vector& effort) noexcept override {
+    sensor_msgs_msg_dds__JointState_ w{};
+    const Stamp s = to_stamp(stamp);
+    w.header.stamp.sec = s.sec;
+    w.header.stamp.nanosec = s.nanosec;
+    w.header.frame_id = empty_;
+    w.name = {static_cast<std::uint32_t>(name_ptrs_.size()), static_cast<std::uint32_t>(name_ptrs_.size()), name_ptrs_.data(), false};
+    w.position = view(position);
+    w.velocity = view(velocity);
+    w.effort = view(effort);
+    dds_write(writer_, &w);
+  }
+
+  [[nodiscard]] int matched() const override {
+    dds_publication_matched_status_t st{};
+    dds_get_publication_matched_status(writer_, &st);
+    return static_cast<int>(st.current_count);
+  }
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<char*> name_ptrs_;  // into names_, which never changes
+  char empty_[1] = {'\0'};
+  Participant dds_;
+  dds_entity_t writer_ = 0;
+};
+
+class CycloneJointTrajectoryReader final : public JointTrajectoryReader {
+ public:
+  CycloneJointTrajectoryReader(const DdsConfig& c, const std::string& participant_name, const std::string& topic)
+      : dds_(without_partition(c), participant_name) {
+    const dds_entity_t t = dds_.topic(trajectory_msgs_msg_dds__JointTrajectory__desc, topic.c_str());
+    Qos q;
+    ros2_default_qos(q.q, kHistoryDepth, "trajectory_msgs/msg/JointTrajectory");
+    reader_ = dds_.reader(t, q.q, nullptr, topic.c_str());
+  }
+
+  bool take(JointTrajectoryMessage& out) override {
+    void* buf[1] = {nullptr};
+    dds_sample_info_t info[1];
+    while (dds_take(reader_, buf, info, 1, 1) > 0) {
+      const auto* w = static_cast<const trajectory_msgs_msg_dds__JointTrajectory_*>(buf[0]);
+      const bool valid = info[0].valid_data;
+      if (valid) {
+        out.stamp = {w->header.stamp.sec, w->header.stamp.nanosec};
+        out.frame_id = w->header.frame_id != nullptr ? w->header.frame_id : "";
+        out.joint_names.assign(w->joint_names._buffer, w->joint_names._buffer + w->joint_names._length);
+        out.points.resize(w->points._length);
+        for (std::uint32_t i = 0; i < w->points._length; ++i) {
+          const auto& p = w->points._buffer[i];
+          copy(p.positions, out.points[i].positions);
+          copy(p.velocities, out.points[i].velocities);
+          copy(p.accelerations, out.points[i].accelerations);
+          copy(p.effort, out.points[i].effort);
+          out.points[i].time_from_start = from_stamp({p.time_from_start.sec, p.time_from_start.nanosec});
+        }
+      }
+      dds_return_loan(reader_, buf, 1);
+      buf[0] = nullptr;
+      if (valid) return true;
+    }
+    return false;
+  }
+
+  [[nodiscard]] int matched() const override {
+    dds_subscription_matched_status_t st{};
+    dds_get_subscription_matched_status(reader_, &st);
+    return static_cast<int>(st.current_count);
+  }
+
+ private:
+  Participant dds_;
+  dds_entity_t reader_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<JointStateWriter> make_cyclonedds_joint_state_writer(const DdsConfig& config, const std::string& participant_name,
+                                                                     const std::string& topic, std::vector<std::string> joint_names) {
+  return std::make_unique<CycloneJointStateWriter>(config, participant_name, topic, std::move(joint_names));
+}
+
+std::unique_ptr<JointTrajectoryReader> make_cyclonedds_joint_trajectory_reader(const DdsConfig& config,
+                                                                               const std::string& participant_name,
+                                                                               const std::string& topic) {
+  return std::make_unique<CycloneJointTrajectoryReader>(config, participant_name, topic);
+}
+
+}  // namespace robosync::transport::ros2

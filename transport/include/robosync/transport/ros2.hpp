@@ -1,0 +1,110 @@
+#pragma once
+
+// Speaking ROS 2 on the wire without ROS 2: the topic and type names ROS 2's DDS layers use
+// (rmw_fastrtps, rmw_cyclonedds), and endpoints for the two ROS 2 messages robosync exchanges,
+// sensor_msgs/msg/JointState (an agent's mirror) and trajectory_msgs/msg/JointTrajectory (a
+// desired trajectory into the coordinator). The wire types are generated from idl/ros2/ at
+// build time; no vendor header and no ROS 2 header leaks through here (docs/ros2.md).
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "robosync/transport/dds.hpp"
+#include "robosync/transport/messages.hpp"
+
+namespace robosync::transport::ros2 {
+
+// The type names rosidl's DDS type supports register: `<package>::msg::dds_::<Message>_`.
+inline constexpr const char* kJointStateType = "sensor_msgs::msg::dds_::JointState_";
+inline constexpr const char* kJointTrajectoryType = "trajectory_msgs::msg::dds_::JointTrajectory_";
+
+/// robosync name (swarm name, robot id: a letter, then letters, digits, '_' or '-') as a ROS 2
+/// name token: '-' becomes '_', nothing else changes.
+[[nodiscard]] std::string ros_token(std::string_view robosync_name);
+/// Why `token` is not a valid ROS 2 name token (the rules of the ROS 2 design article "Topic and
+/// Service names": letters, digits and '_', no leading digit, no repeated '_', no trailing '_');
+/// nullopt when it is valid.
+[[nodiscard]] std::optional<std::string> token_problem(std::string_view token);
+/// The ROS 2 topic of robot `robot`'s mirror: /<swarm>/<robot>/joint_states (mapped tokens).
+[[nodiscard]] std::string joint_states_topic(std::string_view swarm, std::string_view robot);
+/// The ROS 2 topic the coordinator takes a desired trajectory from: /<swarm>/desired_trajectory.
+[[nodiscard]] std::string desired_trajectory_topic(std::string_view swarm);
+/// The DDS topic of ROS 2 topic `ros_topic` (absolute): "rt" + ros_topic, as every ROS 2 rmw names it.
+[[nodiscard]] std::string dds_topic(std::string_view ros_topic);
+
+/// The RIHS01 type hash ROS 2 Iron and later compute for `type_name` ("sensor_msgs/msg/JointState",
+/// any type in idl/ros2/): "RIHS01_" and 64 hex digits. Throws std::invalid_argument for another type.
+[[nodiscard]] std::string type_hash(const std::string& type_name);
+/// What a ROS 2 endpoint of that type carries in its USER_DATA QoS: "typehash=<hash>;". Humble
+/// ignores it; Iron and later show it in the graph (`ros2 topic info -v`).
+[[nodiscard]] std::string type_hash_user_data(const std::string& type_name);
+
+/// builtin_interfaces/msg/Time of a nanosecond count (nanosec in [0, 1e9), also for negative
+/// times, as Time.msg specifies). Saturates at the int32 range of `sec`.
+struct Stamp {
+  std::int32_t sec = 0;
+  std::uint32_t nanosec = 0;
+};
+[[nodiscard]] Stamp to_stamp(TimeNs t) noexcept;
+[[nodiscard]] TimeNs from_stamp(Stamp s) noexcept;
+
+/// Publishes sensor_msgs/msg/JointState on one DDS topic, in the default partition (ROS 2 uses
+/// none), with QoS a default ROS 2 subscription matches: reliable, volatile, keep last
+/// `kHistoryDepth`, automatic liveliness with an infinite lease, no deadline.
+class JointStateWriter {
+ public:
+  static constexpr int kHistoryDepth = 10;  ///< rmw_qos_profile_default's depth
+  virtual ~JointStateWriter() = default;
+  /// One sample: header.stamp from `stamp`, name as given at creation, position, velocity and
+  /// effort (each the joints' size). noexcept and, once the sizes are set by a first call, free
+  /// of allocation in robosync's code (the wire sample's buffers are reused).
+  virtual void publish(TimeNs stamp, const Vector& position, const Vector& velocity, const Vector& effort) noexcept = 0;
+  /// Subscriptions matched now (ROS 2 nodes, bag recorders, plain DDS readers).
+  [[nodiscard]] virtual int matched() const = 0;
+};
+
+/// One trajectory_msgs/msg/JointTrajectoryPoint. Vectors keep the message's sizes: empty means
+/// the field was not given.
+struct JointTrajectoryPoint {
+  Vector positions, velocities, accelerations, effort;
+  TimeNs time_from_start = 0;
+};
+
+/// One trajectory_msgs/msg/JointTrajectory as received (not validated: see ros2_trajectory.hpp).
+struct JointTrajectoryMessage {
+  Stamp stamp;
+  std::string frame_id;
+  std::vector<std::string> joint_names;
+  std::vector<JointTrajectoryPoint> points;
+};
+
+/// Receives trajectory_msgs/msg/JointTrajectory on one DDS topic in the default partition;
+/// reliable, volatile, keep last `kHistoryDepth` (what a default ROS 2 publisher offers).
+class JointTrajectoryReader {
+ public:
+  static constexpr int kHistoryDepth = 10;
+  virtual ~JointTrajectoryReader() = default;
+  /// The oldest message not taken yet; false when there is none. Not real-time safe (allocates).
+  virtual bool take(JointTrajectoryMessage& out) = 0;
+  [[nodiscard]] virtual int matched() const = 0;
+};
+
+/// A participant of its own on `config`'s domain and transports (its partition is ignored: ROS
+/// 2 uses none) with a JointState writer on DDS topic `topic`. `participant_name` is what DDS
+/// tools show. Throws std::runtime_error when the vendor refuses an entity or the backend is not
+/// in this build, std::invalid_argument for more than 100 joints or a name over 255 characters
+/// (the sizes the generated Fast DDS type preallocates).
+[[nodiscard]] std::unique_ptr<JointStateWriter> make_joint_state_writer(Middleware m, const DdsConfig& config,
+                                                                        const std::string& participant_name,
+                                                                        const std::string& topic,
+                                                                        std::vector<std::string> joint_names);
+/// A participant of its own with a JointTrajectory reader on DDS topic `topic`.
+[[nodiscard]] std::unique_ptr<JointTrajectoryReader> make_joint_trajectory_reader(Middleware m, const DdsConfig& config,
+                                                                                  const std::string& participant_name,
+                                                                                  const std::string& topic);
+
+}  // namespace robosync::transport::ros2
