@@ -588,11 +588,12 @@ void read_ros2(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
     r.only_keys(n, key, {"mirror", "joint_names", "period", "stamp", "desired_trajectory"});
     if (n["mirror"].IsDefined()) o.mirror = r.boolean(n["mirror"], key + ".mirror");
     if (n["joint_names"].IsDefined()) {
-      // Swarm-wide names fit every robot that has none of its own (all of them in joint space).
+      // Swarm-wide names fit every robot (joint space: one joint count) or, in a task-space swarm,
+      // every robot that has none of its own.
       const YAML::Node jn = n["joint_names"];
-      int dof = -1;
+      int dof = s.task_space() ? -1 : s.dof();
       for (const auto& robot : s.robots) {
-        if (!robot.ros2_joint_names.empty()) continue;
+        if (!s.task_space() || !robot.ros2_joint_names.empty()) continue;
         if (dof >= 0 && robot.dof() != dof) {
           r.fail(jn, key + ".joint_names", "robots have different joint counts (" + std::to_string(dof) + " and " +
                                                std::to_string(robot.dof()) + "): give robots[i].ros2.joint_names instead");

@@ -161,12 +161,14 @@ TEST(Ros2MirrorOnCyclone, APlainFastDdsReaderWithRos2DefaultQosDecodesAnAgentsJo
         ROBOSYNC_AGENT_BIN, std::vector<std::string>{"--swarm", file.string(), "--robot", r, "--out", out.string()},
         out / (r + ".log")));
   }
-  Process coordinator(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string()}, out / "coordinator.log");
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(40);
   while (matched(reader) == 0 && std::chrono::steady_clock::now() < give_up) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_EQ(matched(reader), 1) << agents[0]->output();
+  // The run starts once the reader is matched (discovery across vendors takes up to ~1 s; a
+  // volatile reader gets nothing written before): from here on nothing may be missed.
+  Process coordinator(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string()}, out / "coordinator.log");
   ASSERT_NE(agents[0]->output().find("on cyclonedds"), std::string::npos) << agents[0]->output();
   const auto seen = dp.discovery.writer_on("rt" + ros_topic);
   ASSERT_TRUE(seen.has_value());

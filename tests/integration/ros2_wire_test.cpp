@@ -122,7 +122,6 @@ TEST(Ros2Mirror, APlainCycloneReaderWithRos2DefaultQosDecodesAnAgentsJointStateF
         ROBOSYNC_AGENT_BIN, std::vector<std::string>{"--swarm", file.string(), "--robot", r, "--out", out.string()},
         out / (r + ".log")));
   }
-  Process coordinator(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string()}, out / "coordinator.log");
 
   // The match: type name, topic name, partition and QoS all agree with a ROS 2 default subscription.
   std::vector<JointStateSample> got;
@@ -131,6 +130,9 @@ TEST(Ros2Mirror, APlainCycloneReaderWithRos2DefaultQosDecodesAnAgentsJointStateF
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_EQ(matched_publications(reader), 1) << agents[0]->output();
+  // The run starts once the reader is matched (discovery across vendors takes up to ~1 s; a
+  // volatile reader gets nothing written before): from here on nothing may be missed.
+  Process coordinator(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string()}, out / "coordinator.log");
 
   // What the agent's writer announced (SEDP), as a ROS 2 tool's graph would see it.
   dds_instance_handle_t pub = 0;
@@ -229,7 +231,11 @@ TEST(Ros2Trajectory, AJointTrajectoryFromAPlainCycloneWriterDrivesTheSwarm) {
   const auto out = fresh_dir("ros2-trajectory");
   const int domain = 102;
   const auto file = ros2_swarm(out, "ros2-trajectory", domain, 6.0,
-                               "ros2: {desired_trajectory: true, joint_names: [shoulder, elbow]}\n");
+                               "ros2: {desired_trajectory: true, joint_names: [shoulder, elbow]}\n"
+                               // A coordinator stalled by a loaded machine must not send the agents
+                               // back to their own copy of the swarm file's sinusoid (a jump: the
+                               // start command does not carry the ROS 2 trajectory, docs/ros2.md).
+                               "agent: {desired_timeout: 0.5}\n");
   const std::string swarm = unique_name("ros2-trajectory");
 
   CycloneParticipant dp(domain);
@@ -281,12 +287,15 @@ TEST(Ros2Trajectory, AJointTrajectoryFromAPlainCycloneWriterDrivesTheSwarm) {
     // The held end of the ROS 2 trajectory, exactly, in the swarm's joint order; and q_d never jumped.
     EXPECT_EQ(csv["qdes1"].back(), -0.8) << r << ": shoulder";
     EXPECT_EQ(csv["qdes2"].back(), 0.2) << r << ": elbow";
-    double worst_step = 0.0;
+    // Rate of q_d between logged steps (a loaded machine may skip steps: divide by the time that
+    // passed). The sinusoid and the ROS 2 segments stay under ~1.5 rad/s; a jump would be ~100×.
+    double worst_rate = 0.0;
     for (std::size_t k = 1; k < t.size(); ++k) {
-      worst_step = std::max({worst_step, std::abs(csv["qdes1"][k] - csv["qdes1"][k - 1]),
-                             std::abs(csv["qdes2"][k] - csv["qdes2"][k - 1])});
+      const double dt = std::max(t[k] - t[k - 1], kPeriod);
+      worst_rate = std::max({worst_rate, std::abs(csv["qdes1"][k] - csv["qdes1"][k - 1]) / dt,
+                             std::abs(csv["qdes2"][k] - csv["qdes2"][k - 1]) / dt});
     }
-    EXPECT_LT(worst_step, 0.01) << r << ": q_d jumped between two steps";
+    EXPECT_LT(worst_rate, 5.0) << r << ": q_d jumped [rad/s]";
     // The arms followed it: on the held goal within a few mrad after ~2.5 s of hold.
     EXPECT_NEAR(csv["q1"].back(), -0.8, 5e-3) << r;
     EXPECT_NEAR(csv["q2"].back(), 0.2, 5e-3) << r;

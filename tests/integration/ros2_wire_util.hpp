@@ -32,7 +32,9 @@ inline fs::path ros2_swarm(const fs::path& dir, const std::string& name, int dom
   replace("name: three-arms-pdplus", "name: " + unique_name(name));
   replace("duration: 10.0", "duration: " + std::to_string(duration));
   replace("log_every: 10", "log_every: 1");
-  text += "\ndds: {domain: " + std::to_string(domain) + ", lease: 0.2}\n";
+  // The default lease (0.5 s): these tests are not about fault detection, and a short participant
+  // lease makes Fast DDS 2.9.1 abort under load (docs/dds.md).
+  text += "\ndds: {domain: " + std::to_string(domain) + ", lease: 0.5}\n";
   text += "runtime: {ready_timeout: 30, start_delay: 0.3}\n";
   text += extra;
   const fs::path f = dir / (name + ".yaml");

@@ -87,7 +87,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"SwarmNameNotARos2Name", "name: two-arms", "name: two--arms", 1, "name", "'two__arms' as a ROS 2 name, which contains a repeated '_'"},
         BadCase{"RobotIdNotARos2Name", "  - id: left\n", "  - id: left-\n", 8, "robots[0].id", "ends with '_'"},
         BadCase{"TwoRobotsOnOneTopic", "  - id: left\n", "  - id: right_arm\n", 10, "robots[1].id", "same ROS 2 name"}),
-    [](const auto& info) { return info.param.name; });
+    [](const auto& param_info) { return param_info.param.name; });
 
 TEST(Ros2Config, ANameRos2RefusesIsFineWhenNothingGoesToRos2) {
   std::string text = edited("name: two-arms", "name: two--arms");

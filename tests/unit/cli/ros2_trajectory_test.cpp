@@ -8,6 +8,7 @@
 namespace robosync::cli {
 namespace {
 
+using control::Vector;
 using transport::ros2::JointTrajectoryMessage;
 using transport::ros2::JointTrajectoryPoint;
 

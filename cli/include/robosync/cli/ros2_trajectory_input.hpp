@@ -27,7 +27,7 @@ class Ros2TrajectoryInput {
     const std::string topic = transport::ros2::desired_trajectory_topic(spec.name);
     return std::unique_ptr<Ros2TrajectoryInput>(new Ros2TrajectoryInput(
         transport::ros2::make_joint_trajectory_reader(m, dds, "robosync-ros2-coordinator", transport::ros2::dds_topic(topic)),
-        topic, spec.ros2_joint_names(0)));
+        topic, swarm_joint_names(spec)));
   }
 
   /// The desired sample at swarm instant `now` (`t` seconds into the run): the swarm file's
@@ -75,6 +75,15 @@ class Ros2TrajectoryInput {
     clock_gettime(CLOCK_REALTIME, &rt);
     clock_gettime(CLOCK_MONOTONIC, &mono);
     realtime_offset_ = (static_cast<transport::TimeNs>(rt.tv_sec) - mono.tv_sec) * 1'000'000'000 + (rt.tv_nsec - mono.tv_nsec);
+  }
+
+  /// The names the swarm's desired trajectory goes by: ros2.joint_names, else joint1..n (not a
+  /// robot's own robots[i].ros2.joint_names: every robot follows the same q_d).
+  static std::vector<std::string> swarm_joint_names(const SwarmSpec& spec) {
+    if (!spec.ros2.joint_names.empty()) return spec.ros2.joint_names;
+    std::vector<std::string> v;
+    for (int j = 1; j <= spec.dof(); ++j) v.push_back("joint" + std::to_string(j));
+    return v;
   }
 
   static std::string names(const std::vector<std::string>& v) {
