@@ -45,7 +45,7 @@ if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
     ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
   add_dependencies(ros2_wire_test robosync-agent robosync-coordinator)
   gtest_discover_tests(ros2_wire_test DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "process;ros2" RESOURCE_LOCK dds_processes TIMEOUT 180)
+    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
 endif()
 # The other direction: plain Fast DDS peers of the Cyclone ROS 2 endpoints. An executable of its
 # own: the Fast DDS and the Cyclone generated ROS 2 headers have the same names.
@@ -60,5 +60,5 @@ if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
     ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
   add_dependencies(ros2_wire_fastdds_test robosync-agent robosync-coordinator)
   gtest_discover_tests(ros2_wire_fastdds_test DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "process;ros2" RESOURCE_LOCK dds_processes TIMEOUT 180)
+    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
 endif()
