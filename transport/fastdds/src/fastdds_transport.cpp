@@ -17,7 +17,12 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/common/Locator.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <arpa/inet.h>
+#include <netdb.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <algorithm>
@@ -46,6 +51,9 @@ using fastdds_detail::Participant;
 
 const auto kOk = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
 
+/// Robots (instances of the keyed state and status topics) one reader keeps apart.
+constexpr std::int32_t kMaxSwarmSize = 1024;
+
 constexpr const char* kStateTopic = "robosync_state";
 constexpr const char* kDesiredTopic = "robosync_desired";
 constexpr const char* kCommandTopic = "robosync_command";
@@ -71,6 +79,13 @@ Qos stream_qos(Qos q, const DdsConfig& c, bool with_liveliness) {
   q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = 1;
+  // One instance per robot on the keyed topics: Fast DDS's default max_instances is 10, which
+  // silently capped a swarm at 10 robots (a reader took 10 instances, its own included, and
+  // ignored the rest; found by bench/discovery_time.py at N = 16). Bounded, not LENGTH_UNLIMITED:
+  // with unlimited limits Fast DDS 2.9.1 wrote nothing at all.
+  q.resource_limits().max_instances = kMaxSwarmSize;
+  q.resource_limits().max_samples_per_instance = 1;
+  q.resource_limits().max_samples = kMaxSwarmSize;
   if (with_liveliness) {
     q.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     q.liveliness().lease_duration = duration(c.lease_s);
@@ -94,14 +109,6 @@ Qos command_qos(Qos q, const DdsConfig& c) {
   return q;
 }
 
-dds::DataWriterQos stream_writer_qos(const DdsConfig& c, bool with_liveliness) {
-  return stream_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c, with_liveliness);
-}
-dds::DataReaderQos stream_reader_qos(const DdsConfig& c, bool with_liveliness) {
-  return stream_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT), c, with_liveliness);
-}
-dds::DataWriterQos command_writer_qos(const DdsConfig& c) { return command_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c); }
-dds::DataReaderQos command_reader_qos(const DdsConfig& c) { return command_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT), c); }
 
 void from_wire(const wire::DesiredSample& w, DesiredMessage& m) {
   m.sequence = w.seq();
@@ -220,11 +227,11 @@ class FastDdsAgent final : public AgentEndpoint {
     dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesiredTopic);
     dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommandTopic);
     dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatusTopic);
-    state_writer_ = dds_.writer(state, stream_writer_qos(c, true));
-    status_writer_ = dds_.writer(status, stream_writer_qos(c, false));
-    state_reader_ = dds_.reader(state, stream_reader_qos(c, true), &state_listener_);
-    desired_reader_ = dds_.reader(desired, stream_reader_qos(c, false), &desired_listener_);
-    command_reader_ = dds_.reader(command, command_reader_qos(c), &command_listener_);
+    state_writer_ = dds_.writer(state, stream_qos(dds_.default_writer_qos(), c, true));
+    status_writer_ = dds_.writer(status, stream_qos(dds_.default_writer_qos(), c, false));
+    state_reader_ = dds_.reader(state, stream_qos(dds_.default_reader_qos(), c, true), &state_listener_);
+    desired_reader_ = dds_.reader(desired, stream_qos(dds_.default_reader_qos(), c, false), &desired_listener_);
+    command_reader_ = dds_.reader(command, command_qos(dds_.default_reader_qos(), c), &command_listener_);
     (void)state_reader_;
     (void)desired_reader_;
     (void)command_reader_;
@@ -318,9 +325,9 @@ class FastDdsCoordinator final : public CoordinatorChannel {
     dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesiredTopic);
     dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommandTopic);
     dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatusTopic);
-    desired_writer_ = dds_.writer(desired, stream_writer_qos(c, false));
-    command_writer_ = dds_.writer(command, command_writer_qos(c));
-    status_reader_ = dds_.reader(status, stream_reader_qos(c, false), &status_listener_);
+    desired_writer_ = dds_.writer(desired, stream_qos(dds_.default_writer_qos(), c, false));
+    command_writer_ = dds_.writer(command, command_qos(dds_.default_writer_qos(), c));
+    status_reader_ = dds_.reader(status, stream_qos(dds_.default_reader_qos(), c, false), &status_listener_);
     (void)status_reader_;
   }
 
