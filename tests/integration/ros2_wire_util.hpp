@@ -18,7 +18,6 @@ namespace robosync::testing {
 inline const fs::path kSource = ROBOSYNC_SOURCE_DIR;
 inline constexpr double kPeriod = 0.002;
 
-inline std::string unique_name(const std::string& name) { return name + "-" + std::to_string(::getpid()); }
 
 /// The three-arm demo swarm at 500 Hz, every step logged, with `extra` appended (the ros2 section).
 inline fs::path ros2_swarm(const fs::path& dir, const std::string& name, int domain, double duration, const std::string& extra) {
