@@ -257,12 +257,13 @@ TEST(Ros2Trajectory, AJointTrajectoryFromAPlainCycloneWriterDrivesTheSwarm) {
         out / (r + ".log")));
   }
   Process coordinator(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string()}, out / "coordinator.log");
-  ASSERT_TRUE(coordinator.wait_for_output("starts in", 40)) << coordinator.output();
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  // The coordinator's reader exists from its start; across vendors the match can take ~1-2 s.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(40);
   while (matched_subscriptions(writer) == 0 && std::chrono::steady_clock::now() < give_up) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_EQ(matched_subscriptions(writer), 1) << "the coordinator's reader (volatile: it must match before we write)";
+  ASSERT_TRUE(coordinator.wait_for_output("starts in", 40)) << coordinator.output();
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // ~0.7 s into the run, on the sinusoid
 
   // Refused (a joint the swarm does not have): the sinusoid goes on.
@@ -299,9 +300,12 @@ TEST(Ros2Trajectory, AJointTrajectoryFromAPlainCycloneWriterDrivesTheSwarm) {
     // The arms followed it: on the held goal within a few mrad after ~2.5 s of hold.
     EXPECT_NEAR(csv["q1"].back(), -0.8, 5e-3) << r;
     EXPECT_NEAR(csv["q2"].back(), 0.2, 5e-3) << r;
-    // And it was not the swarm file's sinusoid any more well before the end.
-    const auto mid = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), 4.0) - t.begin());
-    EXPECT_EQ(csv["qdes1"][mid], -0.8) << r << " at t = 4 s";
+    // And it was not the swarm file's sinusoid any more for the last second of the run (the ROS 2
+    // trajectory ends ~2 s after it was sent at ~0.7 s, the run at 6 s).
+    for (auto k = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), 5.0) - t.begin()); k < t.size(); ++k) {
+      ASSERT_EQ(csv["qdes1"][k], -0.8) << r << " at t = " << t[k];
+      ASSERT_EQ(csv["qdes2"][k], 0.2) << r << " at t = " << t[k];
+    }
   }
 }
 
