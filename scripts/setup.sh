@@ -11,6 +11,7 @@ PACKAGES=(
   libfastrtps-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
   libssl-dev
+  iproute2 nftables
 )
 
 missing=()

@@ -321,7 +321,10 @@ int run(const Args& a) {
   out.update(rs::cli::agent_counters_json(c));
   out["dropped"]["unknown_robot"] = endpoint->dropped_unknown_robot();
   if (mirror) {
+    const bool flushed = mirror->flush(std::chrono::milliseconds(500));
+    if (!flushed) spdlog::warn("{}: ROS 2 mirror: not every reader acknowledged the last samples within 0.5 s", tag);
     out["ros2_mirror"] = {{"topic", mirror->topic()},
+                          {"flushed", flushed},
                           {"every", mirror->every()},
                           {"matched_at_end", mirror->matched()},
                           {"publish_us", distribution_us(mirror->publish_ns())}};

@@ -48,14 +48,14 @@ TEST(LatencyCommand, MeasuresEveryPathAndWritesFiniteRatios) {
   const Outcome r = robosync("latency --out " + dir.string() + " --samples 40 --warmup 5 --joints 2,6 --rates 1000,0 --domain 81");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json s = read_json(dir / "summary.json");
-  for (const char* key : {"robosync_vs_fastdds", "robosync_vs_udp", "robosync_cyclonedds_vs_cyclonedds"}) {
+  for (const char* key : {"robosync_vs_fastdds", "robosync_vs_udp", "robosync_cyclonedds_vs_cyclonedds", "mixed_vs_robosync_fastdds"}) {
     ASSERT_TRUE(s.contains(key)) << key;
     EXPECT_TRUE(positive(s[key]["p50"])) << key << " " << s[key].dump();
     EXPECT_TRUE(positive(s[key]["p99"])) << key << " " << s[key].dump();
   }
-  EXPECT_EQ(s["paths"].size(), 8U);
+  EXPECT_EQ(s["paths"].size(), 9U);
   EXPECT_TRUE(s["paths_failed"].empty());
-  ASSERT_EQ(s["cases"].size(), 8U * 2 * 2);
+  ASSERT_EQ(s["cases"].size(), 9U * 2 * 2);
   for (const auto& c : s["cases"]) {
     EXPECT_GT(c["round_trips"].get<int>(), 0) << c.dump();
     for (const char* k : {"min", "p50", "p99", "p99_9", "max"}) EXPECT_TRUE(positive(c["rtt_us"][k])) << c.dump();

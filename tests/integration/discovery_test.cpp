@@ -8,6 +8,7 @@
 #include <cstdlib>
 
 #include "process_util.hpp"
+#include "robosync/cli/proc_net.hpp"
 
 namespace robosync::testing {
 namespace {
@@ -20,19 +21,7 @@ int sh(const std::string& command) { return std::system((command + " >/dev/null 
 /// no swarm's participant takes it, and different for concurrent test runs.
 int server_port() { return 7000 + ::getpid() % 400; }
 
-bool udp_port_bound(int port) {
-  std::ifstream in("/proc/net/udp");
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::istringstream fields(line);
-    std::string sl, local;
-    fields >> sl >> local;
-    const auto colon = local.find(':');
-    if (colon != std::string::npos && std::stoi(local.substr(colon + 1), nullptr, 16) == port) return true;
-  }
-  return false;
-}
+using cli::udp_port_bound;
 
 /// A network namespace with only a loopback interface, multicast-capable and routed (so a
 /// participant's multicast is really sent), whose firewall drops all IPv4 multicast and counts

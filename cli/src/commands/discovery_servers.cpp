@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "robosync/cli/proc_net.hpp"
 #include "robosync/cli/spawn.hpp"
 
 namespace robosync::cli::commands {
@@ -25,21 +26,6 @@ std::string tail_of(const std::filesystem::path& log) {
 }
 
 }  // namespace
-
-bool udp_port_bound(int port) {
-  // /proc/net/udp: "sl local_address rem_address ..." with local_address HEXIP:HEXPORT.
-  std::ifstream in("/proc/net/udp");
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::istringstream fields(line);
-    std::string sl, local;
-    fields >> sl >> local;
-    const auto colon = local.find(':');
-    if (colon != std::string::npos && std::stoi(local.substr(colon + 1), nullptr, 16) == port) return true;
-  }
-  return false;
-}
 
 DiscoveryServers::DiscoveryServers(const std::vector<transport::DiscoveryServer>& servers,
                                    const std::filesystem::path& log_dir) {

@@ -40,7 +40,4 @@ class DiscoveryServers {
   std::vector<Running> running_;
 };
 
-/// Whether a UDP socket is bound to `port` (any address) in this network namespace.
-bool udp_port_bound(int port);
-
 }  // namespace robosync::cli::commands

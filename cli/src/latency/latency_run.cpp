@@ -226,6 +226,7 @@ void write_plots(const LatencyOptions& o, const std::map<std::string, std::vecto
       if (name.rfind(vendor, 0) == 0) paths.push_back(name);
     }
     paths.push_back("robosync-" + vendor);
+    paths.push_back("robosync-mixed");  // what a mixed-vendor link costs against either vendor alone
     std::vector<Panel> cdfs, hists;
     for (const int rate : o.rates) {
       Panel c{"round trip, " + std::to_string(mid) + " joints, " + rate_label(rate), "round-trip time [us]",
@@ -357,6 +358,8 @@ int run_latency(const LatencyOptions& opt) {
       {"robosync_cyclonedds_vs_cyclonedds", "robosync-cyclonedds", "cyclonedds"},
       {"robosync_cyclonedds_vs_cyclonedds_thread", "robosync-cyclonedds", "cyclonedds-thread"},
       {"robosync_cyclonedds_vs_udp", "robosync-cyclonedds", "udp"},
+      {"mixed_vs_robosync_fastdds", "robosync-mixed", "robosync-fastdds"},
+      {"mixed_vs_robosync_cyclonedds", "robosync-mixed", "robosync-cyclonedds"},
       {"fastdds_vs_udp", "fastdds-udp", "udp"},
       {"cyclonedds_vs_udp", "cyclonedds", "udp"}};
   json ratios = json::array();

@@ -10,6 +10,7 @@
 //   cyclonedds[-thread]  raw Cyclone DDS, likewise
 //   robosync-fastdds|-cyclonedds  robosync's own path: make_dds_agent, publish_state,
 //                        wait_peer_sample + latest_peer_state (the controller's calls)
+//   robosync-mixed       robosync's path across vendors: ping on Fast DDS, echo on Cyclone DDS
 // Nothing of robosync's transport code runs in the raw paths; they share only the QoS
 // constructors with the backends (so "the same QoS" holds by construction).
 

@@ -72,7 +72,8 @@ std::unique_ptr<PingPong> make_robosync(const EndpointOptions& o, bool cyclone) 
 
 const std::vector<std::string>& path_names() {
   static const std::vector<std::string> names{"udp",          "fastdds-udp",      "fastdds-udp-thread", "fastdds-shm",
-                                              "cyclonedds",   "cyclonedds-thread", "robosync-fastdds",   "robosync-cyclonedds"};
+                                              "cyclonedds",   "cyclonedds-thread", "robosync-fastdds",   "robosync-cyclonedds",
+                                              "robosync-mixed"};
   return names;
 }
 
@@ -89,6 +90,8 @@ std::unique_ptr<PingPong> make_pingpong(const std::string& path, const EndpointO
 #endif
   if (path == "robosync-fastdds") return make_robosync(o, false);
   if (path == "robosync-cyclonedds") return make_robosync(o, true);
+  // A mixed-vendor swarm's link: the ping on Fast DDS, the echo on Cyclone DDS, over RTPS.
+  if (path == "robosync-mixed") return make_robosync(o, o.role == Role::Echo);
   std::string all;
   for (const auto& n : path_names()) all += (all.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown latency path '" + path + "' (" + all + ")");

@@ -74,6 +74,10 @@ class CycloneJointStateWriter final : public JointStateWriter {
     return static_cast<int>(st.current_count);
   }
 
+  bool flush(std::chrono::milliseconds timeout) noexcept override {
+    return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+  }
+
  private:
   std::vector<std::string> names_;
   std::vector<char*> name_ptrs_;  // into names_, which never changes

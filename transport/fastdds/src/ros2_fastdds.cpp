@@ -95,6 +95,13 @@ class FastDdsJointStateWriter final : public JointStateWriter {
     return st.current_count;
   }
 
+  bool flush(std::chrono::milliseconds timeout) noexcept override {
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+    const eprosima::fastrtps::Duration_t d(static_cast<std::int32_t>(ns / 1'000'000'000),
+                                           static_cast<std::uint32_t>(ns % 1'000'000'000));
+    return writer_->wait_for_acknowledgments(d) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+
  private:
   Participant dds_;
   dds::DataWriter* writer_ = nullptr;

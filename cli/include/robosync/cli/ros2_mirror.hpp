@@ -6,6 +6,7 @@
 
 #include <time.h>
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -49,6 +50,8 @@ class Ros2Mirror {
   [[nodiscard]] const std::string& topic() const noexcept { return topic_; }
   [[nodiscard]] long every() const noexcept { return every_; }
   [[nodiscard]] int matched() const { return writer_->matched(); }
+  /// At the end of the run: the last samples reach their readers before the process exits.
+  bool flush(std::chrono::milliseconds timeout) noexcept { return writer_->flush(timeout); }
   /// How long each timed publish took in the control loop [ns] (for the agent's JSON).
   [[nodiscard]] std::vector<double>& publish_ns() noexcept { return publish_ns_; }
 

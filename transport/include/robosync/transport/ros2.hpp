@@ -6,6 +6,7 @@
 // desired trajectory into the coordinator). The wire types are generated from idl/ros2/ at
 // build time; no vendor header and no ROS 2 header leaks through here (docs/ros2.md).
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -65,6 +66,10 @@ class JointStateWriter {
   virtual void publish(TimeNs stamp, const Vector& position, const Vector& velocity, const Vector& effort) noexcept = 0;
   /// Subscriptions matched now (ROS 2 nodes, bag recorders, plain DDS readers).
   [[nodiscard]] virtual int matched() const = 0;
+  /// Waits, at most `timeout`, until every matched reader acknowledged what was written: a
+  /// process that exits right after its last write would otherwise take it down with its writer
+  /// (a bag would miss the run's last sample). True when all were acknowledged.
+  virtual bool flush(std::chrono::milliseconds timeout) noexcept = 0;
 };
 
 /// One trajectory_msgs/msg/JointTrajectoryPoint. Vectors keep the message's sizes: empty means
