@@ -1,5 +1,5 @@
 robosync_module(transport
-  SOURCES src/messages.cpp src/sim_transport.cpp src/dds.cpp src/ros2_names.cpp src/ros2_type_hash.cpp
+  SOURCES src/messages.cpp src/link_model.cpp src/sim_transport.cpp src/impaired_transport.cpp src/dds.cpp src/ros2_names.cpp src/ros2_type_hash.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 # SHA-256 of the ROS 2 type descriptions (ros2_type_hash.cpp).
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)

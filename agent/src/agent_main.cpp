@@ -84,7 +84,20 @@ int run(const Args& a) {
   const std::string tag = "agent " + robot.id;
 
   const auto middleware = rs::cli::middleware_for(spec, me, a.middleware);
-  auto endpoint = rs::transport::make_dds_agent(middleware, rs::cli::dds_config(spec), robot.id, peer_ids);
+  std::unique_ptr<rs::transport::AgentEndpoint> endpoint =
+      rs::transport::make_dds_agent(middleware, rs::cli::dds_config(spec), robot.id, peer_ids);
+  // The agent's clock: the control step reads it, and the impairment layer releases held samples by it.
+  rs::agent::SteadyClock clock;
+  rs::transport::ImpairedEndpoint* impaired = nullptr;
+  if (spec.network.apply_to_dds) {
+    auto wrapped = std::make_unique<rs::transport::ImpairedEndpoint>(std::move(endpoint), clock,
+                                                                     rs::cli::inbound_impairment(spec, me, peer_ids));
+    impaired = wrapped.get();
+    endpoint = std::move(wrapped);
+    const auto d = spec.network.default_link;
+    spdlog::info("{}: network.apply_to_dds: inbound samples impaired (default link: delay {} s, jitter {} s, loss {}{})",
+                 tag, d.delay_s, d.jitter_s, d.loss, spec.network.links.empty() ? "" : ", with per-link overrides");
+  }
   const std::uint64_t incarnation = random_incarnation();
   spdlog::info("{}: pid {} on {} DDS domain {} partition '{}', {} peers, incarnation {:016x}", tag, ::getpid(),
                rs::transport::to_string(middleware), spec.dds.domain, spec.name, peer_ids.size(), incarnation);
@@ -154,7 +167,13 @@ int run(const Args& a) {
   rs::agent::AgentOptions options = spec.agent;
   options.incarnation = incarnation;
   options.initial_sequence = hold.sequence;
-  rs::agent::SteadyClock clock;
+  if (impaired != nullptr) {
+    // Dropouts count from the run's start; the held copies take their sizes now, not in the loop.
+    impaired->impairment().set_origin(cmd.start_time);
+    rs::transport::DesiredMessage desired_like;
+    desired_like.q = desired_like.qd = desired_like.qdd = rs::agent::Vector::Zero(dim);
+    impaired->impairment().warm_up(hold, desired_like);
+  }
   rs::agent::Agent agent(clock, *endpoint, rs::cli::make_tracker(robot, spec.coupling.space), gains, options,
                          rs::cli::make_trajectory(traj_spec, dim), cmd.start_time);
 
@@ -320,6 +339,17 @@ int run(const Args& a) {
   };
   out.update(rs::cli::agent_counters_json(c));
   out["dropped"]["unknown_robot"] = endpoint->dropped_unknown_robot();
+  if (impaired != nullptr) {
+    const auto& imp = impaired->impairment();
+    auto link_json = [](const rs::transport::LinkStats& l) {
+      return nlohmann::json{{"seen", l.sent}, {"lost", l.lost}, {"delivered", l.delivered},
+                            {"dropped_offline", l.dropped_offline}, {"overflow", l.overflow}};
+    };
+    nlohmann::json links = nlohmann::json::object();
+    for (std::size_t j = 0; j < peer_ids.size(); ++j) links[peer_ids[j]] = link_json(imp.link_stats(j));
+    links[rs::transport::SimNetwork::kCoordinatorId] = link_json(imp.desired_link_stats());
+    out["impairment"] = {{"links", links}, {"suppressed_publishes", imp.suppressed_publishes()}};
+  }
   if (mirror) {
     out["ros2_mirror"] = {{"topic", mirror->topic()},
                           {"every", mirror->every()},

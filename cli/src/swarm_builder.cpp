@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <stdexcept>
 
 #include "robosync/cli/swarm_spec.hpp"
@@ -68,6 +69,31 @@ control::CouplingGraph make_coupling_graph(const SwarmSpec& swarm) {
     for (const auto& e : c.edges) g.add_edge(swarm.index_of(e.robot), swarm.index_of(e.peer), e.gain);
   }
   return g;
+}
+
+transport::LinkImpairment link_impairment(const SwarmSpec& swarm, const std::string& from, const std::string& to) {
+  transport::LinkImpairment l = swarm.network.default_link;
+  for (const auto& o : swarm.network.links) {
+    if (o.from == from && o.to == to) l = o.impairment;
+  }
+  return l;
+}
+
+transport::InboundImpairment inbound_impairment(const SwarmSpec& swarm, int robot, const std::vector<std::string>& peer_ids) {
+  const std::string& me = swarm.robots.at(static_cast<std::size_t>(robot)).id;
+  transport::InboundImpairment c;
+  c.seed = swarm.seed;
+  std::size_t capacity = 16;
+  for (const auto& peer : peer_ids) {
+    c.peers.push_back(link_impairment(swarm, peer, me));
+    capacity = std::max(capacity, transport::held_capacity(c.peers.back(), swarm.control_period_s));
+  }
+  c.desired = link_impairment(swarm, transport::SimNetwork::kCoordinatorId, me);
+  c.capacity = std::max(capacity, transport::held_capacity(c.desired, swarm.control_period_s));
+  for (const auto& d : swarm.network.dropouts) {
+    if (d.robot == me) c.offline.push_back({transport::from_seconds(d.from_s), transport::from_seconds(d.to_s)});
+  }
+  return c;
 }
 
 }  // namespace robosync::cli

@@ -756,8 +756,9 @@ void read_network(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node n = root["network"];
   if (!n.IsDefined()) return;
   const std::string key = "network";
-  r.only_keys(n, key, {"lease", "default", "links", "dropouts"});
+  r.only_keys(n, key, {"lease", "default", "links", "dropouts", "apply_to_dds"});
   auto& net = s.network;
+  if (n["apply_to_dds"].IsDefined()) net.apply_to_dds = r.boolean(n["apply_to_dds"], key + ".apply_to_dds");
   net.lease_s = r.number_or(n, key, "lease", net.lease_s, 0.0, 3600.0, true);
   if (n["default"].IsDefined()) net.default_link = read_link(r, n["default"], key + ".default", {}, {});
   auto endpoint = [&](const YAML::Node& parent, const std::string& pk, const char* field) {

@@ -91,3 +91,15 @@ if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
   gtest_discover_tests(ros2_wire_fastdds_test DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
 endif()
+
+# The impairment layer (network.apply_to_dds) on a real launch: DDS domain 190.
+if(ROBOSYNC_WITH_FASTDDS)
+  add_executable(impairment_test impairment_test.cpp)
+  target_link_libraries(impairment_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
+  target_include_directories(impairment_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(impairment_test PRIVATE ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             ROBOSYNC_BIN="$<TARGET_FILE:robosync>")
+  add_dependencies(impairment_test robosync robosync-agent robosync-coordinator)
+  gtest_discover_tests(impairment_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
+endif()

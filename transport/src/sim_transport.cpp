@@ -6,87 +6,8 @@
 
 namespace robosync::transport {
 
-namespace {
-
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30U)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27U)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31U);
-}
-
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const char c : s) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
-
-// Our own uniform draw: std::uniform_real_distribution is implementation-defined, and runs must
-// reproduce bit for bit wherever the same seed is used.
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11U) * 0x1.0p-53; }
-
-/// A pool of in-flight samples. Slots are reused, so after the first few periods sending and
-/// delivering copy into existing storage and allocate nothing.
-template <class Message>
-struct InFlightPool {
-  struct Entry {
-    bool used = false;
-    TimeNs arrival = 0;
-    std::uint64_t order = 0;
-    Message msg;
-  };
-  std::vector<Entry> entries;
-
-  Entry& acquire() {
-    for (auto& e : entries) {
-      if (!e.used) return e;
-    }
-    entries.emplace_back();
-    return entries.back();
-  }
-};
-
-}  // namespace
-
-void validate(const LinkImpairment& link, const std::string& where) {
-  auto check = [&](double v, const char* name) {
-    if (!std::isfinite(v) || v < 0.0) {
-      throw std::invalid_argument(where + ": " + name + " must be a finite number >= 0, got " + std::to_string(v));
-    }
-  };
-  check(link.delay_s, "delay");
-  check(link.jitter_s, "jitter");
-  check(link.loss, "loss");
-  if (link.loss > 1.0) {
-    throw std::invalid_argument(where + ": loss is a probability in [0, 1], got " + std::to_string(link.loss));
-  }
-}
-
-struct SimNetwork::Link {
-  LinkImpairment impairment;
-  std::mt19937_64 rng;
-  TimeNs last_arrival = 0;
-  std::uint64_t next_order = 0;
-  LinkStats stats;
-
-  /// Draws the fate of one sample sent at `now`: false when lost, else its arrival time.
-  bool schedule(TimeNs now, TimeNs& arrival) {
-    ++stats.sent;
-    // Both draws are made for every sample so that one setting does not shift the other's stream.
-    const double u_loss = uniform01(rng);
-    const double u_jitter = uniform01(rng);
-    if (u_loss < impairment.loss) {
-      ++stats.lost;
-      return false;
-    }
-    arrival = now + from_seconds(impairment.delay_s + impairment.jitter_s * u_jitter);
-    if (!impairment.reorder) arrival = std::max(arrival, last_arrival);
-    last_arrival = arrival;
-    return true;
-  }
+struct SimNetwork::Link : LinkModel {
+  using LinkModel::LinkModel;
 };
 
 struct SimNetwork::Node {
@@ -139,17 +60,10 @@ class SimNetwork::Coordinator final : public DesiredPublisher {
     for (auto& node : net_.nodes_) {
       Link& l = *node->desired_link;
       if (node->offline) {
-        ++l.stats.sent;
-        ++l.stats.dropped_offline;
+        l.count_offline();
         continue;
       }
-      TimeNs arrival = 0;
-      if (!l.schedule(net_.now_, arrival)) continue;
-      auto& e = node->inbound_desired.acquire();
-      e.used = true;
-      e.arrival = arrival;
-      e.order = l.next_order++;
-      e.msg = sample;
+      node->inbound_desired.send(l, net_.now_, sample);
     }
   }
 
@@ -205,16 +119,14 @@ SimNetwork::~SimNetwork() = default;
 void SimNetwork::set_link(const std::string& from, const std::string& to, const LinkImpairment& l) {
   validate(l, "network link " + from + " -> " + to);
   overrides_[{from, to}] = l;
-  if (auto it = links_.find({from, to}); it != links_.end()) it->second->impairment = l;
+  if (auto it = links_.find({from, to}); it != links_.end()) it->second->set_impairment(l);
 }
 
 SimNetwork::Link& SimNetwork::link(const std::string& from, const std::string& to) {
   auto& slot = links_[{from, to}];
   if (!slot) {
-    slot = std::make_unique<Link>();
     auto it = overrides_.find({from, to});
-    slot->impairment = it != overrides_.end() ? it->second : default_link_;
-    slot->rng.seed(splitmix64(seed_ ^ fnv1a(from + "->" + to)));
+    slot = std::make_unique<Link>(seed_, from, to, it != overrides_.end() ? it->second : default_link_);
   }
   return *slot;
 }
@@ -277,47 +189,12 @@ void SimNetwork::send_state(Node& from, const StateMessage& msg) {
   ++from.published;
   for (auto& r : from.routes) {
     if (from.offline) {
-      ++r.link->stats.sent;
-      ++r.link->stats.dropped_offline;
+      r.link->count_offline();
       continue;
     }
-    TimeNs arrival = 0;
-    if (!r.link->schedule(now_, arrival)) continue;
-    auto& e = r.pool->acquire();
-    e.used = true;
-    e.arrival = arrival;
-    e.order = r.link->next_order++;
-    e.msg = msg;
+    r.pool->send(*r.link, now_, msg);
   }
 }
-
-namespace {
-
-/// Delivers the due entries of `pool`; returns the newest-arriving one (nullptr if none) and
-/// counts the rest. An offline receiver loses what arrives.
-template <class Message, class Stats>
-const Message* deliver_due(InFlightPool<Message>& pool, TimeNs now, bool receiver_offline, Stats& stats,
-                           TimeNs& newest_arrival) {
-  const typename InFlightPool<Message>::Entry* newest = nullptr;
-  for (auto& e : pool.entries) {
-    if (!e.used || e.arrival > now) continue;
-    e.used = false;
-    if (receiver_offline) {
-      ++stats.dropped_offline;
-      continue;
-    }
-    ++stats.delivered;
-    if (newest == nullptr || e.arrival > newest->arrival ||
-        (e.arrival == newest->arrival && e.order > newest->order)) {
-      newest = &e;
-    }
-  }
-  if (newest == nullptr) return nullptr;
-  newest_arrival = newest->arrival;
-  return &newest->msg;
-}
-
-}  // namespace
 
 void SimNetwork::deliver_until(TimeNs now) {
   now_ = now;
@@ -325,7 +202,7 @@ void SimNetwork::deliver_until(TimeNs now) {
     for (std::size_t s = 0; s < node->peers.size(); ++s) {
       TimeNs arrival = 0;
       const StateMessage* m = nullptr;
-      if (Link* l = node->inbound_link[s]) m = deliver_due(node->inbound[s], now, node->offline, l->stats, arrival);
+      if (Link* l = node->inbound_link[s]) m = node->inbound[s].deliver_due(now, node->offline, *l, arrival);
       if (m != nullptr) {
         node->mailbox[s] = *m;
         node->has_mail[s] = true;
@@ -341,7 +218,7 @@ void SimNetwork::deliver_until(TimeNs now) {
       }
     }
     TimeNs arrival = 0;
-    if (const DesiredMessage* d = deliver_due(node->inbound_desired, now, node->offline, node->desired_link->stats, arrival)) {
+    if (const DesiredMessage* d = node->inbound_desired.deliver_due(now, node->offline, *node->desired_link, arrival)) {
       node->desired = *d;
       node->has_desired = true;
     }
@@ -350,7 +227,7 @@ void SimNetwork::deliver_until(TimeNs now) {
 
 LinkStats SimNetwork::stats(const std::string& from, const std::string& to) const {
   auto it = links_.find({from, to});
-  return it == links_.end() ? LinkStats{} : it->second->stats;
+  return it == links_.end() ? LinkStats{} : it->second->stats();
 }
 
 }  // namespace robosync::transport

@@ -188,8 +188,10 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
     r["rms_tracking_error"] = metrics.tracking(static_cast<int>(i)).rms();
     r.erase("robot");
     robots[id] = r;
-    max_sync = std::max(max_sync, metrics.sync(static_cast<int>(i)).final);
-    max_track = std::max(max_track, metrics.tracking(static_cast<int>(i)).final);
+    // NaN wins (a diverged arm): std::max would drop it and report a diverged swarm as synchronized.
+    const double fs_i = metrics.sync(static_cast<int>(i)).final, ft_i = metrics.tracking(static_cast<int>(i)).final;
+    max_sync = std::isnan(fs_i) || fs_i > max_sync ? fs_i : max_sync;
+    max_track = std::isnan(ft_i) || ft_i > max_track ? ft_i : max_track;
     series[i].id = id;
   }
   json summary = {{"swarm", spec.name},

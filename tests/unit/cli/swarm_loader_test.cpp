@@ -72,6 +72,32 @@ TEST(SwarmLoader, AValidFileGivesWhatItSays) {
   EXPECT_EQ(make_coupling_graph(s).edges().size(), 2U);
 }
 
+TEST(SwarmLoader, ApplyToDdsGivesEachAgentItsInboundLinksAndDropouts) {
+  const std::string text = edit("  default: {delay: 0.001}\n",
+                                "  apply_to_dds: true\n  default: {delay: 0.001}\n  links:\n"
+                                "    - {from: arm2, to: arm1, delay: 0.02, loss: 0.5}\n"
+                                "    - {from: coordinator, to: arm1, jitter: 0.003}\n"
+                                "  dropouts:\n    - {robot: arm1, from: 0.2, to: 0.4}\n");
+  const SwarmSpec s = load_swarm_text(text, "impaired.yaml");
+  ASSERT_TRUE(s.network.apply_to_dds);
+  EXPECT_FALSE(load_swarm_text(kValid, "valid.yaml").network.apply_to_dds);
+
+  const auto arm1 = inbound_impairment(s, 0, {"arm2"});
+  ASSERT_EQ(arm1.peers.size(), 1U);
+  EXPECT_DOUBLE_EQ(arm1.peers[0].delay_s, 0.02);
+  EXPECT_DOUBLE_EQ(arm1.peers[0].loss, 0.5);
+  EXPECT_DOUBLE_EQ(arm1.desired.delay_s, 0.001);  // an override starts from the default
+  EXPECT_DOUBLE_EQ(arm1.desired.jitter_s, 0.003);
+  ASSERT_EQ(arm1.offline.size(), 1U);
+  EXPECT_EQ(arm1.offline[0].from, 200'000'000);
+  EXPECT_GE(arm1.capacity, 21U);  // 20 ms of 1 kHz samples in flight
+  EXPECT_EQ(arm1.seed, s.seed);
+
+  const auto arm2 = inbound_impairment(s, 1, {"arm1"});
+  EXPECT_DOUBLE_EQ(arm2.peers[0].delay_s, 0.001);
+  EXPECT_TRUE(arm2.offline.empty());
+}
+
 using test_support::BadCase;
 
 class SwarmLoaderRefuses : public ::testing::TestWithParam<BadCase> {};
@@ -110,6 +136,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "missing required key"},
         BadCase{"LossAboveOne", "{delay: 0.001}", "{delay: 0.001, loss: 1.5}", 25, "network.default.loss",
                 "out of range"},
+        BadCase{"ApplyToDdsNotABoolean", "  default: {delay: 0.001}", "  default: {delay: 0.001}\n  apply_to_dds: often", 26,
+                "network.apply_to_dds", "expected true or false, got 'often'"},
         BadCase{"SlidingModeGainOfTheWrongSign", "{type: pdplus, kp: [100, 100], kd: 20}",
                 "{type: sliding_mode, m1_away: [3.5, -1.5]}", 11, "defaults.controller.m1_away",
                 "m1_away (M1u)[0] (link 1) = 3.5 must be finite and <= 0"},

@@ -1,4 +1,10 @@
 robosync_test(transport_test
-  SOURCES sim_transport_test.cpp ros2_names_test.cpp
+  SOURCES sim_transport_test.cpp ros2_names_test.cpp impaired_transport_test.cpp
+  LIBS robosync::transport
+  LABELS unit)
+
+# Replaces the global allocation functions to count them: an executable of its own.
+robosync_test(transport_no_allocation_test
+  SOURCES impaired_no_allocation_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp
   LIBS robosync::transport
   LABELS unit)

@@ -18,6 +18,7 @@
 #include "robosync/control/trajectory.hpp"
 #include "robosync/plants/planar_arm.hpp"
 #include "robosync/transport/dds.hpp"
+#include "robosync/transport/impaired_transport.hpp"
 #include "robosync/transport/sim_transport.hpp"
 
 namespace robosync::cli {
@@ -115,6 +116,9 @@ struct NetworkSpec {
   transport::LinkImpairment default_link;
   std::vector<LinkOverride> links;
   std::vector<Dropout> dropouts;
+  /// `network.apply_to_dds`: distributed agents apply these links and dropouts to what their
+  /// DDS reader receives (transport::ImpairedEndpoint), as `robosync sim` does to its network.
+  bool apply_to_dds = false;
 };
 
 /// DDS settings of distributed runs (`robosync-agent`, `robosync-coordinator`, `launch`).
@@ -220,5 +224,14 @@ struct SwarmSpec {
 /// `dim` is the size of the coupled coordinates (SwarmSpec::dim()).
 [[nodiscard]] std::unique_ptr<control::Trajectory> make_trajectory(const TrajectorySpec& spec, int dim);
 [[nodiscard]] control::CouplingGraph make_coupling_graph(const SwarmSpec& swarm);
+/// The impairment of the directed link from → to (either may be "coordinator"): the last
+/// `network.links` entry naming it, else `network.default` (SimNetwork::set_link's rule).
+[[nodiscard]] transport::LinkImpairment link_impairment(const SwarmSpec& swarm, const std::string& from,
+                                                        const std::string& to);
+/// What robot `robot`'s agent applies to its inbound links under `network.apply_to_dds`: the
+/// links from each of `peer_ids` (in slot order) and from the coordinator, its dropouts, the
+/// swarm seed, and held-sample rings sized for the control period.
+[[nodiscard]] transport::InboundImpairment inbound_impairment(const SwarmSpec& swarm, int robot,
+                                                              const std::vector<std::string>& peer_ids);
 
 }  // namespace robosync::cli

@@ -3,33 +3,13 @@
 #include <cstdint>
 #include <map>
 #include <memory>
-#include <random>
 #include <string>
 #include <vector>
 
+#include "robosync/transport/link_model.hpp"
 #include "robosync/transport/transport.hpp"
 
 namespace robosync::transport {
-
-/// Impairment of one directed link of the simulated network.
-struct LinkImpairment {
-  double delay_s = 0.0;   ///< fixed one-way delay
-  double jitter_s = 0.0;  ///< extra delay, uniform in [0, jitter_s)
-  double loss = 0.0;      ///< probability that a sample is lost, in [0, 1]
-  bool reorder = false;   ///< false: a sample never overtakes an earlier one on the same link
-};
-
-/// Throws std::invalid_argument naming the field when a value is negative, not finite, or
-/// loss is outside [0, 1].
-void validate(const LinkImpairment& link, const std::string& where);
-
-/// Per-link counters of the simulated network.
-struct LinkStats {
-  std::uint64_t sent = 0;
-  std::uint64_t lost = 0;
-  std::uint64_t delivered = 0;
-  std::uint64_t dropped_offline = 0;  ///< not sent or not received because an end was offline
-};
 
 class SimEndpoint;
 
