@@ -11,6 +11,7 @@ PACKAGES=(
   libfastrtps-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
   libssl-dev
+  mmdebstrap   # docker/build-base-image.sh: the base image from Debian's packages (no registry needed)
 )
 
 missing=()

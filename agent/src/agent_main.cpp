@@ -17,6 +17,7 @@
 #include "robosync/agent/realtime.hpp"
 #include "robosync/cli/run_outputs.hpp"
 #include "robosync/cli/dds_config.hpp"
+#include "robosync/cli/health_file.hpp"
 #include "robosync/cli/measure.hpp"
 #include "robosync/cli/process_main.hpp"
 #include "robosync/cli/ros2_mirror.hpp"
@@ -107,9 +108,11 @@ int run(const Args& a) {
   rs::transport::RunCommand cmd;
   const TimeNs waited_from = rs::agent::steady_now();
   TimeNs all_heard_at = 0;  // first instant every peer's samples had arrived
+  rs::cli::HealthFile health;
   while (true) {
     if (rs::cli::g_stop_requested) return 0;
     const TimeNs now = rs::agent::steady_now();
+    health.beat(now);
     hold.sequence += 1;
     hold.source_time = now;
     hold.q = plant.state().q;
@@ -254,6 +257,7 @@ int run(const Args& a) {
                        static_cast<double>(k) * spec.control_period_s);
         }
       }
+      health.beat(wake);
       status.time = wake;
       status.steps = agent.counters().steps;
       status.overruns = overruns;

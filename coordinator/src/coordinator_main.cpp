@@ -16,6 +16,7 @@
 
 #include "robosync/agent/realtime.hpp"
 #include "robosync/cli/dds_config.hpp"
+#include "robosync/cli/health_file.hpp"
 #include "robosync/cli/process_main.hpp"
 #include "robosync/cli/ros2_trajectory_input.hpp"
 #include "robosync/cli/swarm_spec.hpp"
@@ -84,6 +85,7 @@ int run(const Args& a) {
   spdlog::info("coordinator: pid {}, swarm '{}' ({} robots) on {} DDS domain {}", ::getpid(), spec.name,
                spec.robots.size(), rs::transport::to_string(middleware), spec.dds.domain);
 
+  rs::cli::HealthFile health;
   rs::transport::RunCommand cmd;
   cmd.kind = rs::transport::CommandKind::Start;
   cmd.duration_s = spec.duration_s;
@@ -120,6 +122,7 @@ int run(const Args& a) {
       if (rs::cli::g_stop_requested) return 130;
       const auto statuses = channel->statuses();
       const TimeNs seen_at = rs::agent::steady_now();
+      health.beat(seen_at);
       for (const auto& st : statuses) {
         seen.emplace(st.robot_id, seen_at);
         if (st.phase == rs::transport::AgentPhase::Ready) ready.emplace(st.robot_id, seen_at);
@@ -171,6 +174,7 @@ int run(const Args& a) {
   std::set<std::string> lost;
   std::map<std::string, std::uint64_t> incarnations;
   auto watch = [&](TimeNs now, bool report, double t) {
+    health.beat(now);
     const auto statuses = channel->statuses();
     double worst_sync = 0.0;
     std::uint64_t overruns = 0;

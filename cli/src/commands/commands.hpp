@@ -28,5 +28,9 @@ void add_latency(CLI::App& app, Result& result, int argc, char** argv);
 void add_scale(CLI::App& app, Result& result, int argc, char** argv);
 /// `robosync report DIR` (docs/report.md).
 void add_report(CLI::App& app, Result& result);
+/// `robosync compose SWARM --out DIR [--run]` (docs/docker.md).
+void add_compose(CLI::App& app, Result& result);
+/// `robosync summarize DIR`: summary.json of a run whose processes something else started.
+void add_summarize(CLI::App& app, Result& result);
 
 }  // namespace robosync::cli::commands
