@@ -1,7 +1,9 @@
 # The demo swarm of docs/docker.md: config/three-arms-pdplus.yaml's three arms at 200 Hz, for
 # containers (docker/demo.sh, `robosync compose`). In a container a control loop wakes up later
-# than on the host (measured about ten times the lateness under load, docs/docker.md), so the rate
-# is modest and the gains are stable at it with margin. `robosync compose` rewrites the dds
+# than on the host (docs/docker.md, "Rate"), so the rate is modest, with gains stable at it:
+# three-arms-pdplus's kp 100, kd 20 diverge at 200 Hz (robosync sim: within 0.1 s), and so does
+# kd 10; kp 25, kd 5 converge (sync error below 1e-3 rad after 1.9 s, also with 5 ms + 5 ms
+# jitter and 5 % loss in sim), and still do with kd 9. `robosync compose` rewrites the dds
 # section for the containers' network; here it says what `robosync launch` would use.
 name: docker-three-arms
 control_period: 0.005        # s: 200 Hz
@@ -20,8 +22,8 @@ defaults:
       - {length: 0.40, mass: 1.5, com: 0.20, inertia: 0.020, friction: 0.05}
   controller:
     type: pdplus
-    kp: [100, 100]
-    kd: [20, 20]
+    kp: [25, 25]
+    kd: [5, 5]
     acceleration: implicit
 
 robots:

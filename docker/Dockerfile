@@ -19,7 +19,8 @@ RUN set -eu; \
       rm -rf /var/lib/apt/lists/*; \
     fi; \
     rm -rf /tmp/robosync /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log; \
-    useradd --system --uid 10001 --user-group --create-home --shell /usr/sbin/nologin robosync
+    groupadd --system --gid 10001 robosync; \
+    useradd --system --uid 10001 --gid 10001 --create-home --shell /usr/sbin/nologin robosync
 
 COPY bin/ /usr/local/bin/
 COPY robosync-health /usr/local/bin/robosync-health

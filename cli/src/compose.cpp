@@ -21,7 +21,7 @@ std::string ipv4_text(std::uint32_t a) {
 /// "a.b.c.d/n" -> (network address, n). Throws std::invalid_argument naming what is wrong.
 std::pair<std::uint32_t, int> parse_subnet(const std::string& text) {
   const auto bad = [&](const std::string& why) {
-    return std::invalid_argument("compose: --subnet '" + text + "': " + why + " (expected an IPv4 subnet a.b.c.d/n, n in 8..28)");
+    return std::invalid_argument("compose: --subnet '" + text + "': " + why + " (expected an IPv4 subnet a.b.c.d/n, n in 8..29)");
   };
   const auto slash = text.find('/');
   if (slash == std::string::npos) throw bad("no /prefix length");
@@ -44,7 +44,7 @@ std::pair<std::uint32_t, int> parse_subnet(const std::string& text) {
     throw bad("the prefix length is not a number");
   }
   const int prefix = std::stoi(prefix_text);
-  if (prefix < 8 || prefix > 28) throw bad("prefix length " + prefix_text + " is outside 8..28");
+  if (prefix < 8 || prefix > 29) throw bad("prefix length " + prefix_text + " is outside 8..29");
   const std::uint32_t mask = ~0U << static_cast<unsigned>(32 - prefix);
   return {address & mask, prefix};
 }
@@ -132,12 +132,16 @@ std::string compose_yaml(const SwarmSpec& spec, const ComposePlan& plan, const C
   y << YAML::BeginMap;
   y << YAML::Key << "version" << YAML::Value << YAML::DoubleQuoted << "2.4";
   y << YAML::Key << "services" << YAML::Value << YAML::BeginMap;
-  for (const auto& h : plan.hosts) {
+  for (std::size_t k = 0; k < plan.hosts.size(); ++k) {
+    const auto& h = plan.hosts[k];
     y << YAML::Key << h.service << YAML::Value << YAML::BeginMap;
     y << YAML::Key << "image" << YAML::Value << options.image;
     y << YAML::Key << "container_name" << YAML::Value << h.container;
     y << YAML::Key << "hostname" << YAML::Value << h.service;
     if (!options.user.empty()) y << YAML::Key << "user" << YAML::Value << YAML::DoubleQuoted << options.user;
+    if (!options.cgroup_parent_prefix.empty()) {
+      y << YAML::Key << "cgroup_parent" << YAML::Value << options.cgroup_parent_prefix + std::to_string(k);
+    }
     // tini as PID 1: docker stop's SIGTERM reaches robosync's handler, which writes its files.
     y << YAML::Key << "init" << YAML::Value << true;
     y << YAML::Key << "command" << YAML::Value << YAML::Flow << YAML::BeginSeq;

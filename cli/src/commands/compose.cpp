@@ -36,6 +36,7 @@ struct ComposeArgs {
   std::string file;
   std::string out;
   ComposeOptions options;
+  std::string cgroup_parent = "auto";
   bool run = false;
   bool no_plots = false;
   double timeout_s = 0.0;
@@ -193,9 +194,26 @@ int run_swarm(const ComposeArgs& a, const SwarmSpec& spec, const ComposePlan& pl
   return 0;
 }
 
+/// The engine's cgroup driver ("cgroupfs", "systemd"), or empty when no engine answers.
+std::string cgroup_driver() {
+  const auto docker = find_on_path("docker");
+  if (!docker) return "";
+  const fs::path tmp = fs::temp_directory_path() / ("robosync-cgroup-driver-" + std::to_string(::getpid()));
+  std::string driver;
+  if (run_tool(*docker, {"info", "--format", "{{.CgroupDriver}}"}, tmp, 20.0) == 0) std::ifstream(tmp) >> driver;
+  fs::remove(tmp);
+  return driver;
+}
+
 int run(const ComposeArgs& a) {
   const SwarmSpec source = load_swarm_file(a.file);
   auto options = a.options;
+  if (a.cgroup_parent == "auto") {
+    // cgroupfs: /docker holds every container under one weight; give each its own (docs/docker.md).
+    options.cgroup_parent_prefix = cgroup_driver() == "cgroupfs" ? "/robosync-host" : "";
+  } else if (a.cgroup_parent != "none") {
+    options.cgroup_parent_prefix = a.cgroup_parent;
+  }
   const fs::path out = fs::absolute(a.out);
   fs::create_directories(out);
   // The containers write as the caller (their files are the caller's), or as the image's user
@@ -217,10 +235,11 @@ int run(const ComposeArgs& a) {
   const fs::path swarm_file = out / "swarm.yaml";
   std::ofstream(swarm_file) << container_swarm_yaml(a.file, plan, options);
   const SwarmSpec spec = load_swarm_file(swarm_file);  // what every container will load
-  std::ofstream(out / "compose.yaml") << compose_yaml(spec, plan, options, out);
+  std::ofstream(out / "compose.yaml") << compose_yaml(source, plan, options, out);
 
   spdlog::info("compose: swarm '{}': project {}, network {} ({}), DDS domain {} over UDP with unicast discovery", spec.name,
                plan.project, plan.network, plan.subnet, plan.domain);
+  if (!options.cgroup_parent_prefix.empty()) spdlog::info("compose: container k in cgroup {}<k>", options.cgroup_parent_prefix);
   for (const auto& h : plan.hosts) spdlog::info("compose: {:>24} at {}", h.container, h.address);
   if (!a.run) {
     std::cout << "wrote " << (out / "compose.yaml").string() << " and " << swarm_file.string() << "\n"
@@ -246,6 +265,10 @@ void add_compose(CLI::App& app, Result& result) {
   cmd->add_option("--image", a->options.image, "the robosync image (docker/build-images.sh)")->capture_default_str();
   cmd->add_option("--project", a->options.project, "docker-compose project name (default: from the swarm name)");
   cmd->add_option("--domain", a->options.domain, "override the swarm file's DDS domain")->check(CLI::Range(0, 232));
+  cmd->add_option("--cgroup-parent", a->cgroup_parent,
+                  "PREFIX: container k runs under the cgroup PREFIX<k>, each weighing as one host process; none: the "
+                  "engine's default; auto: /robosync-host<k> where the engine uses the cgroupfs driver")
+      ->capture_default_str();
   cmd->add_flag("--run", a->run, "bring the swarm up, wait for its end, keep each container's log, take it down, summarize");
   cmd->add_flag("--no-plots", a->no_plots, "with --run: do not render DIR/errors.png");
   cmd->add_option("--timeout", a->timeout_s, "with --run: stop the run after this many seconds (default: ready timeout + duration + 60 s)")

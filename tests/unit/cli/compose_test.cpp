@@ -58,7 +58,7 @@ TEST_F(Compose, MalformedOrTooSmallSubnetsAndBadProjectNamesAreRefusedWithTheRea
   refused("10.0.0.0", "no /prefix");
   refused("10.0.0/24", "four decimal parts");
   refused("10.0.0.256/24", "exceeds 255");
-  refused("10.0.0.0/30", "outside 8..28");
+  refused("10.0.0.0/30", "outside 8..29");
 }
 
 TEST_F(Compose, ASubnetWithRoomForTheSwarmIsAcceptedAndOneWithoutIsNot) {

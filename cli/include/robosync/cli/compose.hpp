@@ -15,12 +15,17 @@
 namespace robosync::cli {
 
 struct ComposeOptions {
-  std::string subnet = "10.213.0.0/24";  ///< the swarm network's IPv4 subnet (a.b.c.d/n, n in 8..28)
+  std::string subnet = "10.213.0.0/24";  ///< the swarm network's IPv4 subnet (a.b.c.d/n, n in 8..29)
   std::string image = "robosync:latest";
   std::string project;                   ///< compose project name; empty: from the swarm name
   std::optional<int> domain;             ///< overrides the swarm file's dds.domain
   std::string user;                      ///< "uid:gid" the processes run as; empty: the image's user
   std::string results_mount = "/results";  ///< where the results folder appears in the containers
+  /// Non-empty: container k (0 the coordinator, then the robots) runs under the cgroup
+  /// <prefix><k>, one per host index and top-level, so that under CPU contention each container
+  /// weighs as much as one host process. Without it, the engine's cgroupfs driver puts every
+  /// container under /docker, whose single weight all of them share (docs/docker.md, "Rate").
+  std::string cgroup_parent_prefix;
   /// Participant indices probed at each peer address: one process per container, whose agent may
   /// open a second participant (the ROS 2 mirror); a third is slack.
   int max_participant_index = 2;
