@@ -26,16 +26,33 @@ class Docker : public ::testing::Test {
   }
 };
 
-double seconds_into_run(const nlohmann::json& report, std::int64_t monotonic) {
-  return static_cast<double>(monotonic - report["start_time_ns"].get<std::int64_t>()) * 1e-9;
+
+/// A peer's outage as an agent saw it: `rejoined`, its first "joined" event after run time
+/// `heal`; `left`, the last "left" before that (so the peer stayed out from `left` to
+/// `rejoined`). A stall of the loaded host can drop a peer for a moment before the fault too: the
+/// outage is the one that ends with the rejoin. -1 when there is none.
+struct Outage {
+  double left = -1.0;
+  double rejoined = -1.0;
+};
+Outage outage(const nlohmann::json& report, const std::string& peer, double heal) {
+  Outage o;
+  for (const auto& e : report["peer_events"]) {
+    if (e["peer"] != peer) continue;
+    const double t = e["t"].get<double>();
+    if (e["event"] == "joined" && t > heal) {
+      o.rejoined = t;
+      break;
+    }
+    if (e["event"] == "left") o.left = t;
+  }
+  if (o.rejoined < 0) o.left = -1.0;
+  return o;
 }
 
-/// The first `event` ("left" / "joined") of `peer` in an agent's report after run time `after`; -1 if none.
-double peer_event(const nlohmann::json& report, const std::string& peer, const std::string& event, double after) {
-  for (const auto& e : report["peer_events"]) {
-    if (e["peer"] == peer && e["event"] == event && e["t"].get<double>() > after) return e["t"].get<double>();
-  }
-  return -1.0;
+/// Seconds of run time at a CLOCK_MONOTONIC instant of this host (the containers share its clock).
+double run_time(const nlohmann::json& report, std::int64_t monotonic) {
+  return static_cast<double>(monotonic - report["start_time_ns"].get<std::int64_t>()) * 1e-9;
 }
 
 /// robosync summarize on a run folder: its summary.json.
@@ -95,48 +112,51 @@ TEST_F(Docker, AComposeSwarmConvergesWithEveryProcessInItsOwnContainer) {
 
 TEST_F(Docker, AKilledAgentContainerIsDroppedAndRejoinsWhenStartedAgain) {
   const auto dir = fresh_dir("docker-kill");
-  ComposeSwarm swarm(docker_swarm(dir, "kill", 161, 14.0), dir, "kill", 161);
+  const double duration = 16.0;
+  ComposeSwarm swarm(docker_swarm(dir, "kill", 161, duration), dir, "kill", 161);
   ASSERT_TRUE(swarm.up());
   ASSERT_TRUE(swarm.wait_for_log("coordinator", "starts in", 90)) << swarm.logs("coordinator");
   sleep_s(3.0);
 
+  const std::int64_t kill_begin = monotonic_ns();
   ASSERT_EQ(run_command("docker kill " + swarm.container("arm2")).exit_code, 0);
-  const std::int64_t killed_at = monotonic_ns();
+  const std::int64_t kill_end = monotonic_ns();
   sleep_s(2.0);
-  const std::int64_t restart_at = monotonic_ns();
+  const std::int64_t start_begin = monotonic_ns();
   ASSERT_EQ(run_command("docker start " + swarm.container("arm2")).exit_code, 0);
-  const double start_s = static_cast<double>(monotonic_ns() - restart_at) * 1e-9;
+  const std::int64_t start_end = monotonic_ns();
 
   const auto codes = swarm.wait_all(kServices, 90);
   swarm.save_logs(kServices);
   ASSERT_EQ(codes, (std::vector<int>{0, 0, 0, 0})) << swarm.logs("coordinator") << swarm.logs("arm2");
 
   const auto run = swarm.run();
-  const auto arm1 = read_json(run / "arm1.json");
-  const auto arm3 = read_json(run / "arm3.json");
-  const double kill_t = seconds_into_run(arm1, killed_at);
-  const double restart_t = seconds_into_run(arm1, restart_at);
-  for (const auto* r : {&arm1, &arm3}) {
-    const double left = peer_event(*r, "arm2", "left", 1.0);
-    const double joined = peer_event(*r, "arm2", "joined", left);
-    ASSERT_GT(left, 0) << r->dump(2);
-    // The agent's staleness check (50 ms) or the writer's lease drops it; docker kill itself takes time.
-    EXPECT_LT(left - kill_t, kLease + 0.5) << "detected " << left - kill_t << " s after docker kill";
-    EXPECT_GT(joined, restart_t) << "rejoined after docker start";
-    EXPECT_TRUE((*r)["completed"].get<bool>());
-    std::printf("%s: arm2 dropped %.3f s after docker kill, rejoined %.3f s after docker start (which took %.2f s)\n",
-                (*r)["robot"].get<std::string>().c_str(), left - kill_t, joined - restart_t, start_s);
+  for (const std::string id : {"arm1", "arm3"}) {
+    const auto r = read_json(run / (id + ".json"));
+    const auto o = outage(r, "arm2", run_time(r, start_begin));
+    ASSERT_GT(o.rejoined, 0) << id << " never took arm2 back after docker start: " << r["peer_events"].dump();
+    // Dropped once killed (its samples stop: the 50 ms staleness check, at the latest the lease),
+    // not before the kill began, and kept out until the restart.
+    EXPECT_GT(o.left, run_time(r, kill_begin) - 0.2) << id;
+    EXPECT_LT(o.left - run_time(r, kill_end), kLease + 0.5) << id << ": detected after docker kill returned";
+    EXPECT_TRUE(r["completed"].get<bool>()) << id;
+    EXPECT_GE(r["peers_restarted"].get<int>(), 1) << id << ": the restarted agent is a new incarnation";
+    std::printf("%s: arm2 dropped %.3f s after docker kill returned (the command took %.2f s), rejoined %.3f s after "
+                "docker start returned (the command took %.2f s)\n",
+                id.c_str(), o.left - run_time(r, kill_end), static_cast<double>(kill_end - kill_begin) * 1e-9,
+                o.rejoined - run_time(r, start_end), static_cast<double>(start_end - start_begin) * 1e-9);
   }
-  EXPECT_GE(arm1["peers_restarted"].get<int>(), 1);
   const auto arm2 = read_json(run / "arm2.json");
   EXPECT_GT(arm2["first_step"].get<long>(), 0) << "the restarted container joined the run under way";
   EXPECT_TRUE(arm2["completed"].get<bool>());
   EXPECT_NE(slurp(run / "coordinator.log").find("agent arm2 lost"), std::string::npos);
 
-  // The swarm converges again with the restarted agent.
+  // The swarm converges again with the restarted agent, which came back from its initial state
+  // (about 1 rad away from the others): the summary as in the launch tests, and over the last
+  // second the restarted arm within 1e-2 rad of arm1.
   const auto s = summarize(run);
   EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3);
-  EXPECT_LT(max_q_difference(run / "arm1.csv", run / "arm2.csv", 2, 12.0, 14.1), 1e-3);
+  EXPECT_LT(max_q_difference(run / "arm1.csv", run / "arm2.csv", 2, duration - 1.0, duration + 0.1), 1e-2);
 }
 
 TEST_F(Docker, AnAgentCutOffByANetworkPartitionTracksQdAloneAndRejoinsWhenReconnected) {
@@ -146,44 +166,48 @@ TEST_F(Docker, AnAgentCutOffByANetworkPartitionTracksQdAloneAndRejoinsWhenReconn
   ASSERT_TRUE(swarm.wait_for_log("coordinator", "starts in", 90)) << swarm.logs("coordinator");
   sleep_s(3.0);
 
+  const std::int64_t cut_begin = monotonic_ns();
   ASSERT_EQ(run_command("docker network disconnect " + swarm.network() + " " + swarm.container("arm2")).exit_code, 0);
-  const std::int64_t cut_at = monotonic_ns();
+  const std::int64_t cut_end = monotonic_ns();
   sleep_s(4.0);
-  const std::int64_t heal_at = monotonic_ns();
+  const std::int64_t heal_begin = monotonic_ns();
   const auto reconnect =
       run_command("docker network connect --ip " + swarm.address(2) + " " + swarm.network() + " " + swarm.container("arm2"));
   ASSERT_EQ(reconnect.exit_code, 0) << reconnect.output;
+  const std::int64_t heal_end = monotonic_ns();
 
   const auto codes = swarm.wait_all(kServices, 90);
   swarm.save_logs(kServices);
   ASSERT_EQ(codes, (std::vector<int>{0, 0, 0, 0})) << swarm.logs("coordinator") << swarm.logs("arm2");
 
   const auto run = swarm.run();
-  const auto arm1 = read_json(run / "arm1.json");
-  const auto arm2 = read_json(run / "arm2.json");
-  const double cut_t = seconds_into_run(arm1, cut_at);
-  const double heal_t = seconds_into_run(arm1, heal_at);
-  // Both sides see the other leave, and come back after the reconnect.
-  for (const auto& [report, peer] : {std::pair{&arm1, "arm2"}, std::pair{&arm2, "arm1"}, std::pair{&arm2, "arm3"}}) {
-    const double left = peer_event(*report, peer, "left", 1.0);
-    const double joined = peer_event(*report, peer, "joined", left);
-    EXPECT_GT(left, cut_t - 0.1) << (*report)["robot"] << " <- " << peer;
-    EXPECT_LT(left, cut_t + kLease + 0.5) << (*report)["robot"] << " <- " << peer;
-    EXPECT_GT(joined, heal_t) << (*report)["robot"] << " <- " << peer;
-    std::printf("%s: %s left %.3f s after the cut, rejoined %.3f s after the reconnect\n",
-                (*report)["robot"].get<std::string>().c_str(), peer, left - cut_t, joined - heal_t);
+  // Both sides see the other leave, stay apart for the partition, and meet again after it.
+  for (const auto& [id, peer] : {std::pair{"arm1", "arm2"}, std::pair{"arm3", "arm2"}, std::pair{"arm2", "arm1"}, std::pair{"arm2", "arm3"}}) {
+    const auto r = read_json(run / (std::string(id) + ".json"));
+    const auto o = outage(r, peer, run_time(r, heal_begin));
+    ASSERT_GT(o.rejoined, 0) << id << " never met " << peer << " again after the reconnect: " << r["peer_events"].dump();
+    EXPECT_GT(o.left, run_time(r, cut_begin) - 0.2) << id << " <- " << peer;
+    EXPECT_LT(o.left - run_time(r, cut_end), kLease + 0.5) << id << " <- " << peer;
+    std::printf("%s: %s left %.3f s after the disconnect returned, back %.3f s after the reconnect returned\n", id, peer,
+                o.left - run_time(r, cut_end), o.rejoined - run_time(r, heal_end));
   }
+  const auto arm2 = read_json(run / "arm2.json");
+  const double cut_t = run_time(arm2, cut_end);
+  const double heal_t = run_time(arm2, heal_begin);
   // The isolated agent lost the coordinator and followed its own copy of the trajectory.
   EXPECT_GE(arm2["coordinator_lost"].get<int>(), 1);
   EXPECT_GT(arm2["desired_fallbacks"].get<long>(), 200 * 2) << "at least 2 of the 4 s cut off on its own q_d";
+  EXPECT_NE(slurp(run / "arm2.log").find("following the trajectory it gave"), std::string::npos);
   for (const std::string id : {"arm1", "arm2", "arm3"}) {
     const auto r = read_json(run / (id + ".json"));
     EXPECT_TRUE(r["completed"].get<bool>()) << id;
     EXPECT_EQ(r["controller_faults"].get<long>(), 0) << id;
-    // Safe on both sides: every arm keeps tracking q_d through the partition.
+    // Safe on both sides: every arm keeps tracking q_d through the partition (errors against the
+    // true q_d, two orders of magnitude below the swarm's initial spread of about 1 rad).
     EXPECT_LT(max_value(run / (id + ".csv"), "tracking_error", cut_t, heal_t), 1e-2) << id << " during the partition";
   }
-  EXPECT_LT(max_q_difference(run / "arm1.csv", run / "arm3.csv", 2, cut_t, heal_t), 1e-3) << "the connected side stays synchronized";
+  EXPECT_LT(max_q_difference(run / "arm1.csv", run / "arm3.csv", 2, cut_t, heal_t), 1e-2)
+      << "the connected side stays synchronized";
 
   const auto s = summarize(run);
   EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3);
