@@ -1,6 +1,7 @@
 // Swarms in docker containers, every process its own host on a bridge network (robosync compose):
 // they converge; a `docker kill`ed agent is dropped and rejoins after `docker start`; an agent cut
-// off by `docker network disconnect` falls back to q_d alone and rejoins when reconnected.
+// off by `docker network disconnect` falls back to q_d alone and rejoins when reconnected; latency and
+// loss on one agent's link (tc netem where the kernel has it, else robosync's impairment layer).
 // Skipped, with the reason, where no Docker Engine answers. Every test takes its containers and
 // network down, also when it fails (ComposeSwarm). DDS domains 160-169, one per test.
 #include <gtest/gtest.h>
@@ -210,6 +211,90 @@ TEST_F(Docker, AnAgentCutOffByANetworkPartitionTracksQdAloneAndRejoinsWhenReconn
       << "the connected side stays synchronized";
 
   const auto s = summarize(run);
+  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3);
+}
+
+/// Why `tc qdisc ... netem` cannot impair a link here, or empty when it can: tried on the loopback
+/// of a network namespace of the test's own.
+std::string netem_unavailable() {
+  if (run_command("command -v tc && command -v ip").exit_code != 0) return "tc or ip (iproute2) is not installed";
+  const std::string ns = "rsdt-netem-" + std::to_string(::getpid());
+  const auto add = run_command("ip netns add " + ns);
+  if (add.exit_code != 0) return "cannot make a network namespace to try it in: " + add.output;
+  const auto r = run_command("ip netns exec " + ns + " tc qdisc add dev lo root netem delay 1ms");
+  run_command("ip netns del " + ns);
+  if (r.exit_code == 0) return "";
+  std::string why = r.output;
+  why.erase(why.find_last_not_of(" \n") + 1);
+  return "the kernel has no sch_netem (tc qdisc add ... netem: " + why + ")";
+}
+
+/// The host side of a container's eth0 (its veth peer), where netem delays what the container receives.
+std::string host_veth(const std::string& container) {
+  auto index = run_command("docker exec " + container + " cat /sys/class/net/eth0/iflink").output;
+  index.erase(index.find_last_not_of(" \n") + 1);
+  auto name = run_command("ip -o link | awk -F': ' '$1 == " + index + " {print $2}'").output;
+  name = name.substr(0, name.find_first_of("@\n"));
+  return name;
+}
+
+TEST_F(Docker, LatencyAndLossOnOneAgentsLinkShowInItsPeerAgesAndTheSwarmStaysStable) {
+  const auto dir = fresh_dir("docker-impaired");
+  const double delay = 0.015, jitter = 0.005, loss = 0.1;  // on what arm2 receives from its peers
+  const std::string why_no_netem = netem_unavailable();
+  const bool netem = why_no_netem.empty();
+  fs::path file = docker_swarm(dir, "impaired", 163, 10.0);
+  if (netem) {
+    std::printf("impairment: tc netem on arm2's veth (%.0f ms + %.0f ms jitter, %.0f %% loss)\n", delay * 1e3, jitter * 1e3, loss * 100);
+  } else {
+    std::printf("impairment: %s: robosync's impairment layer (network.apply_to_dds) on arm2's inbound links instead\n",
+                why_no_netem.c_str());
+    RecordProperty("netem", why_no_netem);
+    const std::string link = ", delay: " + std::to_string(delay) + ", jitter: " + std::to_string(jitter) + ", loss: " + std::to_string(loss) + "}";
+    std::ofstream(file, std::ios::app) << "network:\n  apply_to_dds: true\n  links:\n    - {from: arm1, to: arm2" << link
+                                       << "\n    - {from: arm3, to: arm2" << link << "\n";
+  }
+  ComposeSwarm swarm(file, dir, "impaired", 163);
+  ASSERT_TRUE(swarm.up());
+  if (netem) {
+    const auto veth = host_veth(swarm.container("arm2"));
+    const auto tc = run_command("tc qdisc add dev " + veth + " root netem delay " + std::to_string(delay * 1e3) + "ms " +
+                                std::to_string(jitter * 1e3) + "ms loss " + std::to_string(loss * 100) + "%");
+    ASSERT_EQ(tc.exit_code, 0) << veth << ": " << tc.output;
+  }
+  const auto codes = swarm.wait_all(kServices, 120);
+  swarm.save_logs(kServices);
+  ASSERT_EQ(codes, (std::vector<int>{0, 0, 0, 0})) << swarm.logs("coordinator") << swarm.logs("arm2");
+
+  const auto run = swarm.run();
+  const auto s = summarize(run);
+  const auto& arm2 = s["robots"]["arm2"];
+  const auto& arm1 = s["robots"]["arm1"];
+  // What arm2 receives is at least `delay` old (the layer counts the delay from the instant a
+  // sample is first seen; netem from when it leaves the bridge); an untouched link is younger.
+  for (const char* peer : {"arm1", "arm3"}) {
+    const auto& age = arm2["peer_age_us_by_peer"][peer];
+    EXPECT_GE(age["p50"].get<double>(), delay * 1e6) << "arm2 <- " << peer;
+    std::printf("arm2 <- %s: peer age p50 %.1f ms, p99 %.1f ms (impaired)\n", peer, age["p50"].get<double>() / 1e3,
+                age["p99"].get<double>() / 1e3);
+  }
+  for (const char* peer : {"arm2", "arm3"}) {
+    const auto& age = arm1["peer_age_us_by_peer"][peer];
+    EXPECT_LT(age["p50"].get<double>(), delay * 1e6) << "arm1 <- " << peer << " is not impaired";
+    std::printf("arm1 <- %s: peer age p50 %.1f ms, p99 %.1f ms\n", peer, age["p50"].get<double>() / 1e3, age["p99"].get<double>() / 1e3);
+  }
+  if (!netem) {
+    // The layer drew the loss on the samples arm2's reader saw: 10 % of some 1800 per link.
+    for (const char* peer : {"arm1", "arm3"}) {
+      const auto& l = arm2["impairment"]["links"][peer];
+      const double lost = l["lost"].get<double>() / l["seen"].get<double>();
+      EXPECT_NEAR(lost, loss, 0.04) << "arm2 <- " << peer << ": " << l.dump();
+    }
+  }
+  EXPECT_GT(arm2["samples_lost"].get<long>(), 0);
+  // Stable: every agent completed, and the swarm converged as in the launch tests.
+  for (const std::string id : {"arm1", "arm2", "arm3"}) EXPECT_TRUE(s["robots"][id]["completed"].get<bool>()) << id;
+  EXPECT_FALSE(s["diverged"].get<bool>());
   EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3);
 }
 
