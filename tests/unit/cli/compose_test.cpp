@@ -114,6 +114,15 @@ TEST_F(Compose, TheComposeFileRunsOneContainerPerProcessOnTheSwarmNetworkWithThe
   EXPECT_EQ(sut["services"]["coordinator"]["command"][0].as<std::string>(), "robosync-coordinator");
   EXPECT_EQ(sut["networks"]["swarm"]["name"].as<std::string>(), plan.network);
   EXPECT_EQ(sut["networks"]["swarm"]["ipam"]["config"][0]["subnet"].as<std::string>(), plan.subnet);
+  EXPECT_FALSE(arm2["cgroup_parent"].IsDefined()) << "the engine's default unless asked";
+}
+
+TEST_F(Compose, EachContainerCanHaveATopLevelCgroupOfItsOwn) {
+  ComposeOptions options;
+  options.cgroup_parent_prefix = "/robosync-host";
+  const auto sut = YAML::Load(compose_yaml(spec, plan_compose(spec, options), options, "/data/run"));
+  EXPECT_EQ(sut["services"]["coordinator"]["cgroup_parent"].as<std::string>(), "/robosync-host0");
+  EXPECT_EQ(sut["services"]["arm2"]["cgroup_parent"].as<std::string>(), "/robosync-host2");
 }
 
 }  // namespace
