@@ -12,6 +12,7 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   libssl-dev
   iproute2 nftables
+  mmdebstrap   # docker/build-base-image.sh: the base image from Debian's packages (no registry needed)
 )
 
 missing=()
