@@ -1,10 +1,13 @@
 # The edge of the system: the swarm file format and the in-process simulation live here, so the
 # math core never sees YAML or files.
 robosync_module(swarm
-  SOURCES src/swarm_loader.cpp src/swarm_builder.cpp src/simulation.cpp src/plot.cpp src/run_outputs.cpp src/spawn.cpp src/ros2_trajectory.cpp
+  SOURCES src/swarm_loader.cpp src/swarm_builder.cpp src/simulation.cpp src/plot.cpp src/run_outputs.cpp src/spawn.cpp src/ros2_trajectory.cpp src/security.cpp src/security_init.cpp
     src/experiments/redundant_nullspace.cpp src/experiments/scara_deadband.cpp
   PUBLIC_DEPS robosync::agent robosync::plants robosync::control robosync::transport nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp fmt::fmt spdlog::spdlog)
+# `robosync security init` makes keys, certificates and S/MIME documents with libcrypto.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+target_link_libraries(robosync_swarm PRIVATE OpenSSL::Crypto)
 
 # `robosync latency`: the ping-pong paths. The raw vendor paths use the backends' generated wire
 # types and their internal QoS headers (transport/*/src/*_qos.hpp), so they share the QoS by
@@ -33,6 +36,6 @@ endif()
 
 add_executable(robosync src/main.cpp src/commands/validate.cpp src/commands/sim.cpp src/commands/experiment_group.cpp
   src/commands/launch.cpp src/commands/discovery_servers.cpp src/commands/redundant_nullspace.cpp src/commands/experiment_scara_deadband.cpp
-  src/commands/latency.cpp src/commands/scale.cpp src/commands/report.cpp src/report.cpp src/scale.cpp)
+  src/commands/latency.cpp src/commands/scale.cpp src/commands/report.cpp src/commands/security.cpp src/report.cpp src/scale.cpp)
 target_link_libraries(robosync PRIVATE robosync::swarm robosync_latency CLI11::CLI11 spdlog::spdlog fmt::fmt
                       nlohmann_json::nlohmann_json robosync_warnings)

@@ -1,8 +1,8 @@
 robosync_module(transport
-  SOURCES src/messages.cpp src/sim_transport.cpp src/dds.cpp src/ros2_names.cpp src/ros2_type_hash.cpp
+  SOURCES src/messages.cpp src/sim_transport.cpp src/dds.cpp src/dds_security.cpp src/ros2_names.cpp src/ros2_type_hash.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 # SHA-256 of the ROS 2 type descriptions (ros2_type_hash.cpp).
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # and the DDS Security credential checks (dds_security.cpp)
 target_link_libraries(robosync_transport PRIVATE OpenSSL::Crypto)
 
 option(ROBOSYNC_WITH_FASTDDS "Build the Fast DDS transport backend" ON)

@@ -84,13 +84,13 @@ int run(const Args& a) {
   const std::string tag = "agent " + robot.id;
 
   const auto middleware = rs::cli::middleware_for(spec, me, a.middleware);
-  auto endpoint = rs::transport::make_dds_agent(middleware, rs::cli::dds_config(spec), robot.id, peer_ids);
+  auto endpoint = rs::transport::make_dds_agent(middleware, rs::cli::dds_config(spec, robot.id), robot.id, peer_ids);
   const std::uint64_t incarnation = random_incarnation();
   spdlog::info("{}: pid {} on {} DDS domain {} partition '{}', {} peers, incarnation {:016x}", tag, ::getpid(),
                rs::transport::to_string(middleware), spec.dds.domain, spec.name, peer_ids.size(), incarnation);
 
   // Mirrored to ROS 2 (ros2.mirror): also at rest before the run, so ROS 2 tools see the arm at once.
-  const auto mirror = rs::cli::Ros2Mirror::create(spec, me, middleware, rs::cli::dds_config(spec),
+  const auto mirror = rs::cli::Ros2Mirror::create(spec, me, middleware, rs::cli::dds_config(spec, robot.id),
                                                   static_cast<std::size_t>(std::lround(spec.duration_s / spec.control_period_s)) + 1);
   if (mirror) spdlog::info("{}: mirrored to ROS 2 on {} every {} control period(s)", tag, mirror->topic(), mirror->every());
   const rs::agent::Vector no_torque = rs::agent::Vector::Zero(n);
@@ -320,6 +320,8 @@ int run(const Args& a) {
   };
   out.update(rs::cli::agent_counters_json(c));
   out["dropped"]["unknown_robot"] = endpoint->dropped_unknown_robot();
+  out["dropped"]["impersonating"] = endpoint->dropped_impersonating();
+  out["secured"] = spec.dds.secured();
   if (mirror) {
     out["ros2_mirror"] = {{"topic", mirror->topic()},
                           {"every", mirror->every()},

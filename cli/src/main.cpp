@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   cmd::add_latency(app, result, argc, argv);
   cmd::add_scale(app, result, argc, argv);
   cmd::add_report(app, result);
+  cmd::add_security(app, result);
 
   try {
     app.parse(argc, argv);

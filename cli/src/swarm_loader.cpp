@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "robosync/cli/security.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 #include "robosync/transport/ros2.hpp"
 
@@ -643,11 +644,49 @@ void read_swarm_middleware(const Reader& r, const YAML::Node& root, SwarmSpec& s
   s.dds.middleware = r.choice(t, "transport", {"fastdds", "cyclonedds"});
 }
 
-void read_dds(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+/// `dds.security: {dir: DIR}`. The directory need not exist yet (`robosync security init` reads
+/// this file to write it); the agents check its files when they start.
+void read_security(const Reader& r, const YAML::Node& n, const std::string& key, SwarmSpec& s, const std::string& source) {
+  r.only_keys(n, key, {"dir"});
+  const YAML::Node dir = r.required(n, key, "dir");
+  const std::string text = r.text(dir, key + ".dir");
+  if (text.empty()) r.fail(dir, key + ".dir", "expected a directory (the --out of robosync security init)");
+  std::filesystem::path p(text);
+  if (p.is_relative()) p = std::filesystem::path(source).parent_path() / p;
+  s.dds.security_dir = std::filesystem::absolute(p).lexically_normal();
+  if (s.dds.domain > kMaxSecuredDomain) {
+    r.fail(n, key, "a secured swarm runs on domains 0-" + std::to_string(kMaxSecuredDomain) + " (Cyclone's access control " +
+                       "refuses larger ids), dds.domain is " + std::to_string(s.dds.domain));
+  }
+  const auto& d = s.dds.discovery;
+  if (d.mode == transport::DiscoveryMode::Server && s.dds.start_discovery_server) {
+    r.fail(n, key, "robosync launch's discovery server (fast-discovery-server) is not secured, so secured participants "
+                   "cannot use it: set dds.discovery.start_server: false and run a secured server yourself, or use "
+                   "discovery mode multicast or peers");
+  }
+  // Fast DDS 2.9.1 and Cyclone 0.10.2 complete a secured handshake only when Cyclone starts it
+  // (docs/security.md): a mixed swarm would come up half matched.
+  std::set<std::string> vendors{s.dds.middleware};
+  for (const auto& robot : s.robots) {
+    if (!robot.middleware.empty()) vendors.insert(robot.middleware);
+  }
+  if (vendors.size() > 1) {
+    r.fail(n, key, "a secured swarm must run on one DDS implementation (this one mixes fastdds and cyclonedds): their "
+                   "Debian versions fail each other's secured handshake half of the time (docs/security.md)");
+  }
+  for (std::size_t i = 0; i < s.robots.size(); ++i) {
+    const auto& id = s.robots[i].id;
+    if (id == kCoordinatorParticipant || id == kRos2Participant) {
+      r.fail(n, key, "robot '" + id + "' has the name of a participant the credentials reserve (coordinator, ros2): rename the robot");
+    }
+  }
+}
+
+void read_dds(const Reader& r, const YAML::Node& root, SwarmSpec& s, const std::string& source) {
   const YAML::Node n = root["dds"];
   if (!n.IsDefined()) return;
   const std::string key = "dds";
-  r.only_keys(n, key, {"domain", "lease", "deadline", "transports", "loopback_only", "middleware", "discovery"});
+  r.only_keys(n, key, {"domain", "lease", "deadline", "transports", "loopback_only", "middleware", "discovery", "security"});
   auto& d = s.dds;
   if (n["domain"].IsDefined()) d.domain = static_cast<int>(r.integer(n["domain"], key + ".domain", 0, 232));
   d.lease_s = r.number_or(n, key, "lease", d.lease_s, 0.0, 3600.0, true);
@@ -656,6 +695,7 @@ void read_dds(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   if (n["loopback_only"].IsDefined()) d.loopback_only = r.boolean(n["loopback_only"], key + ".loopback_only");
   if (n["middleware"].IsDefined()) d.middleware = r.choice(n["middleware"], key + ".middleware", {"fastdds", "cyclonedds"});
   if (n["discovery"].IsDefined()) read_discovery(r, n["discovery"], key + ".discovery", s);
+  if (n["security"].IsDefined()) read_security(r, n["security"], key + ".security", s, source);
 }
 
 /// A robosync name that ROS 2 must accept once mapped ('-' -> '_').
@@ -843,7 +883,7 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   read_agent(r, root, s);
   read_network(r, root, s);
   read_swarm_middleware(r, root, s);
-  read_dds(r, root, s);
+  read_dds(r, root, s, source_name);
   read_realtime(r, root, s);
   read_runtime(r, root, s);
   read_ros2(r, root, s);

@@ -77,9 +77,9 @@ int run(const Args& a) {
   const auto graph = rs::cli::make_coupling_graph(spec);
   const int n = spec.dim();  // q_d, or x_d in a task-space swarm
   const auto middleware = rs::cli::middleware_for(spec, -1, a.middleware);
-  auto channel = rs::transport::make_dds_coordinator(middleware, rs::cli::dds_config(spec));
+  auto channel = rs::transport::make_dds_coordinator(middleware, rs::cli::dds_config(spec, rs::cli::kCoordinatorParticipant));
   // ros2.desired_trajectory: a JointTrajectory from ROS 2 replaces the swarm file's trajectory.
-  const auto ros2_input = rs::cli::Ros2TrajectoryInput::create(spec, middleware, rs::cli::dds_config(spec));
+  const auto ros2_input = rs::cli::Ros2TrajectoryInput::create(spec, middleware, rs::cli::dds_config(spec, rs::cli::kCoordinatorParticipant));
   if (ros2_input) spdlog::info("coordinator: takes trajectory_msgs/msg/JointTrajectory on {}", ros2_input->topic());
   spdlog::info("coordinator: pid {}, swarm '{}' ({} robots) on {} DDS domain {}", ::getpid(), spec.name,
                spec.robots.size(), rs::transport::to_string(middleware), spec.dds.domain);

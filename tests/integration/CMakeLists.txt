@@ -91,3 +91,20 @@ if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
   gtest_discover_tests(ros2_wire_fastdds_test DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
 endif()
+
+# DDS Security (docs/security.md): secured swarms and participants without the right
+# credentials, real processes on domains 170-177, one at a time with the other process tests.
+if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
+  add_executable(security_test security_test.cpp)
+  target_link_libraries(security_test PRIVATE robosync::swarm robosync::transport_dds nlohmann_json::nlohmann_json
+                        GTest::gtest GTest::gtest_main robosync_warnings)
+  target_include_directories(security_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(security_test PRIVATE
+    ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ROBOSYNC_BIN="$<TARGET_FILE:robosync>"
+    ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>"
+    ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
+  add_dependencies(security_test robosync robosync-agent robosync-coordinator)
+  gtest_discover_tests(security_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
+endif()

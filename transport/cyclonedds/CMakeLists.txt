@@ -27,6 +27,17 @@ target_link_libraries(robosync_transport_cyclonedds
   PUBLIC robosync::transport
   PRIVATE robosync_cyclonedds_types robosync_warnings)
 
+# DDS Security: Debian's libddsc0debian ships the three plugins in a directory of its own, off the
+# loader's path, so they are named by full path (cyclonedds_qos.hpp, security_qos).
+find_path(ROBOSYNC_CYCLONE_SECURITY_DIR libdds_security_auth.so
+  PATHS ${CycloneDDS_DIR}/../../libddsc0debian ${CycloneDDS_DIR}/../.. /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian
+  NO_DEFAULT_PATH)
+if(NOT ROBOSYNC_CYCLONE_SECURITY_DIR)
+  set(ROBOSYNC_CYCLONE_SECURITY_DIR "")
+  message(STATUS "Cyclone DDS security plugins not found: secured swarms run on Fast DDS only")
+endif()
+target_compile_definitions(robosync_transport_cyclonedds PRIVATE ROBOSYNC_CYCLONE_SECURITY_DIR="${ROBOSYNC_CYCLONE_SECURITY_DIR}")
+
 # The ROS 2 types (idl/ros2/), one idlc run per file into gen/ros2/<package>/msg/ (-b keeps the
 # package layout the generated headers include each other by). Final extensibility, stated
 # rather than defaulted: ROS 2 writes these types in plain XCDR1, where final is what it means.

@@ -28,5 +28,7 @@ void add_latency(CLI::App& app, Result& result, int argc, char** argv);
 void add_scale(CLI::App& app, Result& result, int argc, char** argv);
 /// `robosync report DIR` (docs/report.md).
 void add_report(CLI::App& app, Result& result);
+/// `robosync security init` (docs/security.md).
+void add_security(CLI::App& app, Result& result);
 
 }  // namespace robosync::cli::commands

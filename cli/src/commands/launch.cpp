@@ -21,6 +21,7 @@
 #include "robosync/cli/report.hpp"
 #include "robosync/cli/plot.hpp"
 #include "robosync/cli/run_outputs.hpp"
+#include "robosync/cli/security.hpp"
 #include "robosync/cli/spawn.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 #include "robosync/control/metrics.hpp"
@@ -200,6 +201,7 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
                   {"control_period", spec.control_period_s},
                   {"duration", spec.duration_s},
                   {"dds_domain", spec.dds.domain},
+                  {"secured", spec.dds.secured()},
                   {"steps", std::lround(spec.duration_s / spec.control_period_s) + 1},
                   {"compared_instants", common},
                   {"max_final_sync_error", max_sync},
@@ -218,6 +220,12 @@ int run(const LaunchArgs& a) {
   if (a.middleware == std::string("cyclonedds") && spec.dds.discovery.mode == transport::DiscoveryMode::Server) {
     throw std::invalid_argument("launch: --middleware cyclonedds with dds.discovery mode server: Cyclone DDS cannot be a "
                                 "client of a Fast DDS Discovery Server (use mode peers)");
+  }
+  if (spec.dds.secured()) {
+    // Every process would refuse its credentials on its own, one log each: say it here, once.
+    for (const auto& r : spec.robots) transport::check_security(security_files(spec.dds.security_dir, r.id));
+    transport::check_security(security_files(spec.dds.security_dir, kCoordinatorParticipant));
+    spdlog::info("launch: DDS Security on (credentials in {})", spec.dds.security_dir.string());
   }
   const fs::path out = fs::absolute(a.out);
   fs::create_directories(out);

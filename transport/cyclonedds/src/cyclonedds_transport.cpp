@@ -16,6 +16,8 @@
 #include <dds/dds.h>
 
 #include <algorithm>
+#include <atomic>
+#include <memory>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -157,19 +159,48 @@ class LatestReader {
   Latest<Plain> latest_;
 };
 
-/// The agent's state reader: converts samples and hands them to the shared slot bookkeeping.
+/// The agent's state reader(s): converts samples and hands them to the shared slot bookkeeping.
+/// With per-robot partitions there is one reader per peer, whose listener knows the only robot
+/// its partition's writers may speak for (bound_listener).
 class StateReader {
  public:
   StateReader(std::string own_id, const std::vector<std::string>& peers) : slots(std::move(own_id), peers) {}
 
-  dds_listener_t* listener() {
-    dds_listener_t* l = dds_create_listener(this);
-    dds_lset_data_available(l, [](dds_entity_t rd, void* arg) {
-      auto* self = static_cast<StateReader*>(arg);
+  dds_listener_t* listener() { return make_listener(this); }
+  /// The listener of the reader in robot `robot`'s partition.
+  dds_listener_t* bound_listener(const std::string& robot) {
+    return make_listener(bound_.emplace_back(std::make_unique<Bound>(Bound{this, robot})).get());
+  }
+
+  PeerSlots<dds_instance_handle_t> slots;
+  /// Samples naming another robot than the one whose partition (and permissions) they came by.
+  std::atomic<std::uint64_t> impersonating{0};
+
+ private:
+  struct Bound {
+    StateReader* self;
+    std::string robot;
+  };
+
+  static StateReader* self_of(StateReader* s) { return s; }
+  static StateReader* self_of(Bound* b) { return b->self; }
+  static const std::string* robot_of(StateReader*) { return nullptr; }
+  static const std::string* robot_of(Bound* b) { return &b->robot; }
+
+  template <class Arg>
+  static dds_listener_t* make_listener(Arg* arg) {
+    dds_listener_t* l = dds_create_listener(arg);
+    dds_lset_data_available(l, [](dds_entity_t rd, void* a) {
+      StateReader* self = self_of(static_cast<Arg*>(a));
+      const std::string* partition_robot = robot_of(static_cast<Arg*>(a));
       take_all<robosync_wire_JointState>(rd, [&](const robosync_wire_JointState& w, const dds_sample_info_t& info) {
         if (!info.valid_data) {
           // No writer alive for this instance any more (liveliness lost, writer gone).
           if (info.instance_state != DDS_IST_ALIVE) self->slots.down(info.instance_handle);
+          return;
+        }
+        if (partition_robot != nullptr && *partition_robot != w.robot_id) {
+          self->impersonating.fetch_add(1, std::memory_order_relaxed);
           return;
         }
         // Straight from the loaned wire sample into the peer's slot: one copy per sample.
@@ -179,17 +210,17 @@ class StateReader {
                          });
       });
     });
-    dds_lset_liveliness_changed(l, [](dds_entity_t, const dds_liveliness_changed_status_t st, void* arg) {
+    dds_lset_liveliness_changed(l, [](dds_entity_t, const dds_liveliness_changed_status_t st, void* a) {
       // The handle names the writer; every agent has one state writer, remembered with its slot.
-      if (st.not_alive_count_change > 0) static_cast<StateReader*>(arg)->slots.down(st.last_publication_handle);
+      if (st.not_alive_count_change > 0) self_of(static_cast<Arg*>(a))->slots.down(st.last_publication_handle);
     });
-    dds_lset_requested_deadline_missed(l, [](dds_entity_t, const dds_requested_deadline_missed_status_t st, void* arg) {
-      static_cast<StateReader*>(arg)->slots.deadline_missed(st.last_instance_handle);
+    dds_lset_requested_deadline_missed(l, [](dds_entity_t, const dds_requested_deadline_missed_status_t st, void* a) {
+      self_of(static_cast<Arg*>(a))->slots.deadline_missed(st.last_instance_handle);
     });
     return l;
   }
 
-  PeerSlots<dds_instance_handle_t> slots;
+  std::vector<std::unique_ptr<Bound>> bound_;
 };
 
 class CycloneAgent final : public AgentEndpoint {
@@ -204,9 +235,17 @@ class CycloneAgent final : public AgentEndpoint {
     stream_qos(sq.q, c, true);
     stream_qos(pq.q, c, false);
     command_qos(cq.q, c);
-    state_writer_ = dds_.writer(state, sq.q, kStateTopic);
-    status_writer_ = dds_.writer(status, pq.q, kStatusTopic);
-    dds_.reader(state, sq.q, state_.listener(), kStateTopic);
+    // Per-robot partitions: this robot's state and status in its own, a state reader per peer.
+    const dds_entity_t own = c.robot_partitions ? dds_.publisher({robot_partition(c.partition, id_)}) : 0;
+    state_writer_ = dds_.writer(state, sq.q, kStateTopic, own);
+    status_writer_ = dds_.writer(status, pq.q, kStatusTopic, own);
+    if (c.robot_partitions) {
+      for (const auto& p : peers_) {
+        dds_.reader(state, sq.q, state_.bound_listener(p), kStateTopic, dds_.subscriber({robot_partition(c.partition, p)}));
+      }
+    } else {
+      dds_.reader(state, sq.q, state_.listener(), kStateTopic);
+    }
     dds_.reader(desired, pq.q, desired_.listener(), kDesiredTopic);
     dds_.reader(command, cq.q, command_.listener(), kCommandTopic);
   }
@@ -242,6 +281,9 @@ class CycloneAgent final : public AgentEndpoint {
   }
   [[nodiscard]] bool coordinator_alive() const override { return command_.matched() > 0; }
   [[nodiscard]] std::uint64_t dropped_unknown_robot() const noexcept override { return state_.slots.unknown(); }
+  [[nodiscard]] std::uint64_t dropped_impersonating() const noexcept override {
+    return state_.impersonating.load(std::memory_order_relaxed);
+  }
 
  private:
   std::string id_;
@@ -275,7 +317,11 @@ class CycloneCoordinator final : public CoordinatorChannel {
         static_cast<StatusTable*>(arg)->set(s);
       });
     });
-    dds_.reader(status, pq.q, l, kStatusTopic);
+    // Per-robot partitions: the statuses come from every robot's own.
+    if (c.robot_partitions && c.robots.empty()) throw std::invalid_argument("per-robot partitions need the swarm's robot ids");
+    std::vector<std::string> from;
+    for (const auto& r : c.robots) from.push_back(robot_partition(c.partition, r));
+    dds_.reader(status, pq.q, l, kStatusTopic, c.robot_partitions ? dds_.subscriber(from) : 0);
   }
 
   void publish_desired(const DesiredMessage& d) noexcept override {

@@ -68,6 +68,22 @@ inline std::uint32_t metatraffic_unicast_port(int domain, int index) {
   return static_cast<std::uint32_t>(7400 + 250 * domain + 10 + 2 * index);
 }
 
+/// The DDS Security builtin plugins with `s`'s credentials (Fast DDS wants file:// URIs).
+inline void configure_security(dds::DomainParticipantQos& pqos, const DdsSecurity& s) {
+  auto& props = pqos.properties().properties();
+  const auto set = [&](const std::string& name, const std::string& value) { props.emplace_back(name, value); };
+  const auto uri = [](const std::string& path) { return "file://" + path; };
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(s.identity_ca));
+  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(s.certificate));
+  set("dds.sec.auth.builtin.PKI-DH.private_key", uri(s.private_key));
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(s.permissions_ca));
+  set("dds.sec.access.builtin.Access-Permissions.governance", uri(s.governance));
+  set("dds.sec.access.builtin.Access-Permissions.permissions", uri(s.permissions));
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 inline void configure_discovery(dds::DomainParticipantQos& pqos, const DdsConfig& c) {
   auto& builtin = pqos.wire_protocol().builtin;
   const auto& d = c.discovery;
@@ -136,6 +152,7 @@ inline dds::DomainParticipantQos participant_qos(const DdsConfig& c, const std::
     }
   }
   configure_discovery(pqos, c);
+  if (c.security.enabled()) configure_security(pqos, c.security);
   return pqos;
 }
 

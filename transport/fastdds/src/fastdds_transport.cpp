@@ -144,17 +144,55 @@ class CommandListener final : public LatestListener<wire::RunCommand, RunCommand
   }
 };
 
-/// The agent's state reader: converts samples and hands them to the shared slot bookkeeping.
+/// The agent's state reader(s): converts samples and hands them to the shared slot bookkeeping.
+/// With per-robot partitions there is one reader per peer, each behind a Bound listener that
+/// knows the only robot its partition's writers may speak for.
 class StateListener final : public dds::DataReaderListener {
  public:
   StateListener(std::string own_id, const std::vector<std::string>& peers) : slots(std::move(own_id), peers) {}
 
-  void on_data_available(dds::DataReader* reader) override {
+  void on_data_available(dds::DataReader* reader) override { take(reader, nullptr); }
+
+  void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& st) override {
+    // The handle names the writer; every agent has one state writer, remembered with its slot.
+    if (st.not_alive_count_change > 0) slots.down(st.last_publication_handle);
+  }
+
+  void on_requested_deadline_missed(dds::DataReader*, const dds::RequestedDeadlineMissedStatus& st) override {
+    slots.deadline_missed(st.last_instance_handle);
+  }
+
+  /// The listener of the reader in robot `robot`'s partition.
+  class Bound final : public dds::DataReaderListener {
+   public:
+    Bound(StateListener& all, std::string robot) : all_(all), robot_(std::move(robot)) {}
+    void on_data_available(dds::DataReader* reader) override { all_.take(reader, &robot_); }
+    void on_liveliness_changed(dds::DataReader* r, const dds::LivelinessChangedStatus& st) override { all_.on_liveliness_changed(r, st); }
+    void on_requested_deadline_missed(dds::DataReader* r, const dds::RequestedDeadlineMissedStatus& st) override {
+      all_.on_requested_deadline_missed(r, st);
+    }
+
+   private:
+    StateListener& all_;
+    std::string robot_;
+  };
+
+  PeerSlots<dds::InstanceHandle_t> slots;
+  /// Samples naming another robot than the one whose partition (and permissions) they came by.
+  std::atomic<std::uint64_t> impersonating{0};
+
+ private:
+  void take(dds::DataReader* reader, const std::string* partition_robot) {
+    std::lock_guard lock(take_mutex_);  // one sample buffer, several readers' threads
     dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == kOk) {
       if (!info.valid_data) {
         // No writer alive for this instance any more (liveliness lost, writer gone).
         if (info.instance_state != dds::ALIVE_INSTANCE_STATE) slots.down(info.instance_handle);
+        continue;
+      }
+      if (partition_robot != nullptr && *partition_robot != sample_.robot_id()) {
+        impersonating.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
       // Straight from the wire sample into the peer's slot: one copy per sample.
@@ -170,18 +208,7 @@ class StateListener final : public dds::DataReaderListener {
     }
   }
 
-  void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& st) override {
-    // The handle names the writer; every agent has one state writer, remembered with its slot.
-    if (st.not_alive_count_change > 0) slots.down(st.last_publication_handle);
-  }
-
-  void on_requested_deadline_missed(dds::DataReader*, const dds::RequestedDeadlineMissedStatus& st) override {
-    slots.deadline_missed(st.last_instance_handle);
-  }
-
-  PeerSlots<dds::InstanceHandle_t> slots;
-
- private:
+  std::mutex take_mutex_;
   wire::JointState sample_;
 };
 
@@ -193,9 +220,19 @@ class FastDdsAgent final : public AgentEndpoint {
     dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesiredTopic);
     dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommandTopic);
     dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatusTopic);
-    state_writer_ = dds_.writer(state, stream_qos(dds_.default_writer_qos(), c, true));
-    status_writer_ = dds_.writer(status, stream_qos(dds_.default_writer_qos(), c, false));
-    state_reader_ = dds_.reader(state, stream_qos(dds_.default_reader_qos(), c, true), &state_listener_);
+    // Per-robot partitions: this robot's state and status in its own, a state reader per peer.
+    dds::Publisher* own = c.robot_partitions ? dds_.publisher({robot_partition(c.partition, id_)}) : nullptr;
+    state_writer_ = dds_.writer(state, stream_qos(dds_.default_writer_qos(), c, true), own);
+    status_writer_ = dds_.writer(status, stream_qos(dds_.default_writer_qos(), c, false), own);
+    if (c.robot_partitions) {
+      for (const auto& p : peers_) {
+        auto& bound = bound_listeners_.emplace_back(std::make_unique<StateListener::Bound>(state_listener_, p));
+        dds_.reader(state, stream_qos(dds_.default_reader_qos(), c, true), bound.get(),
+                    dds_.subscriber({robot_partition(c.partition, p)}));
+      }
+    } else {
+      state_reader_ = dds_.reader(state, stream_qos(dds_.default_reader_qos(), c, true), &state_listener_);
+    }
     desired_reader_ = dds_.reader(desired, stream_qos(dds_.default_reader_qos(), c, false), &desired_listener_);
     command_reader_ = dds_.reader(command, command_qos(dds_.default_reader_qos(), c), &command_listener_);
     (void)state_reader_;
@@ -253,6 +290,9 @@ class FastDdsAgent final : public AgentEndpoint {
   }
   [[nodiscard]] bool coordinator_alive() const override { return command_listener_.matched() > 0; }
   [[nodiscard]] std::uint64_t dropped_unknown_robot() const noexcept override { return state_listener_.slots.unknown(); }
+  [[nodiscard]] std::uint64_t dropped_impersonating() const noexcept override {
+    return state_listener_.impersonating.load(std::memory_order_relaxed);
+  }
 
  private:
   std::string id_;
@@ -260,6 +300,7 @@ class FastDdsAgent final : public AgentEndpoint {
   // The listeners outlive the participant (members die in reverse order): Fast DDS may still
   // call them while it deletes the readers.
   mutable StateListener state_listener_;
+  std::vector<std::unique_ptr<StateListener::Bound>> bound_listeners_;
   DesiredListener desired_listener_;
   mutable CommandListener command_listener_;
   Participant dds_;
@@ -296,7 +337,12 @@ class FastDdsCoordinator final : public CoordinatorChannel {
     dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatusTopic);
     desired_writer_ = dds_.writer(desired, stream_qos(dds_.default_writer_qos(), c, false));
     command_writer_ = dds_.writer(command, command_qos(dds_.default_writer_qos(), c));
-    status_reader_ = dds_.reader(status, stream_qos(dds_.default_reader_qos(), c, false), &status_listener_);
+    // Per-robot partitions: the statuses come from every robot's own.
+    if (c.robot_partitions && c.robots.empty()) throw std::invalid_argument("per-robot partitions need the swarm's robot ids");
+    std::vector<std::string> from;
+    for (const auto& r : c.robots) from.push_back(robot_partition(c.partition, r));
+    status_reader_ = dds_.reader(status, stream_qos(dds_.default_reader_qos(), c, false), &status_listener_,
+                                 c.robot_partitions ? dds_.subscriber(from) : nullptr);
     (void)status_reader_;
   }
 

@@ -14,6 +14,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "fastdds_qos.hpp"
 #include "robosync/transport/dds.hpp"
@@ -25,21 +26,19 @@ class Participant {
  public:
   Participant(const DdsConfig& c, const std::string& name) {
     validate(c);
+    if (c.security.enabled()) check_security(c.security);  // names the bad file; Fast DDS would not
     const dds::DomainParticipantQos pqos = participant_qos(c, name);
     participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(
         static_cast<dds::DomainId_t>(c.domain_id), pqos, nullptr, dds::StatusMask::none());
     if (participant_ == nullptr) {
-      throw std::runtime_error("Fast DDS refused to create a participant on domain " + std::to_string(c.domain_id));
+      throw std::runtime_error("Fast DDS refused to create a participant on domain " + std::to_string(c.domain_id) +
+                               (c.security.enabled() ? " (DDS Security: the plugins refused the governance or permissions "
+                                                       "document; Fast DDS's log above says which)"
+                                                     : ""));
     }
-    dds::PublisherQos pub = dds::PUBLISHER_QOS_DEFAULT;
-    dds::SubscriberQos sub = dds::SUBSCRIBER_QOS_DEFAULT;
-    if (!c.partition.empty()) {
-      pub.partition().push_back(c.partition.c_str());
-      sub.partition().push_back(c.partition.c_str());
-    }
-    publisher_ = participant_->create_publisher(pub);
-    subscriber_ = participant_->create_subscriber(sub);
-    if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("Fast DDS refused a publisher or subscriber");
+    secured_ = c.security.enabled();
+    publisher_ = publisher({c.partition});
+    subscriber_ = subscriber({c.partition});
   }
 
   ~Participant() {
@@ -63,19 +62,51 @@ class Participant {
   [[nodiscard]] dds::DataWriterQos default_writer_qos() const { return publisher_->get_default_datawriter_qos(); }
   [[nodiscard]] dds::DataReaderQos default_reader_qos() const { return subscriber_->get_default_datareader_qos(); }
 
-  dds::DataWriter* writer(dds::Topic* t, const dds::DataWriterQos& q) {
-    dds::DataWriter* w = publisher_->create_datawriter(t, q);
-    if (w == nullptr) throw std::runtime_error("Fast DDS refused a writer on " + t->get_name());
+  /// One more publisher, in `partitions` (an empty name: the default partition).
+  dds::Publisher* publisher(const std::vector<std::string>& partitions) {
+    dds::PublisherQos q = dds::PUBLISHER_QOS_DEFAULT;
+    for (const auto& p : partitions) {
+      if (!p.empty()) q.partition().push_back(p.c_str());
+    }
+    dds::Publisher* pub = participant_->create_publisher(q);
+    if (pub == nullptr) throw std::runtime_error("Fast DDS refused a publisher");
+    return pub;
+  }
+  dds::Subscriber* subscriber(const std::vector<std::string>& partitions) {
+    dds::SubscriberQos q = dds::SUBSCRIBER_QOS_DEFAULT;
+    for (const auto& p : partitions) {
+      if (!p.empty()) q.partition().push_back(p.c_str());
+    }
+    dds::Subscriber* sub = participant_->create_subscriber(q);
+    if (sub == nullptr) throw std::runtime_error("Fast DDS refused a subscriber");
+    return sub;
+  }
+
+  /// A writer of the participant's publisher, or of `on`.
+  dds::DataWriter* writer(dds::Topic* t, const dds::DataWriterQos& q, dds::Publisher* on = nullptr) {
+    dds::Publisher* pub = on != nullptr ? on : publisher_;
+    dds::DataWriter* w = pub->create_datawriter(t, q);
+    if (w == nullptr) throw std::runtime_error("Fast DDS refused a writer on " + t->get_name() + refusal_hint(pub->get_qos().partition()));
     return w;
   }
 
-  dds::DataReader* reader(dds::Topic* t, const dds::DataReaderQos& q, dds::DataReaderListener* l) {
-    dds::DataReader* r = subscriber_->create_datareader(t, q, l, dds::StatusMask::all());
-    if (r == nullptr) throw std::runtime_error("Fast DDS refused a reader on " + t->get_name());
+  dds::DataReader* reader(dds::Topic* t, const dds::DataReaderQos& q, dds::DataReaderListener* l, dds::Subscriber* on = nullptr) {
+    dds::Subscriber* sub = on != nullptr ? on : subscriber_;
+    dds::DataReader* r = sub->create_datareader(t, q, l, dds::StatusMask::all());
+    if (r == nullptr) throw std::runtime_error("Fast DDS refused a reader on " + t->get_name() + refusal_hint(sub->get_qos().partition()));
     return r;
   }
 
  private:
+  /// Under DDS Security a refused entity is, nearly always, one the permissions do not grant.
+  [[nodiscard]] std::string refusal_hint(const dds::PartitionQosPolicy& partitions) const {
+    if (!secured_) return "";
+    std::string names;
+    for (auto it = partitions.begin(); it != partitions.end(); ++it) names += (names.empty() ? "" : ", ") + std::string(it->name());
+    return " in partition(s) [" + names + "]: DDS Security: this participant's permissions do not grant it (docs/security.md)";
+  }
+
+  bool secured_ = false;
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;

@@ -7,12 +7,15 @@
 #include <stdexcept>
 #include <string>
 
+#include "robosync/cli/security.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 #include "robosync/transport/dds.hpp"
 
 namespace robosync::cli {
 
-inline transport::DdsConfig dds_config(const SwarmSpec& s) {
+/// `participant`: the robot id or kCoordinatorParticipant whose credentials a secured swarm uses
+/// (security.hpp); unused when the swarm is not secured.
+inline transport::DdsConfig dds_config(const SwarmSpec& s, const std::string& participant) {
   transport::DdsConfig c;
   c.domain_id = s.dds.domain;
   c.partition = s.name;  // swarms sharing a domain stay apart
@@ -24,6 +27,11 @@ inline transport::DdsConfig dds_config(const SwarmSpec& s) {
                                                  : transport::DdsTransports::Udp;
   c.loopback_only = s.dds.loopback_only;
   c.discovery = s.dds.discovery;
+  if (s.dds.secured()) {
+    c.security = security_files(s.dds.security_dir, participant);
+    c.robot_partitions = true;  // per-robot publish rights need per-robot partitions
+    for (const auto& r : s.robots) c.robots.push_back(r.id);
+  }
   return c;
 }
 

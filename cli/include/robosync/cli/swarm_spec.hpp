@@ -132,6 +132,10 @@ struct DdsSpec {
   transport::DdsDiscovery discovery;
   /// `dds.discovery.start_server`: `robosync launch` runs the servers itself (mode server).
   bool start_discovery_server = true;
+  /// `dds.security.dir`: the credentials `robosync security init` wrote (relative to the swarm
+  /// file's directory in the file, absolute here); empty: an unsecured swarm (docs/security.md).
+  std::filesystem::path security_dir;
+  [[nodiscard]] bool secured() const { return !security_dir.empty(); }
 };
 
 /// What a distributed agent asks of the operating system (each is tried, and a clear warning

@@ -44,6 +44,30 @@ struct DdsDiscovery {
   int max_participant_index = 63;
 };
 
+/// DDS Security with the OMG builtin plugins (PKI-DH authentication, Access-Permissions, AES-GCM-GMAC)
+/// and ONE participant's credentials: absolute paths of PEM files and of the S/MIME-signed
+/// governance and permissions documents (`robosync security init`, docs/security.md).
+struct DdsSecurity {
+  std::string identity_ca;     ///< CA certificate that signs every identity of the swarm
+  std::string certificate;     ///< this participant's identity certificate
+  std::string private_key;     ///< its private key (unencrypted PEM)
+  std::string permissions_ca;  ///< CA certificate that signs governance and permissions
+  std::string governance;      ///< signed governance document (.p7s)
+  std::string permissions;     ///< signed permissions document of this participant (.p7s)
+  [[nodiscard]] bool enabled() const noexcept { return !certificate.empty(); }
+};
+
+/// Checks `s` before a vendor sees it (the vendors only log "initialization error"): every file
+/// readable, the key matches the certificate, the certificate chains to the identity CA and is
+/// within its validity, governance and permissions carry a valid signature of the permissions CA,
+/// and the permissions name the certificate's subject. Throws std::runtime_error naming the file
+/// and the reason.
+void check_security(const DdsSecurity& s);
+
+/// The partition of robot `robot`'s state and status writers when DdsConfig::robot_partitions is
+/// on: "<partition>.<robot>".
+[[nodiscard]] std::string robot_partition(std::string_view partition, std::string_view robot);
+
 struct DdsConfig {
   int domain_id = 0;
   std::string partition;  ///< the swarm name: swarms in one domain do not see each other
@@ -53,6 +77,15 @@ struct DdsConfig {
   /// Keep all traffic (discovery included) on 127.0.0.1. Off for swarms across hosts.
   bool loopback_only = true;
   DdsDiscovery discovery;
+  /// Empty (not enabled): an unsecured participant.
+  DdsSecurity security;
+  /// Each robot's state and status writers in a partition of their own, robot_partition(): DDS
+  /// permissions are granted per topic and partition, so this is what lets a robot publish only
+  /// its own state. On with security; off, the wire layout is the unsecured swarm's (one partition).
+  bool robot_partitions = false;
+  /// The swarm's robot ids: the coordinator's status reader subscribes to each one's partition
+  /// when robot_partitions is on.
+  std::vector<std::string> robots;
 };
 
 /// Throws std::invalid_argument naming the field when a value is out of range.
@@ -68,6 +101,9 @@ class AgentEndpoint : public Transport, public AgentChannel {
  public:
   /// Samples refused before any slot: they named a robot that is not a peer.
   [[nodiscard]] virtual std::uint64_t dropped_unknown_robot() const noexcept = 0;
+  /// Samples refused because they named another robot than the one whose partition they came
+  /// by (DdsConfig::robot_partitions; under DDS Security only that robot may write there).
+  [[nodiscard]] virtual std::uint64_t dropped_impersonating() const noexcept { return 0; }
 };
 
 /// The DDS implementation an endpoint runs on. Both speak standard RTPS with the same types and

@@ -1,0 +1,245 @@
+// DDS Security with real processes (docs/security.md): credentials from `robosync security
+// init`, a secured swarm under `robosync launch`, and what a participant without the right
+// credentials can do (nothing). Domains 170-179; every test kills what it started.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "process_util.hpp"
+#include "robosync/cli/security.hpp"
+#include "robosync/transport/dds.hpp"
+#include "robosync/transport/fastdds.hpp"
+
+namespace robosync::testing {
+namespace {
+
+const std::vector<std::string> kRobots{"arm1", "arm2", "arm3"};
+
+/// A three-arm test swarm secured with credentials in `dir`/creds (written by the real CLI).
+fs::path secured_swarm(const fs::path& dir, const std::string& name, int domain, double duration,
+                       const std::string& init_extra = "") {
+  const fs::path file = test_swarm(dir, name, domain, duration, 0.2, "security: {dir: creds}");
+  const auto init = run_command(std::string(ROBOSYNC_BIN) + " security init " + file.string() + " --out " +
+                                (dir / "creds").string() + init_extra);
+  EXPECT_EQ(init.exit_code, 0) << init.output;
+  return file;
+}
+
+/// The credentials of another swarm with the same robots: a CA of its own.
+fs::path foreign_credentials(const fs::path& dir, const fs::path& swarm) {
+  const auto init = run_command(std::string(ROBOSYNC_BIN) + " security init " + swarm.string() + " --out " +
+                                (dir / "foreign").string());
+  EXPECT_EQ(init.exit_code, 0) << init.output;
+  return dir / "foreign";
+}
+
+struct Swarm {
+  Swarm(const fs::path& file, const fs::path& out) {
+    for (const auto& r : kRobots) {
+      agents.push_back(std::make_unique<Process>(
+          ROBOSYNC_AGENT_BIN, std::vector<std::string>{"--swarm", file.string(), "--robot", r, "--out", out.string()},
+          out / (r + ".log")));
+    }
+    coordinator = std::make_unique<Process>(ROBOSYNC_COORDINATOR_BIN, std::vector<std::string>{"--swarm", file.string()},
+                                            out / "coordinator.log");
+  }
+  void expect_clean_end() {
+    for (auto& a : agents) EXPECT_EQ(a->wait(60), 0) << a->output();
+    EXPECT_EQ(coordinator->wait(30), 0) << coordinator->output();
+  }
+  std::vector<std::unique_ptr<Process>> agents;
+  std::unique_ptr<Process> coordinator;
+};
+
+/// The DDS configuration of the swarm's robots as a test-side participant builds it (the same
+/// partitions, lease and deadline), with `security` (or none).
+transport::DdsConfig like_the_swarm(const std::string& name, int domain, const transport::DdsSecurity& security) {
+  transport::DdsConfig c;
+  c.domain_id = domain;
+  c.partition = unique_name(name);
+  c.lease_s = 0.2;
+  c.state_deadline_s = 5 * kTestPeriod;
+  c.robot_partitions = true;
+  c.robots = kRobots;
+  c.security = security;
+  return c;
+}
+
+/// Publishes states as `claimed` from a test-side participant for ~1 s while the swarm runs
+/// (NaN positions every other sample: a controller fed one would show it), then returns how many
+/// of the swarm's samples that participant received.
+std::uint64_t inject(transport::AgentEndpoint& intruder, const std::string& claimed) {
+  transport::StateMessage m;
+  m.robot_id = claimed;
+  m.incarnation = 99;
+  for (int k = 1; k <= 100; ++k) {
+    m.sequence = static_cast<std::uint64_t>(k);
+    m.source_time = monotonic_ns();
+    m.q = Eigen::VectorXd::Constant(2, k % 2 == 0 ? std::nan("") : 3.0);
+    m.qd = Eigen::VectorXd::Zero(2);
+    m.qdd = Eigen::VectorXd::Zero(2);
+    intruder.publish_state(m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::uint64_t heard = 0;
+  for (std::size_t j = 0; j < intruder.peer_ids().size(); ++j) heard += intruder.peer_stats(j).received;
+  return heard;
+}
+
+/// Every agent of the run under `out` used its peers, dropped no sample an intruder could have
+/// caused but `except`, and the swarm synchronized as an undisturbed one does.
+void expect_undisturbed(const fs::path& out, const std::string& except = "") {
+  for (const auto& r : kRobots) {
+    const auto j = read_json(out / (r + ".json"));
+    EXPECT_TRUE(j["secured"].get<bool>()) << r;
+    EXPECT_GT(j["samples_received"].get<int>(), 0) << r;
+    for (const char* why : {"nonfinite", "dimension", "unknown_robot", "impersonating", "wrong_id"}) {
+      if (why != except) EXPECT_EQ(j["dropped"][why].get<int>(), 0) << r << " dropped " << why << ": " << j.dump(2);
+    }
+    EXPECT_EQ(j["controller_faults"].get<int>(), 0) << r;
+  }
+  EXPECT_LT(max_q_difference(out / "arm1.csv", out / "arm2.csv", 2, 4.0, 5.1), 1e-3) << "the swarm was upset";
+}
+
+TEST(Security, ASecuredSwarmConvergesUnderLaunch) {
+  const auto out = fresh_dir("sec-launch");
+  const auto file = secured_swarm(out, "sec-launch", 170, 4.0);
+  Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", (out / "run").string(), "--no-plots"}, out / "launch.log");
+  ASSERT_EQ(launch.wait(120), 0) << launch.output();
+  EXPECT_NE(launch.output().find("DDS Security on"), std::string::npos) << launch.output();
+  const auto s = read_json(out / "run/summary.json");
+  EXPECT_TRUE(s["secured"].get<bool>());
+  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3) << launch.output();
+  for (const auto& r : kRobots) {
+    const auto j = read_json(out / "run" / (r + ".json"));
+    EXPECT_TRUE(j["secured"].get<bool>());
+    EXPECT_TRUE(j["completed"].get<bool>()) << j.dump(2);
+    EXPECT_GT(j["samples_received"].get<int>(), 1000) << r << ": it heard its two peers at 500 Hz";
+  }
+}
+
+/// Runs the secured swarm by hand on `domain` and lets `intruder_of` (made once the swarm is up)
+/// inject states as `claimed`; returns what the intruder heard.
+std::uint64_t run_with_intruder(const std::string& name, int domain, const std::function<std::unique_ptr<transport::AgentEndpoint>(
+                                                                          const fs::path& dir, const fs::path& file)>& intruder_of,
+                                const std::string& claimed, fs::path& out) {
+  out = fresh_dir(name);
+  const auto file = secured_swarm(out, name, domain, 5.0);
+  Swarm swarm(file, out);
+  EXPECT_TRUE(swarm.coordinator->wait_for_output("starts in", 60)) << swarm.coordinator->output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  auto intruder = intruder_of(out, file);
+  // Secured matching takes up to a few seconds (docs/security.md): give the intruder as long
+  // before it writes, so "nothing arrived" is not "nothing arrived yet".
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const std::uint64_t heard = inject(*intruder, claimed);
+  swarm.expect_clean_end();
+  return heard;
+}
+
+TEST(Security, AParticipantWithoutCredentialsSeesAndInjectsNothing) {
+  fs::path out;
+  const auto heard = run_with_intruder(
+      "sec-plain", 171,
+      [](const fs::path&, const fs::path&) {
+        return transport::make_fastdds_agent(like_the_swarm("sec-plain", 171, {}), "arm2", {"arm1", "arm3"});
+      },
+      "arm2", out);
+  EXPECT_EQ(heard, 0U) << "an unauthenticated participant matched the swarm's writers";
+  expect_undisturbed(out);
+}
+
+TEST(Security, AParticipantWithAForeignCaIdentitySeesAndInjectsNothing) {
+  fs::path out;
+  const auto heard = run_with_intruder(
+      "sec-foreign", 172,
+      [](const fs::path& dir, const fs::path& file) {
+        const auto creds = cli::security_files(foreign_credentials(dir, file), "arm2");
+        return transport::make_fastdds_agent(like_the_swarm("sec-foreign", 172, creds), "arm2", {"arm1", "arm3"});
+      },
+      "arm2", out);
+  EXPECT_EQ(heard, 0U) << "a participant of another CA matched the swarm's writers";
+  expect_undisturbed(out);
+}
+
+TEST(Security, ARobotsGenuineCredentialsCannotSpeakForAnotherRobot) {
+  // A second participant with arm1's own credentials (a compromised arm1) writes states naming
+  // arm2 in arm1's partition, the only one its permissions let it write to: the readers there
+  // know whose partition it is and drop them.
+  fs::path out;
+  (void)run_with_intruder(
+      "sec-spoof", 173,
+      [](const fs::path& dir, const fs::path&) {
+        return transport::make_fastdds_agent(like_the_swarm("sec-spoof", 173, cli::security_files(dir / "creds", "arm1")),
+                                             "arm1", {"arm2", "arm3"});
+      },
+      "arm2", out);
+  const auto arm3 = read_json(out / "arm3.json");
+  EXPECT_GE(arm3["dropped"]["impersonating"].get<int>(), 10) << arm3.dump(2);
+  expect_undisturbed(out, "impersonating");
+}
+
+TEST(Security, AnAgentWhosePermissionsNameAnotherRobotCannotPublishAsIt) {
+  const auto out = fresh_dir("sec-perm");
+  const auto file = secured_swarm(out, "sec-perm", 174, 2.0);
+  // arm2's credentials replaced by arm1's: a valid identity, permissions for arm1's partition.
+  for (const char* f : {"cert.pem", "key.pem", "permissions.p7s"}) {
+    fs::copy_file(out / "creds/arm1" / f, out / "creds/arm2" / f, fs::copy_options::overwrite_existing);
+  }
+  Process agent(ROBOSYNC_AGENT_BIN, {"--swarm", file.string(), "--robot", "arm2", "--out", out.string()}, out / "arm2.log");
+  EXPECT_EQ(agent.wait(30), 1) << agent.output();
+  EXPECT_NE(agent.output().find("refused a writer on robosync_state in partition(s) [" + unique_name("sec-perm") + ".arm2]"),
+            std::string::npos)
+      << agent.output();
+  EXPECT_NE(agent.output().find("permissions do not grant it"), std::string::npos) << agent.output();
+}
+
+TEST(Security, AnExpiredCertificateIsRefusedWithAClearMessage) {
+  const auto out = fresh_dir("sec-expired");
+  const auto file = secured_swarm(out, "sec-expired", 175, 2.0, " --not-before 2020-01-01 --not-after 2020-01-02");
+  Process agent(ROBOSYNC_AGENT_BIN, {"--swarm", file.string(), "--robot", "arm1", "--out", out.string()}, out / "arm1.log");
+  EXPECT_EQ(agent.wait(30), 1) << agent.output();
+  EXPECT_NE(agent.output().find("creds/arm1/cert.pem: certificate has expired (not after Jan  2 00:00:00 2020 GMT)"),
+            std::string::npos)
+      << agent.output();
+  // launch says it once, before starting anything.
+  Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", (out / "run").string(), "--no-plots"}, out / "launch.log");
+  EXPECT_EQ(launch.wait(30), 1) << launch.output();
+  EXPECT_NE(launch.output().find("certificate has expired"), std::string::npos) << launch.output();
+  EXPECT_FALSE(fs::exists(out / "run/arm1.log")) << "launch started agents with credentials it knew were bad";
+}
+
+TEST(Security, ACertificateFromAForeignCaIsRefusedWithAClearMessage) {
+  const auto out = fresh_dir("sec-foreign-ca");
+  const auto file = secured_swarm(out, "sec-foreign-ca", 176, 2.0);
+  const auto foreign = foreign_credentials(out, file);
+  for (const char* f : {"cert.pem", "key.pem"}) {
+    fs::copy_file(foreign / "arm1" / f, out / "creds/arm1" / f, fs::copy_options::overwrite_existing);
+  }
+  Process agent(ROBOSYNC_AGENT_BIN, {"--swarm", file.string(), "--robot", "arm1", "--out", out.string()}, out / "arm1.log");
+  EXPECT_EQ(agent.wait(30), 1) << agent.output();
+  EXPECT_NE(agent.output().find("creds/arm1/cert.pem: unable to get local issuer certificate: issued by"), std::string::npos)
+      << agent.output();
+  EXPECT_NE(agent.output().find("not by the identity CA"), std::string::npos) << agent.output();
+}
+
+TEST(Security, ASecuredSwarmOnCycloneDdsConvergesUnderLaunch) {
+  const auto out = fresh_dir("sec-cyclone");
+  const auto file = secured_swarm(out, "sec-cyclone", 177, 4.0);
+  Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", (out / "run").string(), "--no-plots", "--middleware", "cyclonedds"},
+                 out / "launch.log");
+  ASSERT_EQ(launch.wait(120), 0) << launch.output();
+  const auto s = read_json(out / "run/summary.json");
+  EXPECT_TRUE(s["secured"].get<bool>());
+  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3) << launch.output();
+  for (const auto& r : kRobots) {
+    const auto j = read_json(out / "run" / (r + ".json"));
+    EXPECT_EQ(j["middleware"], "cyclonedds");
+    EXPECT_GT(j["samples_received"].get<int>(), 1000) << r;
+  }
+}
+
+}  // namespace
+}  // namespace robosync::testing
