@@ -56,8 +56,10 @@ def main():
     for r in range(a.rounds):
         for v in variants:
             run = os.path.join(out, "%s-%d" % (v, r))
-            rc = subprocess.run([a.robosync, "launch", files[v], "--out", run, "--no-plots"],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
+            os.makedirs(run, exist_ok=True)
+            with open(os.path.join(run, "launch.log"), "w") as log:
+                rc = subprocess.run([a.robosync, "launch", files[v], "--out", run, "--no-plots"], stdout=log,
+                                    stderr=subprocess.STDOUT).returncode
             if rc != 0:
                 print("%s round %d: launch failed (%d), see %s" % (v, r, rc, run), file=sys.stderr)
                 continue

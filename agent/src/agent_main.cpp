@@ -59,6 +59,11 @@ nlohmann::json distribution_us(std::vector<double>& ns) {
   return {{"p50", percentile(ns, 0.50) / 1e3}, {"p99", percentile(ns, 0.99) / 1e3}, {"max", mx / 1e3}, {"count", ns.size()}};
 }
 
+/// How long a secured agent waits for its peers and the coordinator before it starts its
+/// handshakes over: twice the slowest secured matching seen here (4.6 s, docs/security.md), well
+/// inside the coordinator's default ready timeout (30 s).
+constexpr double kSecuredRematch_s = 10.0;
+
 int run(const Args& a) {
   const TimeNs process_start = rs::agent::steady_now();  // `robosync scale`: discovery time
   rs::cli::SwarmSpec spec = rs::cli::load_swarm_file(a.swarm);
@@ -106,6 +111,7 @@ int run(const Args& a) {
   status.incarnation = incarnation;
   rs::transport::RunCommand cmd;
   const TimeNs waited_from = rs::agent::steady_now();
+  TimeNs endpoint_since = waited_from;
   TimeNs all_heard_at = 0;  // first instant every peer's samples had arrived
   while (true) {
     if (rs::cli::g_stop_requested) return 0;
@@ -132,6 +138,17 @@ int run(const Args& a) {
     std::uint32_t heard = 0;
     for (std::size_t k = 0; k < peer_ids.size(); ++k) heard += endpoint->peer_stats(k).received > 0 ? 1 : 0;
     if (heard == peer_ids.size() && all_heard_at == 0) all_heard_at = now;
+    if (spec.dds.secured() && (heard < peer_ids.size() || !endpoint->coordinator_alive()) &&
+        rs::transport::to_seconds(now - endpoint_since) > kSecuredRematch_s) {
+      // Secured matching is a handshake per pair of participants, and Fast DDS 2.9.1 gives up on
+      // a pair whose handshake failed (seen under load: one agent never matched in 30 s,
+      // docs/security.md): a new participant starts every handshake afresh.
+      spdlog::warn("{}: DDS Security: {} of {} peers and {} matched after {:.0f} s: new participant", tag, heard,
+                   peer_ids.size(), endpoint->coordinator_alive() ? "the coordinator" : "not the coordinator", kSecuredRematch_s);
+      endpoint.reset();
+      endpoint = rs::transport::make_dds_agent(middleware, rs::cli::dds_config(spec, robot.id), robot.id, peer_ids);
+      endpoint_since = now;
+    }
     status.time = now;
     status.phase = heard == peer_ids.size() ? rs::transport::AgentPhase::Ready : rs::transport::AgentPhase::Waiting;
     status.coordinator_alive = endpoint->coordinator_alive();

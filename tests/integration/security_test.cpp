@@ -96,7 +96,9 @@ void expect_undisturbed(const fs::path& out, const std::string& except = "") {
     EXPECT_TRUE(j["secured"].get<bool>()) << r;
     EXPECT_GT(j["samples_received"].get<int>(), 0) << r;
     for (const char* why : {"nonfinite", "dimension", "unknown_robot", "impersonating", "wrong_id"}) {
-      if (why != except) EXPECT_EQ(j["dropped"][why].get<int>(), 0) << r << " dropped " << why << ": " << j.dump(2);
+      if (why != except) {
+        EXPECT_EQ(j["dropped"][why].get<int>(), 0) << r << " dropped " << why << ": " << j.dump(2);
+      }
     }
     EXPECT_EQ(j["controller_faults"].get<int>(), 0) << r;
   }
@@ -128,12 +130,12 @@ std::uint64_t run_with_intruder(const std::string& name, int domain, const std::
   out = fresh_dir(name);
   const auto file = secured_swarm(out, name, domain, 5.0);
   Swarm swarm(file, out);
+  // Made while the swarm discovers itself: secured matching takes seconds (docs/security.md), so
+  // by the time it writes "nothing arrived" is not "nothing arrived yet"; and its handshakes'
+  // CPU does not land in the control loops on a loaded machine.
+  auto intruder = intruder_of(out, file);
   EXPECT_TRUE(swarm.coordinator->wait_for_output("starts in", 60)) << swarm.coordinator->output();
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
-  auto intruder = intruder_of(out, file);
-  // Secured matching takes up to a few seconds (docs/security.md): give the intruder as long
-  // before it writes, so "nothing arrived" is not "nothing arrived yet".
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   const std::uint64_t heard = inject(*intruder, claimed);
   swarm.expect_clean_end();
   return heard;

@@ -239,8 +239,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"MixedVendors", "  - id: arm3\n", "  - id: arm3\n    middleware: cyclonedds\n", 19, "dds.security",
                 "must run on one DDS implementation"},
         BadCase{"DomainAboveCyclonesLimit", "  domain: 170\n", "  domain: 231\n", 18, "dds.security", "domains 0-230"},
-        BadCase{"ReservedRobotName", "id: arm3", "id: coordinator", 18, "dds.security", "reserve"}),
-    [](const auto& info) { return info.param.name; });
+        BadCase{"RobotNamedRos2", "id: arm3", "id: ros2", 18, "dds.security", "reserve"}),
+    [](const auto& param_info) { return param_info.param.name; });
 
 }  // namespace
 }  // namespace robosync::cli

@@ -169,7 +169,10 @@ class StateReader {
   dds_listener_t* listener() { return make_listener(this); }
   /// The listener of the reader in robot `robot`'s partition.
   dds_listener_t* bound_listener(const std::string& robot) {
-    return make_listener(bound_.emplace_back(std::make_unique<Bound>(Bound{this, robot})).get());
+    auto& b = bound_.emplace_back(std::make_unique<Bound>());
+    b->self = this;
+    b->robot = robot;
+    return make_listener(b.get());
   }
 
   PeerSlots<dds_instance_handle_t> slots;
@@ -177,15 +180,22 @@ class StateReader {
   std::atomic<std::uint64_t> impersonating{0};
 
  private:
+  /// A per-robot partition's reader: the robot, and its instance there once seen (another
+  /// instance in the partition going away or missing its deadline is no news about that robot).
   struct Bound {
     StateReader* self;
     std::string robot;
+    std::atomic<dds_instance_handle_t> instance{0};
   };
+  static bool owns(StateReader*, dds_instance_handle_t) { return true; }
+  static bool owns(Bound* b, dds_instance_handle_t h) { return b->instance.load(std::memory_order_relaxed) == h; }
 
   static StateReader* self_of(StateReader* s) { return s; }
   static StateReader* self_of(Bound* b) { return b->self; }
   static const std::string* robot_of(StateReader*) { return nullptr; }
   static const std::string* robot_of(Bound* b) { return &b->robot; }
+  static void remember(StateReader*, dds_instance_handle_t) {}
+  static void remember(Bound* b, dds_instance_handle_t h) { b->instance.store(h, std::memory_order_relaxed); }
 
   template <class Arg>
   static dds_listener_t* make_listener(Arg* arg) {
@@ -196,12 +206,17 @@ class StateReader {
       take_all<robosync_wire_JointState>(rd, [&](const robosync_wire_JointState& w, const dds_sample_info_t& info) {
         if (!info.valid_data) {
           // No writer alive for this instance any more (liveliness lost, writer gone).
-          if (info.instance_state != DDS_IST_ALIVE) self->slots.down(info.instance_handle);
+          if (info.instance_state != DDS_IST_ALIVE && owns(static_cast<Arg*>(a), info.instance_handle)) {
+            self->slots.down(info.instance_handle);
+          }
           return;
         }
-        if (partition_robot != nullptr && *partition_robot != w.robot_id) {
-          self->impersonating.fetch_add(1, std::memory_order_relaxed);
-          return;
+        if (partition_robot != nullptr) {
+          if (*partition_robot != w.robot_id) {
+            self->impersonating.fetch_add(1, std::memory_order_relaxed);
+            return;
+          }
+          remember(static_cast<Arg*>(a), info.instance_handle);
         }
         // Straight from the loaned wire sample into the peer's slot: one copy per sample.
         self->slots.file(w.robot_id, w.incarnation, w.seq, w.source_time_ns, info.instance_handle, info.publication_handle,
@@ -215,7 +230,7 @@ class StateReader {
       if (st.not_alive_count_change > 0) self_of(static_cast<Arg*>(a))->slots.down(st.last_publication_handle);
     });
     dds_lset_requested_deadline_missed(l, [](dds_entity_t, const dds_requested_deadline_missed_status_t st, void* a) {
-      self_of(static_cast<Arg*>(a))->slots.deadline_missed(st.last_instance_handle);
+      if (owns(static_cast<Arg*>(a), st.last_instance_handle)) self_of(static_cast<Arg*>(a))->slots.deadline_missed(st.last_instance_handle);
     });
     return l;
   }

@@ -162,19 +162,30 @@ class StateListener final : public dds::DataReaderListener {
     slots.deadline_missed(st.last_instance_handle);
   }
 
-  /// The listener of the reader in robot `robot`'s partition.
+  /// The listener of the reader in robot `robot`'s partition. It also remembers that robot's
+  /// instance there: another instance in the partition (a writer there speaking for another
+  /// robot) going away or missing its deadline is no news about that robot.
   class Bound final : public dds::DataReaderListener {
    public:
     Bound(StateListener& all, std::string robot) : all_(all), robot_(std::move(robot)) {}
-    void on_data_available(dds::DataReader* reader) override { all_.take(reader, &robot_); }
+    void on_data_available(dds::DataReader* reader) override { all_.take(reader, this); }
     void on_liveliness_changed(dds::DataReader* r, const dds::LivelinessChangedStatus& st) override { all_.on_liveliness_changed(r, st); }
     void on_requested_deadline_missed(dds::DataReader* r, const dds::RequestedDeadlineMissedStatus& st) override {
-      all_.on_requested_deadline_missed(r, st);
+      bool own = false;
+      {
+        std::lock_guard lock(all_.take_mutex_);
+        own = owns(st.last_instance_handle);
+      }
+      if (own) all_.on_requested_deadline_missed(r, st);
     }
 
    private:
+    friend class StateListener;
+    [[nodiscard]] bool owns(const dds::InstanceHandle_t& h) const { return instance_known_ && instance_ == h; }
     StateListener& all_;
     std::string robot_;
+    dds::InstanceHandle_t instance_;  // guarded by all_.take_mutex_
+    bool instance_known_ = false;
   };
 
   PeerSlots<dds::InstanceHandle_t> slots;
@@ -182,18 +193,25 @@ class StateListener final : public dds::DataReaderListener {
   std::atomic<std::uint64_t> impersonating{0};
 
  private:
-  void take(dds::DataReader* reader, const std::string* partition_robot) {
+  /// `bound`: the listener of a per-robot partition's reader, or null.
+  void take(dds::DataReader* reader, Bound* bound) {
     std::lock_guard lock(take_mutex_);  // one sample buffer, several readers' threads
     dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == kOk) {
       if (!info.valid_data) {
         // No writer alive for this instance any more (liveliness lost, writer gone).
-        if (info.instance_state != dds::ALIVE_INSTANCE_STATE) slots.down(info.instance_handle);
+        if (info.instance_state != dds::ALIVE_INSTANCE_STATE && (bound == nullptr || bound->owns(info.instance_handle))) {
+          slots.down(info.instance_handle);
+        }
         continue;
       }
-      if (partition_robot != nullptr && *partition_robot != sample_.robot_id()) {
-        impersonating.fetch_add(1, std::memory_order_relaxed);
-        continue;
+      if (bound != nullptr) {
+        if (bound->robot_ != sample_.robot_id()) {
+          impersonating.fetch_add(1, std::memory_order_relaxed);
+          continue;
+        }
+        bound->instance_ = info.instance_handle;
+        bound->instance_known_ = true;
       }
       // Straight from the wire sample into the peer's slot: one copy per sample.
       slots.file(sample_.robot_id().c_str(), sample_.incarnation(), sample_.seq(), sample_.source_time_ns(),
