@@ -60,6 +60,11 @@ nlohmann::json distribution_us(std::vector<double>& ns) {
   return {{"p50", percentile(ns, 0.50) / 1e3}, {"p99", percentile(ns, 0.99) / 1e3}, {"max", mx / 1e3}, {"count", ns.size()}};
 }
 
+/// How long a secured agent waits for its peers and the coordinator before it starts its
+/// handshakes over: twice the slowest secured matching seen here (4.6 s, docs/security.md), well
+/// inside the coordinator's default ready timeout (30 s).
+constexpr double kSecuredRematch_s = 10.0;
+
 int run(const Args& a) {
   const TimeNs process_start = rs::agent::steady_now();  // `robosync scale`: discovery time
   rs::cli::SwarmSpec spec = rs::cli::load_swarm_file(a.swarm);
@@ -85,16 +90,21 @@ int run(const Args& a) {
   const std::string tag = "agent " + robot.id;
 
   const auto middleware = rs::cli::middleware_for(spec, me, a.middleware);
-  std::unique_ptr<rs::transport::AgentEndpoint> endpoint =
-      rs::transport::make_dds_agent(middleware, rs::cli::dds_config(spec), robot.id, peer_ids);
   // The agent's clock: the control step reads it, and the impairment layer releases held samples by it.
   rs::agent::SteadyClock clock;
   rs::transport::ImpairedEndpoint* impaired = nullptr;
-  if (spec.network.apply_to_dds) {
-    auto wrapped = std::make_unique<rs::transport::ImpairedEndpoint>(std::move(endpoint), clock,
+  // A participant, wrapped in the impairment layer when the swarm file asks (network.apply_to_dds).
+  // Called again when a secured agent starts its handshakes over with a new participant.
+  auto make_endpoint = [&]() -> std::unique_ptr<rs::transport::AgentEndpoint> {
+    auto dds = rs::transport::make_dds_agent(middleware, rs::cli::dds_config(spec, robot.id), robot.id, peer_ids);
+    if (!spec.network.apply_to_dds) return dds;
+    auto wrapped = std::make_unique<rs::transport::ImpairedEndpoint>(std::move(dds), clock,
                                                                      rs::cli::inbound_impairment(spec, me, peer_ids));
     impaired = wrapped.get();
-    endpoint = std::move(wrapped);
+    return wrapped;
+  };
+  std::unique_ptr<rs::transport::AgentEndpoint> endpoint = make_endpoint();
+  if (spec.network.apply_to_dds) {
     const auto d = spec.network.default_link;
     spdlog::info("{}: network.apply_to_dds: inbound samples impaired (default link: delay {} s, jitter {} s, loss {}{})",
                  tag, d.delay_s, d.jitter_s, d.loss, spec.network.links.empty() ? "" : ", with per-link overrides");
@@ -104,7 +114,7 @@ int run(const Args& a) {
                rs::transport::to_string(middleware), spec.dds.domain, spec.name, peer_ids.size(), incarnation);
 
   // Mirrored to ROS 2 (ros2.mirror): also at rest before the run, so ROS 2 tools see the arm at once.
-  const auto mirror = rs::cli::Ros2Mirror::create(spec, me, middleware, rs::cli::dds_config(spec),
+  const auto mirror = rs::cli::Ros2Mirror::create(spec, me, middleware, rs::cli::dds_config(spec, robot.id),
                                                   static_cast<std::size_t>(std::lround(spec.duration_s / spec.control_period_s)) + 1);
   if (mirror) spdlog::info("{}: mirrored to ROS 2 on {} every {} control period(s)", tag, mirror->topic(), mirror->every());
   const rs::agent::Vector no_torque = rs::agent::Vector::Zero(n);
@@ -120,6 +130,7 @@ int run(const Args& a) {
   status.incarnation = incarnation;
   rs::transport::RunCommand cmd;
   const TimeNs waited_from = rs::agent::steady_now();
+  TimeNs endpoint_since = waited_from;
   TimeNs all_heard_at = 0;  // first instant every peer's samples had arrived
   rs::cli::HealthFile health;
   while (true) {
@@ -148,6 +159,18 @@ int run(const Args& a) {
     std::uint32_t heard = 0;
     for (std::size_t k = 0; k < peer_ids.size(); ++k) heard += endpoint->peer_stats(k).received > 0 ? 1 : 0;
     if (heard == peer_ids.size() && all_heard_at == 0) all_heard_at = now;
+    if (spec.dds.secured() && (heard < peer_ids.size() || !endpoint->coordinator_alive()) &&
+        rs::transport::to_seconds(now - endpoint_since) > kSecuredRematch_s) {
+      // Secured matching is a handshake per pair of participants, and Fast DDS 2.9.1 gives up on
+      // a pair whose handshake failed (seen under load: one agent never matched in 30 s,
+      // docs/security.md): a new participant starts every handshake afresh.
+      spdlog::warn("{}: DDS Security: {} of {} peers and {} matched after {:.0f} s: new participant", tag, heard,
+                   peer_ids.size(), endpoint->coordinator_alive() ? "the coordinator" : "not the coordinator", kSecuredRematch_s);
+      endpoint.reset();
+      impaired = nullptr;
+      endpoint = make_endpoint();
+      endpoint_since = now;
+    }
     status.time = now;
     status.phase = heard == peer_ids.size() ? rs::transport::AgentPhase::Ready : rs::transport::AgentPhase::Waiting;
     status.coordinator_alive = endpoint->coordinator_alive();
@@ -354,6 +377,8 @@ int run(const Args& a) {
     links[rs::transport::SimNetwork::kCoordinatorId] = link_json(imp.desired_link_stats());
     out["impairment"] = {{"links", links}, {"suppressed_publishes", imp.suppressed_publishes()}};
   }
+  out["dropped"]["impersonating"] = endpoint->dropped_impersonating();
+  out["secured"] = spec.dds.secured();
   if (mirror) {
     const bool flushed = mirror->flush(std::chrono::milliseconds(500));
     if (!flushed) spdlog::warn("{}: ROS 2 mirror: not every reader acknowledged the last samples within 0.5 s", tag);

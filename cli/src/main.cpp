@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   cmd::add_report(app, result);
   cmd::add_compose(app, result);
   cmd::add_summarize(app, result);
+  cmd::add_security(app, result);
 
   try {
     app.parse(argc, argv);

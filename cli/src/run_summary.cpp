@@ -127,6 +127,7 @@ json write_run_summary(const SwarmSpec& spec, const fs::path& dir, const RunSumm
                   {"control_period", spec.control_period_s},
                   {"duration", spec.duration_s},
                   {"dds_domain", spec.dds.domain},
+                  {"secured", spec.dds.secured()},
                   {"steps", std::lround(spec.duration_s / spec.control_period_s) + 1},
                   {"compared_instants", common},
                   {"max_final_sync_error", max_sync},

@@ -32,5 +32,7 @@ void add_report(CLI::App& app, Result& result);
 void add_compose(CLI::App& app, Result& result);
 /// `robosync summarize DIR`: summary.json of a run whose processes something else started.
 void add_summarize(CLI::App& app, Result& result);
+/// `robosync security init` (docs/security.md).
+void add_security(CLI::App& app, Result& result);
 
 }  // namespace robosync::cli::commands

@@ -19,6 +19,7 @@
 #include "robosync/agent/realtime.hpp"
 #include "robosync/cli/report.hpp"
 #include "robosync/cli/run_summary.hpp"
+#include "robosync/cli/security.hpp"
 #include "robosync/cli/spawn.hpp"
 #include "robosync/cli/swarm_spec.hpp"
 
@@ -99,6 +100,12 @@ int run(const LaunchArgs& a) {
   if (a.middleware == std::string("cyclonedds") && spec.dds.discovery.mode == transport::DiscoveryMode::Server) {
     throw std::invalid_argument("launch: --middleware cyclonedds with dds.discovery mode server: Cyclone DDS cannot be a "
                                 "client of a Fast DDS Discovery Server (use mode peers)");
+  }
+  if (spec.dds.secured()) {
+    // Every process would refuse its credentials on its own, one log each: say it here, once.
+    for (const auto& r : spec.robots) transport::check_security(security_files(spec.dds.security_dir, r.id));
+    transport::check_security(security_files(spec.dds.security_dir, kCoordinatorParticipant));
+    spdlog::info("launch: DDS Security on (credentials in {})", spec.dds.security_dir.string());
   }
   const fs::path out = fs::absolute(a.out);
   fs::create_directories(out);

@@ -131,6 +131,7 @@ class ImpairedEndpoint final : public AgentEndpoint {
   void publish_status(const AgentStatus& status) override { inner_->publish_status(status); }
   [[nodiscard]] bool coordinator_alive() const override { return inner_->coordinator_alive(); }
   [[nodiscard]] std::uint64_t dropped_unknown_robot() const noexcept override { return inner_->dropped_unknown_robot(); }
+  [[nodiscard]] std::uint64_t dropped_impersonating() const noexcept override { return inner_->dropped_impersonating(); }
 
  private:
   std::unique_ptr<AgentEndpoint> inner_;
