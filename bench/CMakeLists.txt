@@ -18,8 +18,8 @@ if(ROBOSYNC_WITH_FASTDDS AND TARGET robosync_fastdds_types)
   set(layout_gen_sources ${layout_gen}/layout.cxx ${layout_gen}/layoutPubSubTypes.cxx)
   add_custom_command(
     OUTPUT ${layout_gen_sources} ${layout_gen}/layout.h ${layout_gen}/layoutPubSubTypes.h
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${layout_gen}
-    COMMAND ${FASTDDSGEN} -d ${layout_gen} -replace ${CMAKE_CURRENT_SOURCE_DIR}/layout.idl
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${layout_gen} ${layout_gen}/tmp  # -t: see transport/fastdds
+    COMMAND ${FASTDDSGEN} -d ${layout_gen} -t ${layout_gen}/tmp -replace ${CMAKE_CURRENT_SOURCE_DIR}/layout.idl
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/layout.idl
     COMMENT "fastddsgen: generating the bench's unkeyed state type from bench/layout.idl"
     VERBATIM)

@@ -8,9 +8,12 @@ set(gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(gen_sources ${gen}/robosync.cxx ${gen}/robosyncPubSubTypes.cxx)
 add_custom_command(
   OUTPUT ${gen_sources} ${gen}/robosync.h ${gen}/robosyncPubSubTypes.h
-  # fastddsgen needs its output directory to exist before it runs.
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}
-  COMMAND ${FASTDDSGEN} -d ${gen} -replace ${idl}
+  # fastddsgen needs its output directory to exist before it runs. Its preprocessed copy of the
+  # IDL goes to a temporary directory under a fixed name: /tmp by default, shared by every build
+  # on the host, so two builds generating the same IDL at once overwrote each other's (seen with
+  # parallel worktree builds: missing generated headers). Each run gets its own.
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen} ${gen}/tmp
+  COMMAND ${FASTDDSGEN} -d ${gen} -t ${gen}/tmp -replace ${idl}
   DEPENDS ${idl}
   COMMENT "fastddsgen: generating Fast DDS types from idl/robosync.idl"
   VERBATIM)
@@ -43,8 +46,8 @@ foreach(type IN LISTS ROBOSYNC_ROS2_IDL)
   endforeach()
   add_custom_command(
     OUTPUT ${out}/${name}.cxx ${out}/${name}.h ${out}/${name}PubSubTypes.cxx ${out}/${name}PubSubTypes.h
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
-    COMMAND ${FASTDDSGEN} -d ${out} -I ${ROBOSYNC_ROS2_IDL_DIR} -replace ${ROBOSYNC_ROS2_IDL_DIR}/${type}.idl
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${out} ${out}/tmp-${name}
+    COMMAND ${FASTDDSGEN} -d ${out} -t ${out}/tmp-${name} -I ${ROBOSYNC_ROS2_IDL_DIR} -replace ${ROBOSYNC_ROS2_IDL_DIR}/${type}.idl
     DEPENDS ${deps}
     COMMENT "fastddsgen: generating Fast DDS types from idl/ros2/${type}.idl"
     VERBATIM)
