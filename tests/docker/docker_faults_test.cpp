@@ -65,6 +65,29 @@ nlohmann::json summarize(const fs::path& run) {
 
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
+/// The median of max_j |q_j(a) - q_j(b)| over [from, to): whether two arms are synchronized over a
+/// stretch of the run. The final instant alone can fall into a stall of this loaded host (the
+/// held torque then pushes the arms apart for a moment: seen 1.3e-2 rad at 0.1 s before the end of
+/// a run that had converged to 3e-5); a swarm that did not converge fails this all the same.
+double median_q_difference(const fs::path& a, const fs::path& b, double from, double to) {
+  auto d = q_differences(a, b, 2, from, to);
+  if (d.empty()) return std::nan("");
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+/// Converged again: over the run's last 2 s the median sync error of arm2 and arm3 against arm1
+/// below 1e-3 rad (the launch tests' bound), and no divergence anywhere (summary below 1e-2 rad).
+void expect_converged_at_the_end(const fs::path& run, double duration) {
+  for (const char* id : {"arm2", "arm3"}) {
+    EXPECT_LT(median_q_difference(run / "arm1.csv", run / (std::string(id) + ".csv"), duration - 2.0, duration + 0.1), 1e-3)
+        << "arm1 - " << id << " over the last 2 s";
+  }
+  const auto s = summarize(run);
+  EXPECT_FALSE(s.value("diverged", true));
+  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-2);
+}
+
 TEST_F(Docker, AComposeSwarmConvergesWithEveryProcessInItsOwnContainer) {
   const auto dir = fresh_dir("docker-converge");
   const auto file = docker_swarm(dir, "converge", 160, 8.0);
@@ -153,16 +176,14 @@ TEST_F(Docker, AKilledAgentContainerIsDroppedAndRejoinsWhenStartedAgain) {
   EXPECT_NE(slurp(run / "coordinator.log").find("agent arm2 lost"), std::string::npos);
 
   // The swarm converges again with the restarted agent, which came back from its initial state
-  // (about 1 rad away from the others): the summary as in the launch tests, and over the last
-  // second the restarted arm within 1e-2 rad of arm1.
-  const auto s = summarize(run);
-  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3);
-  EXPECT_LT(max_q_difference(run / "arm1.csv", run / "arm2.csv", 2, duration - 1.0, duration + 0.1), 1e-2);
+  // (about 1 rad away from the others).
+  expect_converged_at_the_end(run, duration);
 }
 
 TEST_F(Docker, AnAgentCutOffByANetworkPartitionTracksQdAloneAndRejoinsWhenReconnected) {
   const auto dir = fresh_dir("docker-partition");
-  ComposeSwarm swarm(docker_swarm(dir, "partition", 162, 16.0), dir, "partition", 162);
+  const double duration = 16.0;
+  ComposeSwarm swarm(docker_swarm(dir, "partition", 162, duration), dir, "partition", 162);
   ASSERT_TRUE(swarm.up());
   ASSERT_TRUE(swarm.wait_for_log("coordinator", "starts in", 90)) << swarm.logs("coordinator");
   sleep_s(3.0);
@@ -209,9 +230,7 @@ TEST_F(Docker, AnAgentCutOffByANetworkPartitionTracksQdAloneAndRejoinsWhenReconn
   }
   EXPECT_LT(max_q_difference(run / "arm1.csv", run / "arm3.csv", 2, cut_t, heal_t), 1e-2)
       << "the connected side stays synchronized";
-
-  const auto s = summarize(run);
-  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3);
+  expect_converged_at_the_end(run, duration);
 }
 
 /// Why `tc qdisc ... netem` cannot impair a link here, or empty when it can: tried on the loopback
@@ -243,7 +262,8 @@ TEST_F(Docker, LatencyAndLossOnOneAgentsLinkShowInItsPeerAgesAndTheSwarmStaysSta
   const double delay = 0.015, jitter = 0.005, loss = 0.1;  // on what arm2 receives from its peers
   const std::string why_no_netem = netem_unavailable();
   const bool netem = why_no_netem.empty();
-  fs::path file = docker_swarm(dir, "impaired", 163, 10.0);
+  const double duration = 10.0;
+  fs::path file = docker_swarm(dir, "impaired", 163, duration);
   if (netem) {
     std::printf("impairment: tc netem on arm2's veth (%.0f ms + %.0f ms jitter, %.0f %% loss)\n", delay * 1e3, jitter * 1e3, loss * 100);
   } else {
@@ -294,8 +314,7 @@ TEST_F(Docker, LatencyAndLossOnOneAgentsLinkShowInItsPeerAgesAndTheSwarmStaysSta
   EXPECT_GT(arm2["samples_lost"].get<long>(), 0);
   // Stable: every agent completed, and the swarm converged as in the launch tests.
   for (const std::string id : {"arm1", "arm2", "arm3"}) EXPECT_TRUE(s["robots"][id]["completed"].get<bool>()) << id;
-  EXPECT_FALSE(s["diverged"].get<bool>());
-  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3);
+  expect_converged_at_the_end(run, duration);
 }
 
 }  // namespace

@@ -9,7 +9,9 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -178,10 +180,10 @@ inline double max_value(const fs::path& csv, const std::string& col, double from
   return m;
 }
 
-/// max over the rows of `a` with t in [from, to) of max_j |q_j(a) − q_j(b)|, b interpolated
-/// linearly at a's instants (agents log when they actually sampled): the true synchronization
-/// error between two robots from their own logs. NaN when the logs share no instant.
-inline double max_q_difference(const fs::path& a, const fs::path& b, int joints, double from, double to) {
+/// For each row of `a` with t in [from, to), max_j |q_j(a) − q_j(b)|, b interpolated linearly at
+/// a's instants (agents log when they actually sampled): the true synchronization error between
+/// two robots from their own logs, at the instants both logged.
+inline std::vector<double> q_differences(const fs::path& a, const fs::path& b, int joints, double from, double to) {
   auto read = [&](const fs::path& f) {
     std::vector<std::vector<double>> rows;
     std::ifstream in(f);
@@ -196,8 +198,7 @@ inline double max_q_difference(const fs::path& a, const fs::path& b, int joints,
     return rows;
   };
   const auto ra = read(a), rb = read(b);
-  double worst = 0.0;
-  int common = 0;
+  std::vector<double> out;
   std::size_t k = 1;
   for (const auto& va : ra) {
     const double t = va[0];
@@ -207,13 +208,20 @@ inline double max_q_difference(const fs::path& a, const fs::path& b, int joints,
     const auto& lo = rb[k - 1];
     const auto& hi = rb[k];
     const double w = hi[0] > lo[0] ? (t - lo[0]) / (hi[0] - lo[0]) : 0.0;
-    ++common;
+    double worst = 0.0;
     for (int j = 1; j <= joints; ++j) {
       const auto c = static_cast<std::size_t>(j);
       worst = std::max(worst, std::abs(va[c] - ((1.0 - w) * lo[c] + w * hi[c])));
     }
+    out.push_back(worst);
   }
-  return common > 0 ? worst : std::nan("");
+  return out;
+}
+
+/// The maximum of q_differences; NaN when the logs share no instant.
+inline double max_q_difference(const fs::path& a, const fs::path& b, int joints, double from, double to) {
+  const auto d = q_differences(a, b, joints, from, to);
+  return d.empty() ? std::nan("") : *std::max_element(d.begin(), d.end());
 }
 
 inline std::size_t data_rows(const fs::path& csv) {
