@@ -138,9 +138,7 @@ TEST_F(Docker, AKilledAgentContainerIsDroppedAndRejoinsWhenStartedAgain) {
   const auto dir = fresh_dir("docker-kill");
   const double duration = 16.0;
   ComposeSwarm swarm(docker_swarm(dir, "kill", 161, duration), dir, "kill", 161);
-  ASSERT_TRUE(swarm.up());
-  ASSERT_TRUE(swarm.wait_for_log("coordinator", "starts in", 90)) << swarm.logs("coordinator");
-  sleep_s(3.0);
+  ASSERT_TRUE(swarm.run_for(3.0));
 
   const std::int64_t kill_begin = monotonic_ns();
   ASSERT_EQ(run_command("docker kill " + swarm.container("arm2")).exit_code, 0);
@@ -150,9 +148,7 @@ TEST_F(Docker, AKilledAgentContainerIsDroppedAndRejoinsWhenStartedAgain) {
   ASSERT_EQ(run_command("docker start " + swarm.container("arm2")).exit_code, 0);
   const std::int64_t start_end = monotonic_ns();
 
-  const auto codes = swarm.wait_all(kServices, 90);
-  swarm.save_logs(kServices);
-  ASSERT_EQ(codes, (std::vector<int>{0, 0, 0, 0})) << swarm.logs("coordinator") << swarm.logs("arm2");
+  ASSERT_TRUE(swarm.finish(kServices));
 
   const auto run = swarm.run();
   for (const std::string id : {"arm1", "arm3"}) {
@@ -184,9 +180,7 @@ TEST_F(Docker, AnAgentCutOffByANetworkPartitionTracksQdAloneAndRejoinsWhenReconn
   const auto dir = fresh_dir("docker-partition");
   const double duration = 16.0;
   ComposeSwarm swarm(docker_swarm(dir, "partition", 162, duration), dir, "partition", 162);
-  ASSERT_TRUE(swarm.up());
-  ASSERT_TRUE(swarm.wait_for_log("coordinator", "starts in", 90)) << swarm.logs("coordinator");
-  sleep_s(3.0);
+  ASSERT_TRUE(swarm.run_for(3.0));
 
   const std::int64_t cut_begin = monotonic_ns();
   ASSERT_EQ(run_command("docker network disconnect " + swarm.network() + " " + swarm.container("arm2")).exit_code, 0);
@@ -198,9 +192,7 @@ TEST_F(Docker, AnAgentCutOffByANetworkPartitionTracksQdAloneAndRejoinsWhenReconn
   ASSERT_EQ(reconnect.exit_code, 0) << reconnect.output;
   const std::int64_t heal_end = monotonic_ns();
 
-  const auto codes = swarm.wait_all(kServices, 90);
-  swarm.save_logs(kServices);
-  ASSERT_EQ(codes, (std::vector<int>{0, 0, 0, 0})) << swarm.logs("coordinator") << swarm.logs("arm2");
+  ASSERT_TRUE(swarm.finish(kServices));
 
   const auto run = swarm.run();
   // Both sides see the other leave, stay apart for the partition, and meet again after it.
@@ -282,9 +274,7 @@ TEST_F(Docker, LatencyAndLossOnOneAgentsLinkShowInItsPeerAgesAndTheSwarmStaysSta
                                 std::to_string(jitter * 1e3) + "ms loss " + std::to_string(loss * 100) + "%");
     ASSERT_EQ(tc.exit_code, 0) << veth << ": " << tc.output;
   }
-  const auto codes = swarm.wait_all(kServices, 120);
-  swarm.save_logs(kServices);
-  ASSERT_EQ(codes, (std::vector<int>{0, 0, 0, 0})) << swarm.logs("coordinator") << swarm.logs("arm2");
+  ASSERT_TRUE(swarm.finish(kServices));
 
   const auto run = swarm.run();
   const auto s = summarize(run);

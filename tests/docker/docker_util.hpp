@@ -98,6 +98,24 @@ class ComposeSwarm {
     return r.exit_code == 0;
   }
 
+  /// Up, and `seconds` into the run (the coordinator announced the start): where a fault goes.
+  bool run_for(double seconds) {
+    if (!up()) return false;
+    const bool started = wait_for_log("coordinator", "starts in", 90);
+    EXPECT_TRUE(started) << logs("coordinator");
+    if (started) std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    return started;
+  }
+
+  /// Waits for every container to end, keeps their logs next to the results; true when all exited 0.
+  bool finish(const std::vector<std::string>& services, double timeout_s = 120) const {
+    const auto codes = wait_all(services, timeout_s);
+    save_logs(services);
+    const bool ok = codes == std::vector<int>(services.size(), 0);
+    EXPECT_TRUE(ok) << "exit codes (" << codes.size() << " of " << services.size() << "): " << logs("coordinator") << logs("arm2");
+    return ok;
+  }
+
   /// `docker logs` of a service, as text.
   [[nodiscard]] std::string logs(const std::string& service) const {
     return run_command("docker logs " + container(service)).output;
