@@ -239,6 +239,10 @@ void Agent::update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept {
     case PeerPrediction::Taylor:
       p.y += dt * p.accepted_yd + (0.5 * dt * dt) * p.accepted_ydd;
       break;
+    case PeerPrediction::Kinematic:
+      p.y += dt * p.accepted_yd + (0.5 * dt * dt) * p.accepted_ydd;
+      p.yd += dt * p.accepted_ydd;
+      break;
     case PeerPrediction::Reference:
       if (history_.at(p.source_time, desired_q_then_, desired_qd_then_, desired_qdd_then_)) {
         p.y += record_.desired_q - desired_q_then_;

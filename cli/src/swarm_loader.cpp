@@ -808,10 +808,11 @@ void read_agent(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   a.future_tolerance_s = r.number_or(n, key, "future_tolerance", a.future_tolerance_s, 0.0, 3600.0);
   a.rejoin_blend_s = r.number_or(n, key, "rejoin_blend", a.rejoin_blend_s, 0.0, 3600.0);
   if (n["peer_prediction"].IsDefined()) {
-    const auto v = r.choice(n["peer_prediction"], key + ".peer_prediction", {"none", "taylor", "reference"});
-    a.peer_prediction = v == "none" ? agent::PeerPrediction::None
-                        : v == "taylor" ? agent::PeerPrediction::Taylor
-                                        : agent::PeerPrediction::Reference;
+    const auto v = r.choice(n["peer_prediction"], key + ".peer_prediction", {"none", "taylor", "reference", "kinematic"});
+    a.peer_prediction = v == "none"        ? agent::PeerPrediction::None
+                        : v == "taylor"    ? agent::PeerPrediction::Taylor
+                        : v == "kinematic" ? agent::PeerPrediction::Kinematic
+                                           : agent::PeerPrediction::Reference;
   }
   a.desired_timeout_s = r.number_or(n, key, "desired_timeout", a.desired_timeout_s, 0.0, 3600.0, true);
   if (n["history_steps"].IsDefined()) a.history_steps = static_cast<int>(r.integer(n["history_steps"], key + ".history_steps", 1, 1 << 20));

@@ -31,6 +31,11 @@ enum class PeerPrediction {
   /// likewise for q̇_j and q̈_j. q_d is exogenous, so this closes no loop, and a peer that
   /// tracks q_d is predicted exactly.
   Reference,
+  /// The peer's own kinematics carried over its sample's age Δ (docs/impairment.md):
+  /// q̂_j = q_j + q̇_j Δ + ½ q̈_j Δ², q̂̇_j = q̇_j + q̈_j Δ, q̂̈_j = q̈_j. Exact for a peer moving at
+  /// constant acceleration whatever it tracks; unlike Reference it needs no q_d history, and
+  /// unlike Taylor it also carries q̇_j, which feeds the coupled reference's velocity.
+  Kinematic,
 };
 
 /// How an agent treats its peers' samples and the desired trajectory.
@@ -148,6 +153,11 @@ class Agent {
   [[nodiscard]] const Vector* peer_position(std::size_t slot) const {
     const Peer& p = peers_.at(slot);
     return p.in_use ? &p.y : nullptr;
+  }
+  /// Its predicted velocity (q̇_j or ẋ_j) used in the last step; nullptr when it was not used.
+  [[nodiscard]] const Vector* peer_velocity(std::size_t slot) const {
+    const Peer& p = peers_.at(slot);
+    return p.in_use ? &p.yd : nullptr;
   }
 
  private:
