@@ -33,6 +33,8 @@ endif()
 
 add_executable(robosync src/main.cpp src/commands/validate.cpp src/commands/sim.cpp src/commands/experiment_group.cpp
   src/commands/launch.cpp src/commands/discovery_servers.cpp src/commands/redundant_nullspace.cpp src/commands/experiment_scara_deadband.cpp
-  src/commands/latency.cpp src/commands/scale.cpp src/commands/report.cpp src/report.cpp src/scale.cpp)
+  src/commands/latency.cpp src/commands/scale.cpp src/commands/sweep.cpp src/commands/report.cpp src/report.cpp src/scale.cpp
+  src/sweep.cpp)
+# yaml-cpp: `robosync sweep` writes each point's swarm file from the user's.
 target_link_libraries(robosync PRIVATE robosync::swarm robosync_latency CLI11::CLI11 spdlog::spdlog fmt::fmt
-                      nlohmann_json::nlohmann_json robosync_warnings)
+                      nlohmann_json::nlohmann_json yaml-cpp robosync_warnings)

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   cmd::add_redundant_nullspace(app, result);
   cmd::add_latency(app, result, argc, argv);
   cmd::add_scale(app, result, argc, argv);
+  cmd::add_sweep(app, result, argc, argv);
   cmd::add_report(app, result);
 
   try {

@@ -163,6 +163,35 @@ std::vector<Table> scale_tables(const json& s) {
   return {h, t};
 }
 
+std::vector<Table> sweep_tables(const json& s) {
+  Table t{"Sweep points",
+          {"value", "prediction", "leg", "ok", "stable", "max sync", "RMS sync", "max tracking", "RMS tracking",
+           "final sync", "peer age p50 [us]", "lost [%]"},
+          {}};
+  for (const auto& p : s["points"]) {
+    t.rows.push_back({cell(p["value"]), cell(p["prediction"]), cell(p["leg"]), cell(p["ok"]), cell(p["stable"]),
+                      cell(at(p, "max_sync_error")), cell(at(p, "rms_sync_error")), cell(at(p, "max_tracking_error")),
+                      cell(at(p, "rms_tracking_error")), cell(at(p, "final_sync_error")), cell(at(p, "peer_age_p50_us")),
+                      cell(at(p, "lost_pct"))});
+  }
+  Table c{"How well the simulation predicts the real runs (sim / real: real divided by sim, real minus sim)",
+          {"value", "prediction", "leg", "RMS sync ratio", "max sync ratio", "RMS tracking ratio", "RMS sync difference",
+           "stability agrees"},
+          {}};
+  for (const auto& p : s["sim_vs_real"]) {
+    c.rows.push_back({cell(p["value"]), cell(p["prediction"]), cell(p["leg"]), cell(at(p, "rms_sync_ratio")),
+                      cell(at(p, "max_sync_ratio")), cell(at(p, "rms_tracking_ratio")), cell(at(p, "rms_sync_difference")),
+                      cell(p["stable_agrees"])});
+  }
+  std::vector<Table> out{t, c};
+  if (s.contains("legs_skipped") && s["legs_skipped"].is_object() && !s["legs_skipped"].empty()) {
+    Table k{"Legs skipped", {"leg", "why"}, {}};
+    for (const auto& [leg, why] : s["legs_skipped"].items()) k.rows.push_back({leg, cell(why)});
+    out.push_back(std::move(k));
+  }
+  return out;
+}
+
 /// Arrays of flat objects in an experiment's summary (e.g. scara-deadband's "table"), flattened
 /// one level ("links.0.J1").
 std::vector<Table> array_tables(const json& s) {
@@ -275,6 +304,8 @@ ReportFiles write_report(const fs::path& dir) {
     more = latency_tables(s);
   } else if (kind == "robosync scale") {
     more = scale_tables(s);
+  } else if (kind == "robosync sweep") {
+    more = sweep_tables(s);
   } else {
     more = array_tables(s);
   }

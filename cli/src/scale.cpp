@@ -39,12 +39,7 @@ json run_point(const ScaleOptions& o, int n, int rate, int index) {
   std::ofstream(swarm) << scale_swarm_yaml(name, n, rate, o.duration_s, o.domain, o.middleware, o.transports);
   fs::remove(dir / "summary.json");
   const std::int64_t t_launch = agent::steady_now();
-  const pid_t pid = spawn(own_exe(), {"launch", swarm.string(), "--out", dir.string(), "--no-plots"}, dir / "launch.log");
-  int status = 0;
-  while (::waitpid(pid, &status, WNOHANG) == 0) {
-    if (g_stop_requested) ::kill(pid, SIGINT);
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
+  const int status = spawn_and_wait(own_exe(), {"launch", swarm.string(), "--out", dir.string(), "--no-plots"}, dir / "launch.log");
   const double wall = static_cast<double>(agent::steady_now() - t_launch) * 1e-9;
   json row = {{"agents", n}, {"rate_hz", rate}, {"dir", tag}, {"launch_exit", describe_exit(status)}, {"wall_s", wall}};
   std::ifstream in(dir / "summary.json");

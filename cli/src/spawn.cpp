@@ -7,10 +7,14 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <sstream>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
+
+#include "robosync/cli/process_main.hpp"
 
 namespace robosync::cli {
 
@@ -62,6 +66,21 @@ std::optional<std::filesystem::path> find_on_path(const std::string& name) {
     if (::access(candidate.c_str(), X_OK) == 0) return candidate;
   }
   return std::nullopt;
+}
+
+int spawn_and_wait(const std::filesystem::path& exe, const std::vector<std::string>& args,
+                   const std::optional<std::filesystem::path>& log) {
+  const pid_t pid = spawn(exe, args, log);
+  int status = 0;
+  bool forwarded = false;
+  while (::waitpid(pid, &status, WNOHANG) == 0) {
+    if (g_stop_requested && !forwarded) {
+      ::kill(pid, SIGINT);
+      forwarded = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return status;
 }
 
 }  // namespace robosync::cli

@@ -1,4 +1,4 @@
-// `robosync latency`, `robosync scale` and `robosync report` on tiny configurations: each runs
+// `robosync latency`, `robosync scale`, `robosync sweep` and `robosync report` on tiny configurations: each runs
 // real processes and writes well-formed files. No timing is asserted (docs/latency.md): only that
 // every figure is there, finite and positive.
 #include <gtest/gtest.h>
@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <set>
 #include <string>
 
 #include "process_util.hpp"
@@ -114,6 +115,80 @@ TEST(ReportCommand, RefusesAFolderWithoutSummary) {
   const Outcome r = robosync("report " + dir.string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("summary.json is missing"), std::string::npos) << r.output;
+}
+
+
+/// A sweep's summary holds one well-formed row per point and leg.
+void expect_sweep_points(const json& s, std::size_t expected) {
+  ASSERT_EQ(s["points"].size(), expected) << s.dump(1);
+  for (const auto& p : s["points"]) {
+    EXPECT_TRUE(p["ok"].get<bool>()) << p.dump();
+    EXPECT_TRUE(p["stable"].is_boolean()) << p.dump();
+    if (p["diverged"].get<bool>()) {  // a diverged run is a point too: unstable, its errors null
+      EXPECT_FALSE(p["stable"].get<bool>()) << p.dump();
+      EXPECT_TRUE(p["rms_sync_error"].is_null()) << p.dump();
+      continue;
+    }
+    for (const char* k : {"max_sync_error", "rms_sync_error", "max_tracking_error", "rms_tracking_error"}) {
+      EXPECT_TRUE(positive(p[k])) << k << " " << p.dump();
+    }
+    EXPECT_LE(p["rms_sync_error"].get<double>(), p["max_sync_error"].get<double>()) << p.dump();
+  }
+}
+
+TEST(SweepCommand, RunsEachPointInSimAndOverDdsAndSaysWhyNetemIsSkipped) {
+  const fs::path dir = fresh_dir("sweep-delay");
+  const Outcome r = robosync("sweep " + std::string(ROBOSYNC_SOURCE_DIR) + "/config/three-arms-impaired.yaml --param delay "
+                             "--values 0,0.02 --legs sim,dds,netem --duration 1 --domain 191 --report --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json s = read_json(dir / "summary.json");
+  EXPECT_EQ(s["tool"], "robosync sweep");
+  const bool netem = !s["legs_skipped"].contains("netem");
+  if (!netem) {
+    EXPECT_NE(s["legs_skipped"]["netem"].get<std::string>().find("netem"), std::string::npos) << s["legs_skipped"].dump();
+    EXPECT_NE(r.output.find("netem leg skipped"), std::string::npos) << r.output;
+  }
+  expect_sweep_points(s, netem ? 6U : 4U);
+  for (const auto& p : s["points"]) {
+    if (p["leg"] != "dds") continue;
+    // The layer's delay shows in what the agents saw (no timing asserted beyond "it is there").
+    EXPECT_GE(p["peer_age_p50_us"].get<double>(), p["value"].get<double>() * 1e6) << p.dump();
+  }
+  ASSERT_EQ(s["sim_vs_real"].size(), netem ? 4U : 2U);
+  for (const auto& c : s["sim_vs_real"]) {
+    EXPECT_TRUE(c["rms_sync_ratio"].is_number() || c["rms_sync_ratio"].is_null()) << c.dump();  // null: a diverged leg
+    EXPECT_TRUE(c["stable_agrees"].is_boolean()) << c.dump();
+  }
+  EXPECT_EQ(robosync::testing::data_rows(dir / "sweep.csv"), s["points"].size());
+  EXPECT_TRUE(fs::exists(dir / "delay_0.02" / "swarm.yaml"));
+  EXPECT_TRUE(fs::exists(dir / "delay_0.02" / "dds" / "summary.json"));
+  if (gnuplot()) {
+    EXPECT_GT(fs::file_size(dir / "sweep_delay.png"), 1000U);
+  }
+  EXPECT_TRUE(fs::exists(dir / "report.html"));
+  expect_report(dir, {"Sweep points", "sim / real"});
+}
+
+TEST(SweepCommand, ComparesDelayAwareCouplingOnAndOffInTheSimulation) {
+  const fs::path dir = fresh_dir("sweep-loss");
+  const Outcome r = robosync("sweep " + std::string(ROBOSYNC_SOURCE_DIR) + "/config/three-arms-impaired.yaml --param loss "
+                             "--values 0,0.3 --legs sim --compare predict --duration 1 --no-plots --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json s = read_json(dir / "summary.json");
+  expect_sweep_points(s, 4U);
+  std::set<std::string> predictions;
+  for (const auto& p : s["points"]) predictions.insert(p["prediction"].get<std::string>());
+  EXPECT_EQ(predictions, (std::set<std::string>{"none", "kinematic"}));
+  EXPECT_TRUE(s["sim_vs_real"].empty());  // no real leg
+}
+
+TEST(SweepCommand, RefusesALossAboveOne) {
+  const fs::path dir = fresh_dir("sweep-bad");
+  const Outcome r = robosync("sweep " + std::string(ROBOSYNC_SOURCE_DIR) + "/config/three-arms-impaired.yaml --param loss "
+                             "--values 0,1.5 --legs sim --out " + dir.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("1.5 is out of range for loss"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
 }
 
 }  // namespace

@@ -26,6 +26,8 @@ void add_experiment_scara_deadband(CLI::App& app, Result& result);
 void add_latency(CLI::App& app, Result& result, int argc, char** argv);
 /// `robosync scale` (docs/scale.md).
 void add_scale(CLI::App& app, Result& result, int argc, char** argv);
+/// `robosync sweep` (docs/impairment.md).
+void add_sweep(CLI::App& app, Result& result, int argc, char** argv);
 /// `robosync report DIR` (docs/report.md).
 void add_report(CLI::App& app, Result& result);
 

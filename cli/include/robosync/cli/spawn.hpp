@@ -17,6 +17,11 @@ namespace robosync::cli {
 pid_t spawn(const std::filesystem::path& exe, const std::vector<std::string>& args,
             const std::optional<std::filesystem::path>& log);
 
+/// spawn() and wait for the child; a stop request (SIGINT/SIGTERM, g_stop_requested) is passed
+/// on to it as SIGINT so it writes its files on the way out. Returns the waitpid status.
+int spawn_and_wait(const std::filesystem::path& exe, const std::vector<std::string>& args,
+                   const std::optional<std::filesystem::path>& log);
+
 /// "exited with status N" / "was killed by signal N (name)".
 [[nodiscard]] std::string describe_exit(int status);
 
