@@ -26,8 +26,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-double get(const json& j, const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN; }
+constexpr auto num = finite_or_null;
+constexpr auto get = number_at;
 
 /// Runs `robosync launch` on one generated swarm and reduces its summary to one row.
 json run_point(const ScaleOptions& o, int n, int rate, int index) {

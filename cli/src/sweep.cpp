@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "robosync/agent/realtime.hpp"
+#include "robosync/cli/measure.hpp"
 #include "robosync/cli/plot.hpp"
 #include "robosync/cli/process_main.hpp"
 #include "robosync/cli/simulation.hpp"
@@ -31,8 +32,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-double get(const json& j, const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN; }
+constexpr auto num = finite_or_null;
+constexpr auto get = number_at;
 
 /// A shell command's exit status and its output (stdout and stderr together).
 std::pair<int, std::string> shell(const std::string& cmd) {

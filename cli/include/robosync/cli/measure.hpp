@@ -1,7 +1,7 @@
 #pragma once
 
 // Small measurement helpers shared by the benchmark commands (`robosync latency`, `robosync
-// scale`): a latency distribution's summary and process CPU time. Times are CLOCK_MONOTONIC
+// scale`, `robosync sweep`): a latency distribution's summary and process CPU time. Times are CLOCK_MONOTONIC
 // (robosync/agent/realtime.hpp: steady_now, sleep_until).
 
 #include <sys/resource.h>
@@ -13,6 +13,13 @@
 #include <vector>
 
 namespace robosync::cli {
+
+/// A figure for summary.json: JSON has no NaN, so a missing figure is null.
+inline nlohmann::json finite_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+/// The number at key `k` of a run's JSON; NaN when absent or not a number (a failed run).
+inline double number_at(const nlohmann::json& j, const char* k) {
+  return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN;
+}
 
 /// min / p50 / p99 / p99.9 / max of a sample, in the sample's unit scaled by `scale`.
 struct Distribution {
