@@ -117,6 +117,9 @@ std::string container_swarm_yaml(const std::filesystem::path& source, const Comp
   for (const auto& h : plan.hosts) discovery["peers"].push_back(h.address);
   discovery["max_participant_index"] = options.max_participant_index;
   dds["discovery"] = discovery;
+  // DDS Security: `robosync compose` copies the credentials next to this file (DIR/security,
+  // mounted with DIR): relative, the same path serves the host's summary and every container.
+  if (dds["security"].IsDefined() && dds["security"].IsMap()) dds["security"]["dir"] = "security";
   root["dds"] = dds;
   YAML::Emitter out;
   out << root;

@@ -26,8 +26,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-double get(const json& j, const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN; }
+constexpr auto num = finite_or_null;
+constexpr auto get = number_at;
 
 /// Runs `robosync launch` on one generated swarm and reduces its summary to one row.
 json run_point(const ScaleOptions& o, int n, int rate, int index) {
@@ -39,12 +39,7 @@ json run_point(const ScaleOptions& o, int n, int rate, int index) {
   std::ofstream(swarm) << scale_swarm_yaml(name, n, rate, o.duration_s, o.domain, o.middleware, o.transports);
   fs::remove(dir / "summary.json");
   const std::int64_t t_launch = agent::steady_now();
-  const pid_t pid = spawn(own_exe(), {"launch", swarm.string(), "--out", dir.string(), "--no-plots"}, dir / "launch.log");
-  int status = 0;
-  while (::waitpid(pid, &status, WNOHANG) == 0) {
-    if (g_stop_requested) ::kill(pid, SIGINT);
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
+  const int status = spawn_and_wait(own_exe(), {"launch", swarm.string(), "--out", dir.string(), "--no-plots"}, dir / "launch.log");
   const double wall = static_cast<double>(agent::steady_now() - t_launch) * 1e-9;
   json row = {{"agents", n}, {"rate_hz", rate}, {"dir", tag}, {"launch_exit", describe_exit(status)}, {"wall_s", wall}};
   std::ifstream in(dir / "summary.json");

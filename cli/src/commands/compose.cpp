@@ -232,6 +232,22 @@ int run(const ComposeArgs& a) {
   }
   for (const char* f : {"coordinator.json", "summary.json", "errors.png"}) fs::remove(out / f);
 
+  if (source.dds.secured()) {
+    // The containers see DIR only: the credentials go there, readable by the containers' user
+    // (keys are 0600). Copied afresh, so a re-run of `security init` is picked up.
+    const fs::path creds = out / "security";
+    fs::remove_all(creds);
+    fs::copy(source.dds.security_dir, creds, fs::copy_options::recursive);
+    if (::geteuid() == 0) {
+      for (const auto& e : fs::recursive_directory_iterator(creds)) {
+        if (::chown(e.path().c_str(), kImageUid, kImageUid) != 0) {
+          throw std::runtime_error("compose: cannot hand " + e.path().string() + " to the image's user");
+        }
+      }
+      if (::chown(creds.c_str(), kImageUid, kImageUid) != 0) throw std::runtime_error("compose: cannot hand " + creds.string() + " to the image's user");
+    }
+    spdlog::info("compose: DDS Security on: credentials from {} copied to {}", source.dds.security_dir.string(), creds.string());
+  }
   const fs::path swarm_file = out / "swarm.yaml";
   std::ofstream(swarm_file) << container_swarm_yaml(a.file, plan, options);
   const SwarmSpec spec = load_swarm_file(swarm_file);  // what every container will load
