@@ -1,5 +1,5 @@
 robosync_module(agent
-  SOURCES src/agent.cpp src/realtime.cpp
+  SOURCES src/agent.cpp src/realtime.cpp src/sample_check.cpp
   PUBLIC_DEPS robosync::control robosync::transport)
 
 if(TARGET robosync_transport_dds)

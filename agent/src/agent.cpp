@@ -10,6 +10,16 @@ namespace {
 
 bool all_finite(const Vector& v) noexcept { return v.allFinite(); }
 
+void check_limit_vector(const Vector& v, int dof, const char* name, const std::string& id) {
+  if (v.size() != 0 && v.size() != dof) {
+    throw std::invalid_argument("agent '" + id + "': limits." + name + " has " + std::to_string(v.size()) +
+                                " entries for " + std::to_string(dof) + " joints");
+  }
+  for (Eigen::Index j = 0; j < v.size(); ++j) {
+    if (std::isnan(v[j])) throw std::invalid_argument("agent '" + id + "': limits." + name + " is NaN");
+  }
+}
+
 void check_option(double v, const char* name, bool allow_zero) {
   if (!std::isfinite(v) || v < 0.0 || (!allow_zero && v == 0.0)) {
     throw std::invalid_argument(std::string("agent option ") + name + " must be a finite number " +
@@ -40,7 +50,8 @@ Agent::Agent(const transport::Clock& clock, transport::Transport& net,
       dim_(tracker_ ? tracker_->dim() : 0),
       space_(tracker_ ? tracker_->space() : control::CouplingSpace::Joint),
       builder_(dim_ > 0 ? dim_ : 1, peer_gains, options.missing_peer_policy),
-      reference_(dim_ > 0 ? dim_ : 1) {
+      reference_(dim_ > 0 ? dim_ : 1),
+      hold_reference_(dim_ > 0 ? dim_ : 1) {
   if (!tracker_) throw std::invalid_argument("agent '" + net.robot_id() + "': no controller");
   if (peer_gains.size() != net.peer_ids().size()) {
     throw std::invalid_argument("agent '" + net.robot_id() + "': " + std::to_string(peer_gains.size()) +
@@ -50,6 +61,19 @@ Agent::Agent(const transport::Clock& clock, transport::Transport& net,
   check_option(options.future_tolerance_s, "future_tolerance", true);
   check_option(options.rejoin_blend_s, "rejoin_blend", true);
   check_option(options.desired_timeout_s, "desired_timeout", false);
+  check_option(options.sample_bounds.position, "sample_bounds.position", false);
+  check_option(options.sample_bounds.velocity, "sample_bounds.velocity", false);
+  check_option(options.sample_bounds.acceleration, "sample_bounds.acceleration", false);
+  const auto& lim = options.limits;
+  check_limit_vector(lim.q_min, dof_, "q_min", net.robot_id());
+  check_limit_vector(lim.q_max, dof_, "q_max", net.robot_id());
+  check_limit_vector(lim.qd_max, dof_, "qd_max", net.robot_id());
+  if (lim.q_min.size() != 0 && lim.q_max.size() != 0 && (lim.q_min.array() >= lim.q_max.array()).any()) {
+    throw std::invalid_argument("agent '" + net.robot_id() + "': limits.q_min must be below limits.q_max for every joint");
+  }
+  if (lim.qd_max.size() != 0 && (lim.qd_max.array() <= 0.0).any()) {
+    throw std::invalid_argument("agent '" + net.robot_id() + "': limits.qd_max must be > 0 for every joint");
+  }
   if (local_trajectory_ && local_trajectory_->dim() != dim_) {
     throw std::invalid_argument("agent '" + net.robot_id() + "': trajectory has " +
                                 std::to_string(local_trajectory_->dim()) + " coordinates, the " +
@@ -106,6 +130,21 @@ Agent::Agent(const transport::Clock& clock, transport::Transport& net,
   record_.position.setZero(dim_);
   record_.u.setZero(dof_);
   record_.qdd_expected.setZero(dof_);
+  for (auto* v : {&hold_reference_.q, &hold_reference_.qd, &hold_reference_.qdd_base, &hold_reference_.own_accel_gain,
+                  &hold_reference_.qdd}) {
+    v->setZero(dim_);
+  }
+}
+
+const char* to_string(SafeStopReason r) noexcept {
+  switch (r) {
+    case SafeStopReason::None: return "none";
+    case SafeStopReason::ControllerOutput: return "controller_output";
+    case SafeStopReason::StateNotFinite: return "state_not_finite";
+    case SafeStopReason::JointLimit: return "joint_limit";
+    case SafeStopReason::VelocityLimit: return "velocity_limit";
+  }
+  return "?";
 }
 
 void Agent::History::push(TimeNs t, const Vector& q_now, const Vector& qd_now, const Vector& qdd_now) noexcept {
@@ -149,14 +188,6 @@ bool Agent::History::at(TimeNs t, Vector& q_then, Vector& qd_then, Vector& qdd_t
 
 const std::string& Agent::id() const noexcept { return net_.robot_id(); }
 
-bool Agent::dimensions_ok(const transport::StateMessage& m) const noexcept {
-  if (space_ == control::CouplingSpace::Joint) return m.q.size() == dof_ && m.qd.size() == dof_ && m.qdd.size() == dof_;
-  // Task space: the coupling needs the peer's x, ẋ, ẍ; its joints may be any number, but a
-  // sample whose own joint vectors disagree in size is malformed.
-  return m.x.size() == dim_ && m.xd.size() == dim_ && m.xdd.size() == dim_ && m.qd.size() == m.q.size() &&
-         m.qdd.size() == m.q.size();
-}
-
 void Agent::update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept {
   if (net_.latest_peer_state(slot, p.inbox)) {
     const auto& m = p.inbox;
@@ -164,21 +195,20 @@ void Agent::update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept {
     const bool fresh = !p.has_accepted || restarted || m.sequence > p.sequence;
     const bool seen = m.sequence == p.last_rejected_sequence && p.last_rejected_sequence != 0;
     if (fresh && !seen) {
-      bool ok = true;
-      if (m.robot_id != net_.peer_ids()[slot]) {
-        ++counters_.dropped_wrong_id;
-        ok = false;
-      } else if (!dimensions_ok(m)) {
-        ++counters_.dropped_dimension;
-        ok = false;
-      } else if (!all_finite(m.q) || !all_finite(m.qd) || !all_finite(m.qdd) || !all_finite(m.x) ||
-                 !all_finite(m.xd) || !all_finite(m.xdd)) {
-        ++counters_.dropped_nonfinite;
-        ok = false;
-      } else if (transport::to_seconds(m.source_time - now) > options_.future_tolerance_s) {
-        ++counters_.dropped_future;
-        ok = false;
+      const SampleRules rules{net_.peer_ids()[slot], space_, dof_, dim_, options_.sample_bounds,
+                              transport::from_seconds(options_.future_tolerance_s),
+                              transport::from_seconds(options_.peer_timeout_s)};
+      const SampleVerdict verdict = check_sample(m, rules, now);
+      switch (verdict) {
+        case SampleVerdict::Ok: break;
+        case SampleVerdict::WrongId: ++counters_.dropped_wrong_id; break;
+        case SampleVerdict::Dimension: ++counters_.dropped_dimension; break;
+        case SampleVerdict::NonFinite: ++counters_.dropped_nonfinite; break;
+        case SampleVerdict::OutOfRange: ++counters_.dropped_out_of_range; break;
+        case SampleVerdict::Future: ++counters_.dropped_future; break;
+        case SampleVerdict::Stale: ++counters_.dropped_stale; break;
       }
+      const bool ok = verdict == SampleVerdict::Ok;
       if (ok) {
         if (restarted) {
           // A new process behind the same id: its state may be anywhere, so it rejoins through
@@ -293,11 +323,58 @@ void Agent::update_desired(TimeNs now) noexcept {
   }
 }
 
+void Agent::trip(SafeStopReason reason, TimeNs now, int joint, double value, double limit) noexcept {
+  if (safe_stop_.tripped()) return;
+  safe_stop_ = SafeStop{reason, now, counters_.steps, joint, value, limit};
+  // Rest where the arm is now (in the coupling space); a non-finite position has no "where".
+  hold_reference_.q = own_y_.allFinite() ? own_y_ : Vector::Zero(dim_);
+  hold_reference_.qd.setZero();
+  hold_reference_.qdd_base.setZero();
+  hold_reference_.own_accel_gain.setZero();
+  hold_reference_.qdd.setZero();
+}
+
+void Agent::check_own_state(const Measurement& m, TimeNs now) noexcept {
+  if (!m.q->allFinite() || !m.qd->allFinite()) {
+    trip(SafeStopReason::StateNotFinite, now);
+    return;
+  }
+  const auto& lim = options_.limits;
+  for (Eigen::Index j = 0; j < dof_; ++j) {
+    const double q = (*m.q)[j];
+    const double qd = (*m.qd)[j];
+    const int joint = static_cast<int>(j);
+    if (lim.q_min.size() != 0 && q < lim.q_min[j]) return trip(SafeStopReason::JointLimit, now, joint, q, lim.q_min[j]);
+    if (lim.q_max.size() != 0 && q > lim.q_max[j]) return trip(SafeStopReason::JointLimit, now, joint, q, lim.q_max[j]);
+    if (lim.qd_max.size() != 0 && std::abs(qd) > lim.qd_max[j]) {
+      return trip(SafeStopReason::VelocityLimit, now, joint, qd, lim.qd_max[j]);
+    }
+  }
+}
+
+void Agent::hold(const control::ControlInput& in, Vector& u, const Measurement& m) noexcept {
+  control::ControlInput held = in;
+  held.reference = &hold_reference_;
+  hold_reference_.qdd.setZero();
+  const bool ok = m.q->allFinite() && m.qd->allFinite() &&
+                  tracker_->update(held, u, record_.qdd_expected, own_ydd_) == control::ControlStatus::Ok &&
+                  u.allFinite();
+  if (!ok) {
+    // Even the hold cannot be computed (the state itself is garbage): command nothing at all
+    // rather than anything derived from it.
+    u.setZero();
+    record_.qdd_expected.setZero();
+    own_ydd_.setZero();
+    ++counters_.hold_faults;
+  }
+}
+
 StepStatus Agent::step(const Measurement& m, Vector& u) noexcept {
   const TimeNs now = clock_.now();
   own_.q = *m.q;
   own_.qd = *m.qd;
   tracker_->coordinates(*m.q, *m.qd, own_y_, own_yd_);
+  check_own_state(m, now);
 
   transport::PeerEvent ev;
   while (net_.poll_peer_event(ev)) {
@@ -323,14 +400,16 @@ StepStatus Agent::step(const Measurement& m, Vector& u) noexcept {
   in.qdd_measured = m.qdd;
   in.reference = &reference_;
   StepStatus status = StepStatus::Ok;
-  if (tracker_->update(in, u, record_.qdd_expected, own_ydd_) != control::ControlStatus::Ok) {
-    u.setZero();
-    record_.qdd_expected = *m.qdd;
-    // Joint space publishes the measured q̈ as before; in task space ẍ would need J̇ q̇, which a
-    // faulted controller did not produce: the last good expectation is kept.
-    if (space_ == control::CouplingSpace::Joint) own_ydd_ = *m.qdd;
-    ++counters_.controller_faults;
-    status = StepStatus::ControllerFault;
+  if (!safe_stop_.tripped()) {
+    if (tracker_->update(in, u, record_.qdd_expected, own_ydd_) != control::ControlStatus::Ok || !u.allFinite()) {
+      ++counters_.controller_faults;
+      trip(SafeStopReason::ControllerOutput, now);
+      status = StepStatus::ControllerFault;
+    }
+  }
+  if (safe_stop_.tripped()) {
+    hold(in, u, m);
+    if (status == StepStatus::Ok) status = StepStatus::SafeStop;
   }
 
   ++own_.sequence;
@@ -345,7 +424,7 @@ StepStatus Agent::step(const Measurement& m, Vector& u) noexcept {
 
   ++counters_.steps;
   record_.time = now;
-  record_.reference_q = reference_.q;
+  record_.reference_q = safe_stop_.tripped() ? hold_reference_.q : reference_.q;
   record_.position = own_y_;
   record_.u = u;
   record_.peers_used = used;

@@ -154,6 +154,7 @@ int run(const Args& a) {
   rs::agent::AgentOptions options = spec.agent;
   options.incarnation = incarnation;
   options.initial_sequence = hold.sequence;
+  options.limits = robot.limits;
   rs::agent::SteadyClock clock;
   rs::agent::Agent agent(clock, *endpoint, rs::cli::make_tracker(robot, spec.coupling.space), gains, options,
                          rs::cli::make_trajectory(traj_spec, dim), cmd.start_time);
@@ -183,6 +184,8 @@ int run(const Args& a) {
   nlohmann::json peer_events = nlohmann::json::array();
   std::vector<bool> in_use(peer_ids.size(), false);
   bool coordinator_alive = true;
+  bool stop_reported = false;
+  std::vector<bool> duplicate_reported(peer_ids.size(), false);
   rs::agent::Vector u = rs::agent::Vector::Zero(n);
   rs::agent::Vector tau = rs::agent::Vector::Zero(n);
   const long status_every = std::max(1L, std::lround(spec.runtime.status_period_s / spec.control_period_s));
@@ -234,10 +237,26 @@ int run(const Args& a) {
     const double tracking = (rec.position - rec.desired_q).norm();
     if ((k - first) % spec.log_every == 0 || k == last) {
       csv.row(rs::transport::to_seconds(wake - cmd.start_time), s.q, s.qd, plant.acceleration(), rec.desired_q,
-              rec.reference_q, tau, rec.position, sync, tracking);
+              rec.reference_q, tau, rec.position, sync, tracking, k);
+    }
+    if (agent.safe_stop().tripped() && !stop_reported) {
+      stop_reported = true;
+      spdlog::error("{}: {}: holding the arm at rest (zero velocity) until the run ends", tag,
+                    rs::cli::describe(agent.safe_stop(), cmd.start_time));
+      status.phase = rs::transport::AgentPhase::Failed;
     }
 
     if ((k - first) % status_every == 0) {
+      // A killed agent loses at most a status period of rows (the soak test checks the rest).
+      csv.flush();
+      for (std::size_t j = 0; j < peer_ids.size(); ++j) {
+        const auto st = endpoint->peer_stats(j);
+        if (st.duplicate > 0 && !duplicate_reported[j]) {
+          duplicate_reported[j] = true;
+          spdlog::error("{}: two writers claim robot id '{}': the second one's samples are dropped (duplicate_id)", tag,
+                        peer_ids[j]);
+        }
+      }
       // Lost: its command writer is unmatched (takes a participant lease), or its q_d stream went
       // stale for most of this status period (we fell back to our own copy): whichever is first.
       const std::uint64_t fallbacks = agent.counters().desired_fallbacks;
@@ -279,12 +298,16 @@ int run(const Args& a) {
   for (int i = 0; i < 3; ++i) endpoint->publish_status(status);
 
   const auto& c = agent.counters();
-  std::uint64_t received = 0, lost = 0, deadline_missed = 0;
+  std::uint64_t received = 0, lost = 0, deadline_missed = 0, duplicate = 0, backwards = 0;
+  nlohmann::json duplicate_ids = nlohmann::json::array();
   for (std::size_t j = 0; j < peer_ids.size(); ++j) {
     const auto st = endpoint->peer_stats(j);
     received += st.received;
     lost += st.lost;
     deadline_missed += st.deadline_missed;
+    duplicate += st.duplicate;
+    backwards += st.backwards;
+    if (st.duplicate > 0) duplicate_ids.push_back(peer_ids[j]);
   }
   std::vector<double> age_ns;  // all peers together
   for (const auto& v : age_by_peer_ns) age_ns.insert(age_ns.end(), v.begin(), v.end());
@@ -320,6 +343,12 @@ int run(const Args& a) {
   };
   out.update(rs::cli::agent_counters_json(c));
   out["dropped"]["unknown_robot"] = endpoint->dropped_unknown_robot();
+  // Refused by the receive side before the agent saw them (peer_slots.hpp); the agent's own
+  // "backwards" count adds those that reached it anyway.
+  out["dropped"]["duplicate_id"] = duplicate;
+  out["dropped"]["backwards"] = out["dropped"]["backwards"].get<std::uint64_t>() + backwards;
+  out["duplicate_ids"] = duplicate_ids;
+  out["safe_stop"] = rs::cli::safe_stop_json(agent.safe_stop(), cmd.start_time);
   if (mirror) {
     out["ros2_mirror"] = {{"topic", mirror->topic()},
                           {"every", mirror->every()},

@@ -128,7 +128,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadSample{"AnotherRobotsId", [](transport::StateMessage& m) { m.robot_id = "c"; },
                   &AgentCounters::dropped_wrong_id},
         BadSample{"StampedInTheFuture", [](transport::StateMessage& m) { m.source_time = 50 * kMs; },
-                  &AgentCounters::dropped_future}),
+                  &AgentCounters::dropped_future},
+        BadSample{"StampedAtTheEndOfTime",
+                  [](transport::StateMessage& m) { m.source_time = std::numeric_limits<TimeNs>::max(); },
+                  &AgentCounters::dropped_future},
+        BadSample{"AlreadyStaleOnArrival",
+                  [](transport::StateMessage& m) { m.source_time = std::numeric_limits<TimeNs>::min(); },
+                  &AgentCounters::dropped_stale},
+        BadSample{"HugePosition", [](transport::StateMessage& m) { m.q[0] = 1e300; }, &AgentCounters::dropped_out_of_range},
+        BadSample{"HugeAcceleration", [](transport::StateMessage& m) { m.qdd[1] = -1e9; },
+                  &AgentCounters::dropped_out_of_range}),
     [](const auto& param_info) { return param_info.param.name; });
 
 TEST_F(AgentTest, ASequenceNumberGoingBackwardsIsDroppedAndTheNewerSampleKept) {
@@ -276,6 +285,136 @@ TEST_F(AgentTest, BadOptionsAreRefusedWithTheirName) {
     EXPECT_NE(std::string(e.what()).find("peer_timeout"), std::string::npos) << e.what();
   }
   EXPECT_THROW(Agent(clock_, *a_net_, pdplus(), {}, AgentOptions{}), std::invalid_argument);
+}
+
+
+/// PD+ whose output turns NaN while `*poisoned` (a controller bug, a singular model).
+class PoisonableController final : public control::JointController {
+ public:
+  explicit PoisonableController(const bool* poisoned) : inner_(pdplus()), poisoned_(poisoned) {}
+  [[nodiscard]] int dof() const noexcept override { return 2; }
+  [[nodiscard]] std::string describe() const override { return "poisonable PD+"; }
+  control::ControlStatus update(const control::ControlInput& in, Vector& u, Vector& qdd_expected) noexcept override {
+    const auto st = inner_->update(in, u, qdd_expected);
+    if (*poisoned_) u[0] = std::numeric_limits<double>::quiet_NaN();  // reported Ok: the agent must look itself
+    return st;
+  }
+
+ private:
+  std::unique_ptr<control::JointController> inner_;
+  const bool* poisoned_;
+};
+
+class SafeStopTest : public AgentTest {
+ protected:
+  void make_with(AgentOptions options) {
+    net_ = std::make_unique<transport::SimNetwork>(1, 0.5);
+    a_net_ = net_->connect("a", {"b"});
+    b_net_ = net_->connect("b", {"a"});
+    sut_ = std::make_unique<Agent>(clock_, *a_net_, std::make_unique<PoisonableController>(&poisoned_),
+                                   std::vector<Vector>{Vector::Constant(2, 1.0)}, options);
+  }
+  bool poisoned_ = false;
+};
+
+TEST_F(SafeStopTest, ANonFiniteControllerOutputTripsALatchedHoldAtRest) {
+  make_with({});
+  publish_desired(0, Vector::Constant(2, 1.0));  // far from q_a: PD+ pushes hard
+  step_at(kMs);
+  ASSERT_FALSE(sut_->safe_stop().tripped());
+
+  poisoned_ = true;
+  EXPECT_EQ(step_at(2 * kMs), StepStatus::ControllerFault);
+  EXPECT_EQ(u_, Vector::Zero(2)) << "even the hold is NaN: nothing is commanded";
+  poisoned_ = false;
+  for (int k = 3; k <= 10; ++k) EXPECT_EQ(step_at(k * kMs), StepStatus::SafeStop) << k;
+
+  EXPECT_EQ(sut_->safe_stop().reason, SafeStopReason::ControllerOutput);
+  EXPECT_EQ(sut_->safe_stop().time, 2 * kMs);
+  EXPECT_EQ(sut_->counters().controller_faults, 1U);
+  EXPECT_EQ(sut_->counters().hold_faults, 1U);
+  // The hold tracks rest where it stopped (q_a), not the desired 1.0: at rest there, PD+
+  // commands gravity compensation only, the same as tracking q_r = q_a with zero velocity.
+  EXPECT_EQ(sut_->last_step().reference_q, q_a_);
+  ASSERT_TRUE(u_.allFinite());
+  const Vector u_hold = u_;
+  make();  // a healthy agent asked to rest at q_a
+  publish_desired(0, q_a_);
+  step_at(kMs);
+  EXPECT_NEAR((u_hold - u_).norm(), 0.0, 1e-9);
+}
+
+TEST_F(SafeStopTest, LeavingTheJointLimitsTripsAStopNamingTheJoint) {
+  AgentOptions opt;
+  opt.limits.q_min = Vector::Constant(2, -1.0);
+  opt.limits.q_max = Vector::Constant(2, 1.0);
+  opt.limits.qd_max = Vector::Constant(2, 2.0);
+  make_with(opt);
+  publish_desired(0, Vector::Zero(2));
+  q_a_ << 0.2, 1.25;
+
+  EXPECT_EQ(step_at(kMs), StepStatus::SafeStop);
+
+  const auto& stop = sut_->safe_stop();
+  EXPECT_EQ(stop.reason, SafeStopReason::JointLimit);
+  EXPECT_EQ(stop.joint, 1);
+  EXPECT_DOUBLE_EQ(stop.value, 1.25);
+  EXPECT_DOUBLE_EQ(stop.limit, 1.0);
+  EXPECT_TRUE(u_.allFinite());
+  q_a_ << 0.2, 0.5;  // back inside: still stopped (latched)
+  EXPECT_EQ(step_at(2 * kMs), StepStatus::SafeStop);
+}
+
+TEST_F(SafeStopTest, TooFastAJointTripsAVelocityStop) {
+  AgentOptions opt;
+  opt.limits.qd_max = Vector::Constant(2, 2.0);
+  make_with(opt);
+  publish_desired(0, Vector::Zero(2));
+  step_at(kMs);
+  Vector fast(2);
+  fast << -2.5, 0.0;
+  clock_.set(2 * kMs);
+  net_->deliver_until(2 * kMs);
+  const Measurement m{&q_a_, &fast, &zero_};
+
+  EXPECT_EQ(sut_->step(m, u_), StepStatus::SafeStop);
+
+  EXPECT_EQ(sut_->safe_stop().reason, SafeStopReason::VelocityLimit);
+  EXPECT_EQ(sut_->safe_stop().joint, 0);
+  EXPECT_DOUBLE_EQ(sut_->safe_stop().value, -2.5);
+}
+
+TEST_F(SafeStopTest, ANonFiniteMeasuredStateStopsWithNoCommandAtAll) {
+  make_with({});
+  publish_desired(0, Vector::Zero(2));
+  q_a_[0] = std::numeric_limits<double>::quiet_NaN();
+
+  EXPECT_EQ(step_at(kMs), StepStatus::SafeStop);
+
+  EXPECT_EQ(sut_->safe_stop().reason, SafeStopReason::StateNotFinite);
+  EXPECT_EQ(u_, Vector::Zero(2));
+}
+
+TEST(AgentOptions, LimitsOfTheWrongSizeOrOrderAreRefusedAtConstruction) {
+  transport::ManualClock clock;
+  transport::SimNetwork net(1, 0.5);
+  auto ep = net.connect("a", {});
+  AgentOptions opt;
+  opt.limits.q_max = Vector::Constant(3, 1.0);
+  EXPECT_THROW(Agent(clock, *ep, pdplus(), {}, opt), std::invalid_argument);
+  opt.limits.q_max = Vector::Constant(2, 1.0);
+  opt.limits.q_min = Vector::Constant(2, 1.0);
+  EXPECT_THROW(Agent(clock, *ep, pdplus(), {}, opt), std::invalid_argument);
+  opt.limits = {};
+  opt.sample_bounds.velocity = 0.0;
+  EXPECT_THROW(Agent(clock, *ep, pdplus(), {}, opt), std::invalid_argument);
+}
+
+TEST(SampleCheck, EveryVerdictHasAName) {
+  for (const auto v : {SampleVerdict::Ok, SampleVerdict::WrongId, SampleVerdict::Dimension, SampleVerdict::NonFinite,
+                       SampleVerdict::OutOfRange, SampleVerdict::Future, SampleVerdict::Stale}) {
+    EXPECT_STRNE(to_string(v), "?");
+  }
 }
 
 }  // namespace

@@ -160,7 +160,8 @@ class LatestReader {
 /// The agent's state reader: converts samples and hands them to the shared slot bookkeeping.
 class StateReader {
  public:
-  StateReader(std::string own_id, const std::vector<std::string>& peers) : slots(std::move(own_id), peers) {}
+  StateReader(std::string own_id, const std::vector<std::string>& peers, double lease_s)
+      : slots(std::move(own_id), peers, lease_s) {}
 
   dds_listener_t* listener() {
     dds_listener_t* l = dds_create_listener(this);
@@ -195,7 +196,7 @@ class StateReader {
 class CycloneAgent final : public AgentEndpoint {
  public:
   CycloneAgent(const DdsConfig& c, std::string id, std::vector<std::string> peers)
-      : id_(std::move(id)), peers_(std::move(peers)), state_(id_, peers_), dds_(c, "robosync-agent-" + id_) {
+      : id_(std::move(id)), peers_(std::move(peers)), state_(id_, peers_, c.lease_s), dds_(c, "robosync-agent-" + id_) {
     const dds_entity_t state = dds_.topic(robosync_wire_JointState_desc, kStateTopic);
     const dds_entity_t desired = dds_.topic(robosync_wire_DesiredSample_desc, kDesiredTopic);
     const dds_entity_t command = dds_.topic(robosync_wire_RunCommand_desc, kCommandTopic);

@@ -147,7 +147,8 @@ class CommandListener final : public LatestListener<wire::RunCommand, RunCommand
 /// The agent's state reader: converts samples and hands them to the shared slot bookkeeping.
 class StateListener final : public dds::DataReaderListener {
  public:
-  StateListener(std::string own_id, const std::vector<std::string>& peers) : slots(std::move(own_id), peers) {}
+  StateListener(std::string own_id, const std::vector<std::string>& peers, double lease_s)
+      : slots(std::move(own_id), peers, lease_s) {}
 
   void on_data_available(dds::DataReader* reader) override {
     dds::SampleInfo info;
@@ -188,7 +189,7 @@ class StateListener final : public dds::DataReaderListener {
 class FastDdsAgent final : public AgentEndpoint {
  public:
   FastDdsAgent(const DdsConfig& c, std::string id, std::vector<std::string> peers)
-      : id_(std::move(id)), peers_(std::move(peers)), state_listener_(id_, peers_), dds_(c, "robosync-agent-" + id_) {
+      : id_(std::move(id)), peers_(std::move(peers)), state_listener_(id_, peers_, c.lease_s), dds_(c, "robosync-agent-" + id_) {
     dds::Topic* state = dds_.topic<wire::JointStatePubSubType>(kStateTopic);
     dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesiredTopic);
     dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommandTopic);

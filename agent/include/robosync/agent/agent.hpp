@@ -8,6 +8,7 @@
 #include "robosync/control/controller.hpp"
 #include "robosync/control/coupling.hpp"
 #include "robosync/control/tracker.hpp"
+#include "robosync/agent/sample_check.hpp"
 #include "robosync/control/trajectory.hpp"
 #include "robosync/transport/transport.hpp"
 
@@ -33,6 +34,14 @@ enum class PeerPrediction {
   Reference,
 };
 
+/// The envelope the agent's own arm must stay in (the swarm file's `limits:`). Each vector is
+/// empty (no limit) or has one entry per joint; ±inf leaves that joint unlimited. Leaving it
+/// trips a safe stop (Agent::safe_stop()).
+struct JointLimits {
+  Vector q_min, q_max;  ///< [rad]
+  Vector qd_max;        ///< |q̇_k| <= qd_max_k [rad/s]
+};
+
 /// How an agent treats its peers' samples and the desired trajectory.
 struct AgentOptions {
   /// A peer sample older than this (receive instant minus source stamp) is stale: the peer
@@ -40,6 +49,10 @@ struct AgentOptions {
   double peer_timeout_s = 0.05;
   /// A sample stamped further than this in the future is refused (clock error or forgery).
   double future_tolerance_s = 0.005;
+  /// A peer sample with any component beyond these is refused (finite but absurd values).
+  SampleBounds sample_bounds;
+  /// The own arm's envelope (per robot; sim and robosync-agent fill it from the swarm file).
+  JointLimits limits;
   /// A peer that (re)joins enters the coupling with a weight ramped linearly from 0 to 1 over
   /// this time, so the coupled reference does not jump (0: immediately).
   double rejoin_blend_s = 0.2;
@@ -69,13 +82,31 @@ struct AgentCounters {
   std::uint64_t dropped_wrong_id = 0;   ///< a sample in a slot claiming another robot's id
   std::uint64_t dropped_future = 0;     ///< stamped beyond future_tolerance_s
   std::uint64_t dropped_backwards = 0;  ///< sequence number lower than one already accepted
+  std::uint64_t dropped_out_of_range = 0;  ///< a finite component beyond AgentOptions::sample_bounds
+  std::uint64_t dropped_stale = 0;      ///< already older than peer_timeout_s when it arrived
   std::uint64_t stale_peer_steps = 0;   ///< peer-steps in which a known peer was too old to use
   std::uint64_t peers_lost = 0;         ///< a used peer left the coupling
   std::uint64_t peers_joined = 0;       ///< a peer (re)entered the coupling
   std::uint64_t peers_restarted = 0;    ///< a peer came back with a new incarnation
   std::uint64_t desired_fallbacks = 0;  ///< steps that evaluated the local trajectory
   std::uint64_t desired_missing = 0;    ///< steps with no usable desired sample at all (held)
-  std::uint64_t controller_faults = 0;  ///< non-finite controller output (zero command applied)
+  std::uint64_t controller_faults = 0;  ///< controller refused or gave a non-finite output (trips a safe stop)
+  std::uint64_t hold_faults = 0;        ///< steps of a safe stop in which even the hold failed (zero command)
+};
+
+enum class SafeStopReason : std::uint8_t { None, ControllerOutput, StateNotFinite, JointLimit, VelocityLimit };
+[[nodiscard]] const char* to_string(SafeStopReason r) noexcept;
+
+/// Why and when the agent stopped itself. Latched: once tripped, every later step holds the arm
+/// at rest where it stopped (zero velocity reference), until the process ends.
+struct SafeStop {
+  SafeStopReason reason = SafeStopReason::None;
+  TimeNs time = 0;       ///< the step that tripped it (the clock's now())
+  std::uint64_t step = 0;  ///< its index (counters().steps before it)
+  int joint = -1;        ///< the offending joint (limits; -1 otherwise)
+  double value = 0.0;    ///< its q or q̇ (limits)
+  double limit = 0.0;    ///< the limit it crossed
+  [[nodiscard]] bool tripped() const noexcept { return reason != SafeStopReason::None; }
 };
 
 /// The measured state of the agent's own arm at the sample instant.
@@ -85,7 +116,9 @@ struct Measurement {
   const Vector* qdd = nullptr;  ///< last measured or estimated acceleration
 };
 
-enum class StepStatus { Ok, ControllerFault };
+/// Ok, or the step ran the safe-stop hold (SafeStop says why; the step that tripped it returns
+/// ControllerFault when the controller's output was the reason).
+enum class StepStatus { Ok, ControllerFault, SafeStop };
 
 /// What one step decided, for logging. The desired and reference vectors are in the coupling
 /// space: q_d and q_ri in a joint-space swarm, x_d and x_ri in a task-space one.
@@ -136,6 +169,7 @@ class Agent {
   [[nodiscard]] control::CouplingSpace space() const noexcept { return space_; }
   [[nodiscard]] const control::CoupledTracker& tracker() const noexcept { return *tracker_; }
   [[nodiscard]] const AgentCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] const SafeStop& safe_stop() const noexcept { return safe_stop_; }
   [[nodiscard]] const StepRecord& last_step() const noexcept { return record_; }
   /// Whether peer `slot` took part in the last step, and with which blend weight.
   [[nodiscard]] double peer_weight(std::size_t slot) const { return peers_.at(slot).weight; }
@@ -180,7 +214,11 @@ class Agent {
     bool at(TimeNs t, Vector& q_then, Vector& qd_then, Vector& qdd_then) const noexcept;
   };
 
-  [[nodiscard]] bool dimensions_ok(const transport::StateMessage& m) const noexcept;
+  /// Trips the safe stop when the measured state is not finite or outside the limits.
+  void check_own_state(const Measurement& m, TimeNs now) noexcept;
+  void trip(SafeStopReason reason, TimeNs now, int joint = -1, double value = 0.0, double limit = 0.0) noexcept;
+  /// The safe-stop command: the controller tracking a rest at the stop position.
+  void hold(const control::ControlInput& in, Vector& u, const Measurement& m) noexcept;
   void update_peer(std::size_t slot, Peer& p, TimeNs now) noexcept;
   void update_desired(TimeNs now) noexcept;
 
@@ -208,6 +246,8 @@ class Agent {
   History history_;
   Vector desired_q_then_, desired_qd_then_, desired_qdd_then_;
   AgentCounters counters_;
+  SafeStop safe_stop_;
+  control::CoupledReference hold_reference_;
   StepRecord record_;
 };
 

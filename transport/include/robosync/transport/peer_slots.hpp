@@ -2,7 +2,9 @@
 
 // The receive-side bookkeeping every DDS backend shares, vendor-neutral: peer slots by robot id
 // (own samples ignored, unknown ids counted), losses from sequence gaps within an incarnation,
-// Up/Down events, deadline misses, the newest sample of an unkeyed topic, the status table.
+// Up/Down events, deadline misses, the newest sample of an unkeyed topic, the status table;
+// and the refusals only the receive side can make: a second writer claiming a peer's id
+// (duplicate robot id) and a sequence number that does not advance (replay, reordering).
 // A backend converts its wire sample to the plain message and hands it over; `Handle` is the
 // vendor's instance/publication handle type (it only needs ==).
 
@@ -26,8 +28,14 @@ class PeerSlots {
  public:
   static constexpr std::size_t npos = static_cast<std::size_t>(-1);
 
-  PeerSlots(std::string own_id, const std::vector<std::string>& peers)
-      : own_id_(std::move(own_id)), peers_(peers), slots_(peers.size()) {}
+  /// `owner_lease_s`: how long a writer that owns a slot may be silent before another writer
+  /// claiming the same id may take it over (a restarted agent); the state writers' liveliness
+  /// lease. Before that, or while the owner is alive, the other writer's samples are duplicates.
+  PeerSlots(std::string own_id, const std::vector<std::string>& peers, double owner_lease_s = 0.5)
+      : own_id_(std::move(own_id)),
+        peers_(peers),
+        slots_(peers.size()),
+        owner_lease_ns_(static_cast<std::int64_t>(owner_lease_s * 1e9)) {}
 
   /// Files a valid state sample. `instance` and `publication` are remembered with the slot so
   /// later liveliness, instance-state and deadline notifications (which name only a handle)
@@ -56,10 +64,26 @@ class PeerSlots {
     }
     bool new_instance = false;
     bool new_publication = false;
+    const std::int64_t now = steady_ns();
     {
       std::lock_guard lock(mutex_);
       Slot& slot = slots_[s];
       ++slot.stats.received;
+      if (slot.has && !(slot.publication == publication)) {
+        // Another writer for this id. The owner gone (liveliness lost, or silent for a lease):
+        // a restarted agent takes over. The owner alive: two sources claim one robot, and
+        // averaging them would couple to a fiction: keep the owner, drop and count the other.
+        const bool owner_gone = slot.owner_down || now - slot.heard_ns > owner_lease_ns_;
+        if (!owner_gone) {
+          ++slot.stats.duplicate;
+          return;
+        }
+      } else if (slot.has && incarnation == slot.msg.incarnation && sequence <= slot.msg.sequence) {
+        ++slot.stats.backwards;
+        return;
+      }
+      slot.heard_ns = now;
+      slot.owner_down = false;
       // The handles change only when a writer (re)appears: file them then, not every sample.
       new_instance = !slot.has || !(slot.instance == instance);
       new_publication = !slot.has || !(slot.publication == publication);
@@ -91,6 +115,10 @@ class PeerSlots {
     const std::size_t s = slot_of(h);
     if (s == npos) return;
     std::lock_guard lock(mutex_);
+    // Only the owner's (or the whole instance's) loss takes the peer down: a replaced writer of
+    // a restarted agent, or a duplicate, going away leaves the live owner in place.
+    if (!(slots_[s].publication == h) && !(slots_[s].instance == h)) return;
+    slots_[s].owner_down = true;
     if (!slots_[s].up) return;
     slots_[s].up = false;
     events_.push_back({s, PeerEventKind::Down, 0});
@@ -147,8 +175,14 @@ class PeerSlots {
     Handle publication{};
     bool has = false;
     bool up = false;
+    bool owner_down = false;      // the owning writer's liveliness was lost
+    std::int64_t heard_ns = 0;    // steady clock, the owner's last filed sample
     PeerLinkStats stats;
   };
+
+  static std::int64_t steady_ns() noexcept {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  }
 
   std::size_t slot_of(std::string_view id) const {
     for (std::size_t i = 0; i < peers_.size(); ++i) {
@@ -181,6 +215,7 @@ class PeerSlots {
   std::mutex handles_mutex_;
   std::vector<std::pair<Handle, std::size_t>> handles_;
   std::atomic<std::uint64_t> unknown_{0};
+  std::int64_t owner_lease_ns_;
 };
 
 /// The newest sample of an unkeyed topic (desired, command), and how many writers match.

@@ -30,6 +30,12 @@ struct PeerLinkStats {
   std::uint64_t received = 0;  ///< samples that arrived from the peer
   std::uint64_t lost = 0;      ///< gaps in its sequence numbers (within one incarnation)
   std::uint64_t deadline_missed = 0;
+  /// Samples from a second writer claiming the peer's id while its first one was alive (two
+  /// agents with one robot id, or an impostor): dropped, never mixed into the peer's stream.
+  std::uint64_t duplicate = 0;
+  /// Samples whose sequence number did not advance within the writer's incarnation (replayed
+  /// or reordered): dropped before they could overwrite a newer one.
+  std::uint64_t backwards = 0;
 };
 
 /// What one agent needs from the network (Drake's LcmInterface pattern: the agent depends on
