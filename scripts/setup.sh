@@ -3,6 +3,7 @@
 # Idempotent: a machine that has everything is left alone (no apt-get at all).
 set -euo pipefail
 
+# clang-14 + libclang-rt-14-dev: libFuzzer (-fsanitize=fuzzer) for tests/fuzz/ (scripts/fuzz.sh).
 PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
@@ -11,6 +12,7 @@ PACKAGES=(
   libfastrtps-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
   libssl-dev
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

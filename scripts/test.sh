@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Sets up what is missing, builds with warnings as errors, and runs the whole test suite (ctest).
+# Sets up what is missing, builds with warnings as errors, and runs the whole test suite (ctest);
+# then builds the unit tests under AddressSanitizer + UndefinedBehaviorSanitizer (the debug
+# preset) and runs them (label unit). ROBOSYNC_SANITIZERS=0 skips that second stage.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -7,3 +9,15 @@ bash scripts/setup.sh
 cmake --preset ci
 cmake --build --preset ci -j "$(nproc)"
 ctest --preset ci -j "$(nproc)" "$@"
+
+if [[ ${ROBOSYNC_SANITIZERS:-1} != 0 ]]; then
+  # Only the unit-test executables (and what they link): the process tests would also work, but
+  # Fast DDS and Cyclone DDS themselves are not instrumented, and a 1 kHz loop under ASan would
+  # test the machine rather than the code. Measured cost: docs/hardening.md.
+  started=$(date +%s)
+  cmake --preset debug
+  cmake --build --preset debug -j "$(nproc)" --target plants_test plants_no_allocation_test control_test \
+    control_no_allocation_test transport_test agent_test agent_no_allocation_test swarm_loader_test
+  ctest --preset debug -L unit -j "$(nproc)"
+  echo "test.sh: ASan + UBSan unit tests passed in $(( $(date +%s) - started )) s"
+fi

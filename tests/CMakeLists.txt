@@ -18,3 +18,23 @@ if(NOT ROBOSYNC_CORE_ONLY)
   add_subdirectory(unit/cli)
   add_subdirectory(integration)
 endif()
+
+# libFuzzer targets (tests/fuzz/): a clang-built project of their own (libFuzzer needs clang),
+# built with the rest and run for a bounded time by scripts/fuzz.sh as one test (label fuzz).
+option(ROBOSYNC_FUZZ "Build the libFuzzer targets (needs clang++-14 and libclang-rt-14-dev)" ON)
+find_program(ROBOSYNC_CLANGXX NAMES clang++-14)
+if(ROBOSYNC_FUZZ AND ROBOSYNC_CLANGXX AND NOT ROBOSYNC_CORE_ONLY)
+  include(ExternalProject)
+  ExternalProject_Add(robosync_fuzzers
+    SOURCE_DIR ${PROJECT_SOURCE_DIR}/tests/fuzz
+    BINARY_DIR ${CMAKE_BINARY_DIR}/fuzz
+    CMAKE_ARGS -DCMAKE_CXX_COMPILER=${ROBOSYNC_CLANGXX} -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    CMAKE_GENERATOR ${CMAKE_GENERATOR}
+    INSTALL_COMMAND ""
+    BUILD_ALWAYS ON)  # its sources are the main tree's: let its own build decide what changed
+  add_test(NAME Fuzz.TheSwarmLoaderAndThePeerSampleValidatorSurviveABoundedRun
+    COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --build-dir ${CMAKE_BINARY_DIR}/fuzz --seconds 20)
+  set_tests_properties(Fuzz.TheSwarmLoaderAndThePeerSampleValidatorSurviveABoundedRun PROPERTIES LABELS fuzz TIMEOUT 300)
+elseif(ROBOSYNC_FUZZ AND NOT ROBOSYNC_CORE_ONLY)
+  message(STATUS "robosync: clang++-14 not found: no fuzz targets (scripts/setup.sh installs clang-14)")
+endif()

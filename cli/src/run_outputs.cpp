@@ -15,7 +15,9 @@ nlohmann::json agent_counters_json(const agent::AgentCounters& c) {
             {"dimension", c.dropped_dimension},
             {"wrong_id", c.dropped_wrong_id},
             {"future", c.dropped_future},
-            {"backwards", c.dropped_backwards}}},
+            {"backwards", c.dropped_backwards},
+            {"out_of_range", c.dropped_out_of_range},
+            {"stale", c.dropped_stale}}},
           {"samples_accepted", c.samples_accepted},
           {"stale_peer_steps", c.stale_peer_steps},
           {"peers_lost", c.peers_lost},
@@ -23,7 +25,31 @@ nlohmann::json agent_counters_json(const agent::AgentCounters& c) {
           {"peers_restarted", c.peers_restarted},
           {"desired_fallbacks", c.desired_fallbacks},
           {"desired_missing", c.desired_missing},
-          {"controller_faults", c.controller_faults}};
+          {"controller_faults", c.controller_faults},
+          {"hold_faults", c.hold_faults}};
+}
+
+nlohmann::json safe_stop_json(const agent::SafeStop& s, transport::TimeNs run_start) {
+  if (!s.tripped()) return {{"tripped", false}};
+  nlohmann::json j = {{"tripped", true},
+                      {"reason", agent::to_string(s.reason)},
+                      {"t", transport::to_seconds(s.time - run_start)},
+                      {"step", s.step}};
+  if (s.joint >= 0) {
+    j["joint"] = s.joint + 1;  // as the CSV columns count them: q1, q2, ...
+    j["value"] = s.value;
+    j["limit"] = s.limit;
+  }
+  return j;
+}
+
+std::string describe(const agent::SafeStop& s, transport::TimeNs run_start) {
+  std::string out = fmt::format("safe stop at t = {:.3f} s: {}", transport::to_seconds(s.time - run_start), agent::to_string(s.reason));
+  if (s.joint >= 0) {
+    out += fmt::format(" (joint {}: {} {:.6g} beyond {:.6g})", s.joint + 1,
+                       s.reason == agent::SafeStopReason::VelocityLimit ? "qd" : "q", s.value, s.limit);
+  }
+  return out;
 }
 
 namespace {
@@ -40,13 +66,13 @@ StateCsv::StateCsv(const std::filesystem::path& file, int joints, int task_dim)
   for (const char* col : kTaskColumns) {
     for (int j = 1; j <= task_dim; ++j) header += fmt::format(",{}{}", col, j);
   }
-  header += ",sync_error,tracking_error\n";
+  header += ",sync_error,tracking_error,seq\n";
   out_.print("{}", header);
 }
 
 void StateCsv::row(double t, const Vector& q, const Vector& qd, const Vector& qdd, const Vector& desired,
                    const Vector& reference, const Vector& tau, const Vector& position, double sync_error,
-                   double tracking_error) {
+                   double tracking_error, std::int64_t seq) {
   out_.print("{:.6f}", t);
   auto put = [&](const Vector& v) {
     for (Eigen::Index j = 0; j < v.size(); ++j) out_.print(",{:.17g}", v[j]);
@@ -70,7 +96,7 @@ void StateCsv::row(double t, const Vector& q, const Vector& qd, const Vector& qd
     put(desired);
     put(reference);
   }
-  out_.print(",{:.17g},{:.17g}\n", sync_error, tracking_error);
+  out_.print(",{:.17g},{:.17g},{}\n", sync_error, tracking_error, seq);
 }
 
 StateLog read_state_csv(const std::filesystem::path& file, int joints) {
@@ -83,7 +109,10 @@ StateLog read_state_csv(const std::filesystem::path& file, int joints) {
   // The x columns follow tau: present exactly when the header names x1.
   const bool task = line.find(",x1,") != std::string::npos;
   const std::size_t task_dim = task ? 2 : 0;
-  const std::size_t cols = 1 + 6 * n + 3 * task_dim + 2;
+  // Logs written before the seq column existed have none: read both.
+  const bool has_seq = line.size() >= 4 && line.compare(line.size() - 4, 4, ",seq") == 0;
+  const std::size_t cols = 1 + 6 * n + 3 * task_dim + 2 + (has_seq ? 1 : 0);
+  const std::size_t errors = 1 + 6 * n + 3 * task_dim;  // sync_error, then tracking_error
   StateLog log;
   std::vector<double> v;
   int line_no = 1;
@@ -104,8 +133,9 @@ StateLog read_state_csv(const std::filesystem::path& file, int joints) {
       log.x.push_back(Eigen::Map<const Vector>(v.data() + 1 + 6 * n, dim));
       log.xdes.push_back(Eigen::Map<const Vector>(v.data() + 1 + 6 * n + task_dim, dim));
     }
-    log.sync_error.push_back(v[cols - 2]);
-    log.tracking_error.push_back(v[cols - 1]);
+    log.sync_error.push_back(v[errors]);
+    log.tracking_error.push_back(v[errors + 1]);
+    if (has_seq) log.seq.push_back(static_cast<std::int64_t>(v[errors + 2]));
   }
   return log;
 }

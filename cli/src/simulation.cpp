@@ -59,8 +59,10 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     r.endpoint = net.connect(spec.id, peer_ids);
     r.plant = std::make_unique<plants::PlantSimulator>(make_plant(spec.plant), plants::JointState{spec.q0, spec.qd0},
                                                        swarm.integration_substeps);
+    agent::AgentOptions agent_options = swarm.agent;
+    agent_options.limits = spec.limits;
     r.agent = std::make_unique<agent::Agent>(clock, *r.endpoint, make_tracker(spec, swarm.coupling.space), gains,
-                                             swarm.agent, trajectory->clone(), 0);
+                                             agent_options, trajectory->clone(), 0);
     const int n = spec.dof();  // a task-space swarm may mix joint counts
     r.u = Vector::Zero(n);
     r.tau = Vector::Zero(n);
@@ -119,7 +121,7 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
           const auto& st = r.plant->state();
           const auto& rec = r.agent->last_step();
           r.log->row(t, st.q, st.qd, r.plant->acceleration(), rec.desired_q, rec.reference_q, r.tau, rec.position,
-                     metrics.last_sync(i), metrics.last_tracking(i));
+                     metrics.last_sync(i), metrics.last_tracking(i), k);
         }
         auto& es = series[static_cast<std::size_t>(i)];
         es.t.push_back(t);
@@ -155,6 +157,8 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     rr.sync = metrics.sync(i);
     rr.tracking = metrics.tracking(i);
     rr.counters = rt[static_cast<std::size_t>(i)].agent->counters();
+    rr.safe_stop = rt[static_cast<std::size_t>(i)].agent->safe_stop();
+    if (rr.safe_stop.tripped()) spdlog::error("sim: {}: {}", rr.id, describe(rr.safe_stop, 0));
     for (const int j : graph.peers_of(i)) {
       const auto st = net.stats(swarm.robots[static_cast<std::size_t>(j)].id, spec.id);
       rr.samples_sent += st.sent;
@@ -186,6 +190,7 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
 void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::filesystem::path& file) {
   using nlohmann::json;
   json robots = json::object();
+  json safe_stops = json::array();
   // JSON has no NaN: a diverged run reports null errors and says where it diverged.
   auto num = [&](double v) { return std::isfinite(v) && !result.diverged ? json(v) : json(nullptr); };
   for (const auto& r : result.robots) {
@@ -202,6 +207,13 @@ void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::f
         {"samples_sent_by_peers", r.samples_sent},
     };
     robots[r.id].update(agent_counters_json(c));
+    robots[r.id]["safe_stop"] = safe_stop_json(r.safe_stop, 0);
+    if (r.safe_stop.tripped()) {
+      json e = robots[r.id]["safe_stop"];
+      e.erase("tripped");
+      e["robot"] = r.id;
+      safe_stops.push_back(e);
+    }
   }
   const json summary = {
       {"swarm", swarm.name},
@@ -216,6 +228,10 @@ void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::f
       {"max_final_sync_error", num(result.max_final_sync_error)},
       {"max_final_tracking_error", num(result.max_final_tracking_error)},
       {"diverged", result.diverged},
+      // As in `launch`: finite errors and no agent stopped itself (docs/hardening.md).
+      {"converged", !result.diverged && safe_stops.empty() && std::isfinite(result.max_final_sync_error) &&
+                        std::isfinite(result.max_final_tracking_error)},
+      {"safe_stops", safe_stops},
       {"robots", robots},
   };
   json full = summary;

@@ -409,16 +409,74 @@ void read_robot_ros2(const Reader& r, const YAML::Node& n, const std::string& ke
   }
 }
 
+/// `limits: {q_min, q_max, qd_max}`: each a list (one per joint) or one number for all; `.inf`
+/// leaves a joint unlimited. The initial state must lie inside them (else the agent would stop
+/// at its first step).
+agent::JointLimits read_limits(const Reader& r, const YAML::Node& n, const std::string& key, const RobotSpec& robot,
+                               const std::string& initial_key, const YAML::Node& initial) {
+  r.only_keys(n, key, {"q_min", "q_max", "qd_max"});
+  const int dof = robot.dof();
+  // Infinite entries are allowed here (an unlimited joint); NaN is not.
+  auto limit = [&](const char* name) -> Vector {
+    const YAML::Node v = n[name];
+    if (!v.IsDefined()) return {};
+    const std::string k = key + "." + name;
+    auto one = [&](const YAML::Node& x, const std::string& kk) {
+      if (!x.IsScalar()) r.fail(x, kk, "expected a number (or .inf)");
+      double d = 0.0;
+      try {
+        d = x.as<double>();
+      } catch (const YAML::Exception&) {
+        r.fail(x, kk, "expected a number, got '" + x.Scalar() + "'");
+      }
+      if (std::isnan(d)) r.fail(x, kk, "expected a number, got NaN");
+      return d;
+    };
+    if (v.IsScalar()) return Vector::Constant(dof, one(v, k));
+    if (!v.IsSequence() || static_cast<int>(v.size()) != dof) {
+      r.fail(v, k, "expected " + std::to_string(dof) + " numbers (one per joint) or one number for all");
+    }
+    Vector out(dof);
+    for (int j = 0; j < dof; ++j) out[j] = one(v[static_cast<std::size_t>(j)], k + "[" + std::to_string(j) + "]");
+    return out;
+  };
+  agent::JointLimits lim{limit("q_min"), limit("q_max"), limit("qd_max")};
+  if (lim.q_min.size() == 0 && lim.q_max.size() == 0 && lim.qd_max.size() == 0) {
+    r.fail(n, key, "empty: give at least one of q_min, q_max, qd_max");
+  }
+  for (int j = 0; j < dof; ++j) {
+    const std::string joint = "[" + std::to_string(j) + "]";
+    if (lim.q_min.size() != 0 && lim.q_max.size() != 0 && !(lim.q_min[j] < lim.q_max[j])) {
+      r.fail(n["q_min"], key + ".q_min" + joint, "must be below q_max" + joint + " (" + fmt_double(lim.q_min[j]) +
+                                                   " >= " + fmt_double(lim.q_max[j]) + ")");
+    }
+    if (lim.qd_max.size() != 0 && !(lim.qd_max[j] > 0.0)) {
+      r.fail(n["qd_max"], key + ".qd_max" + joint, "must be > 0, got " + fmt_double(lim.qd_max[j]));
+    }
+    const double q = robot.q0[j];
+    if ((lim.q_min.size() != 0 && q < lim.q_min[j]) || (lim.q_max.size() != 0 && q > lim.q_max[j])) {
+      r.fail(initial["q"], initial_key + ".q" + joint,
+             fmt_double(q) + " is outside " + key + " [" + (lim.q_min.size() ? fmt_double(lim.q_min[j]) : "-inf") + ", " +
+                 (lim.q_max.size() ? fmt_double(lim.q_max[j]) : "inf") + "]: the agent would stop at once");
+    }
+    if (lim.qd_max.size() != 0 && std::abs(robot.qd0[j]) > lim.qd_max[j]) {
+      r.fail(initial["qd"].IsDefined() ? initial["qd"] : initial, initial_key + ".qd" + joint,
+             fmt_double(robot.qd0[j]) + " exceeds " + key + ".qd_max " + fmt_double(lim.qd_max[j]));
+    }
+  }
+  return lim;
+}
+
 void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node defaults = root["defaults"];
-  if (defaults.IsDefined()) r.only_keys(defaults, "defaults", {"plant", "controller", "initial"});
+  if (defaults.IsDefined()) r.only_keys(defaults, "defaults", {"plant", "controller", "initial", "limits"});
   const YAML::Node robots = r.required(root, "", "robots");
   if (!robots.IsSequence() || robots.size() == 0) r.fail(robots, "robots", "expected a non-empty list of robots");
   std::set<std::string> seen;
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const std::string key = "robots[" + std::to_string(i) + "]";
     const YAML::Node n = robots[i];
-    r.only_keys(n, key, {"id", "plant", "controller", "initial", "middleware", "transport", "ros2"});
+    r.only_keys(n, key, {"id", "plant", "controller", "initial", "limits", "middleware", "transport", "ros2"});
     RobotSpec robot;
     const YAML::Node idn = r.required(n, key, "id");
     robot.id = r.text(idn, key + ".id");
@@ -451,6 +509,10 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
     robot.q0 = r.vector(r.required(in, ik, "q"), ik + ".q", dof, true);
     robot.qd0 = in["qd"].IsDefined() ? r.vector(in["qd"], ik + ".qd", dof, true) : Vector::Zero(dof);
     r.check(cn, ck, [&] { (void)make_tracker(robot, s.coupling.space); });
+    if (n["limits"].IsDefined() || (defaults.IsDefined() && defaults["limits"].IsDefined())) {
+      const auto [ln, lk] = section("limits");
+      robot.limits = read_limits(r, ln, lk, robot, ik, in);
+    }
     if (n["ros2"].IsDefined()) read_robot_ros2(r, n["ros2"], key + ".ros2", robot);
     s.robots.push_back(std::move(robot));
   }
@@ -801,7 +863,7 @@ void read_agent(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   if (!n.IsDefined()) return;
   const std::string key = "agent";
   r.only_keys(n, key, {"peer_timeout", "future_tolerance", "rejoin_blend", "peer_prediction", "history_steps",
-                       "desired_timeout"});
+                       "desired_timeout", "sample_bounds"});
   auto& a = s.agent;
   a.peer_timeout_s = r.number_or(n, key, "peer_timeout", a.peer_timeout_s, 0.0, 3600.0, true);
   a.future_tolerance_s = r.number_or(n, key, "future_tolerance", a.future_tolerance_s, 0.0, 3600.0);
@@ -813,6 +875,15 @@ void read_agent(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
                                         : agent::PeerPrediction::Reference;
   }
   a.desired_timeout_s = r.number_or(n, key, "desired_timeout", a.desired_timeout_s, 0.0, 3600.0, true);
+  if (n["sample_bounds"].IsDefined()) {
+    const YAML::Node b = n["sample_bounds"];
+    const std::string bk = key + ".sample_bounds";
+    r.only_keys(b, bk, {"position", "velocity", "acceleration"});
+    auto& sb = a.sample_bounds;
+    sb.position = r.number_or(b, bk, "position", sb.position, 0.0, 1e300, true);
+    sb.velocity = r.number_or(b, bk, "velocity", sb.velocity, 0.0, 1e300, true);
+    sb.acceleration = r.number_or(b, bk, "acceleration", sb.acceleration, 0.0, 1e300, true);
+  }
   if (n["history_steps"].IsDefined()) a.history_steps = static_cast<int>(r.integer(n["history_steps"], key + ".history_steps", 1, 1 << 20));
 }
 

@@ -91,3 +91,24 @@ if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
   gtest_discover_tests(ros2_wire_fastdds_test DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
 endif()
+
+# Hostile and broken input against real agent processes (hardening_test.cpp) and the bounded
+# soak under churn (soak_test.cpp): DDS domains 180-189, one at a time with the other process tests.
+if(ROBOSYNC_WITH_FASTDDS)
+  foreach(t hardening soak)
+    add_executable(${t}_test ${t}_test.cpp)
+    target_link_libraries(${t}_test PRIVATE robosync::transport_dds nlohmann_json::nlohmann_json GTest::gtest
+                          GTest::gtest_main robosync_warnings)
+    target_include_directories(${t}_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+    target_compile_definitions(${t}_test PRIVATE
+      ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      ROBOSYNC_BIN="$<TARGET_FILE:robosync>"
+      ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>"
+      ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
+    add_dependencies(${t}_test robosync robosync-agent robosync-coordinator)
+  endforeach()
+  gtest_discover_tests(hardening_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
+  gtest_discover_tests(soak_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS soak RESOURCE_LOCK dds_processes TIMEOUT 300)
+endif()

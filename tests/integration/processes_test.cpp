@@ -276,8 +276,11 @@ TEST(Processes, AMalformedSampleFromAnotherParticipantIsDroppedAndCounted) {
   for (auto& a : swarm.agents) ASSERT_EQ(a->wait(30), 0) << a->output();
   EXPECT_EQ(swarm.coordinator->wait(30), 0);
   const auto arm1 = read_json(out / "arm1.json");
-  EXPECT_GE(arm1["dropped"]["nonfinite"].get<int>(), 1) << arm1.dump(2);
-  EXPECT_GE(arm1["dropped"]["dimension"].get<int>(), 1) << arm1.dump(2);
+  // Claiming the live arm2's id, its samples (NaN or of the wrong size) are a second writer's:
+  // refused before their content is even looked at. Each content check against a peer that
+  // owns its id: hardening_test.cpp.
+  EXPECT_GE(arm1["dropped"]["duplicate_id"].get<int>(), 1) << arm1.dump(2);
+  EXPECT_EQ(arm1["duplicate_ids"], nlohmann::json::array({"arm2"})) << arm1.dump(2);
   EXPECT_GE(arm1["dropped"]["unknown_robot"].get<int>(), 1) << arm1.dump(2);
   EXPECT_EQ(arm1["controller_faults"].get<int>(), 0);
   EXPECT_LT(max_q_difference(out / "arm1.csv", out / "arm2.csv", 2, 4.0, 5.1), 1e-3) << "the swarm was not upset";

@@ -1,5 +1,6 @@
 // robosync launch: the coordinator and one agent process per robot on this machine, supervised;
 // their per-robot outputs merged into the same files `robosync sim` writes.
+#include <fmt/format.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <sys/wait.h>
@@ -192,6 +193,25 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
     max_track = std::max(max_track, metrics.tracking(static_cast<int>(i)).final);
     series[i].id = id;
   }
+  // Which agents stopped themselves and why, and every refused peer sample by reason, swarm-wide.
+  json safe_stops = json::array();
+  json dropped = json::object();
+  bool all_completed = true;
+  for (const auto& [id, r] : robots.items()) {
+    const json stop = r.value("safe_stop", json::object());
+    if (stop.value("tripped", false)) {
+      json e = stop;
+      e.erase("tripped");
+      e["robot"] = id;
+      safe_stops.push_back(e);
+    }
+    const json d = r.value("dropped", json::object());
+    for (const auto& [reason, n] : d.items()) {
+      if (n.is_number_unsigned()) dropped[reason] = dropped.value(reason, std::uint64_t{0}) + n.get<std::uint64_t>();
+    }
+    all_completed = all_completed && r.value("completed", false);
+  }
+  const bool diverged = !std::isfinite(max_sync) || !std::isfinite(max_track);
   json summary = {{"swarm", spec.name},
                   {"source", spec.source.string()},
                   {"mode", "launch"},
@@ -204,7 +224,13 @@ json merge(const SwarmSpec& spec, const fs::path& out, const std::vector<Child>&
                   {"compared_instants", common},
                   {"max_final_sync_error", max_sync},
                   {"max_final_tracking_error", max_track},
-                  {"diverged", !std::isfinite(max_sync) || !std::isfinite(max_track)},
+                  {"diverged", diverged},
+                  // Every agent ran to the end under its controller with finite errors (no NaN
+                  // run, no safe stop, no agent that ended early): only then are the errors above
+                  // a convergence result at all.
+                  {"converged", !diverged && safe_stops.empty() && all_completed},
+                  {"safe_stops", safe_stops},
+                  {"dropped", dropped},
                   {"discovery", discovery_summary(spec, out, launch_start)},
                   {"robots", robots}};
   std::ofstream(out / "summary.json") << summary.dump(2) << '\n';
@@ -279,6 +305,14 @@ int run(const LaunchArgs& a) {
                  number(j, "final_sync_error"), number(j, "final_tracking_error"), spec.units(), j.value("overruns", 0),
                  j.contains("peer_age_us") ? number(j["peer_age_us"], "p99") : std::numeric_limits<double>::quiet_NaN());
   }
+  for (const auto& stop : s["safe_stops"]) {
+    spdlog::error("launch: {} made a safe stop at t = {:.3f} s: {}{}", stop["robot"].get<std::string>(),
+                  stop["t"].get<double>(), stop["reason"].get<std::string>(),
+                  stop.contains("joint") ? fmt::format(" (joint {}: {:.6g} beyond {:.6g})", stop["joint"].get<int>(),
+                                                       stop["value"].get<double>(), stop["limit"].get<double>())
+                                         : std::string());
+  }
+  if (!s["dropped"].empty()) spdlog::info("launch: peer samples dropped, by reason: {}", s["dropped"].dump());
   if (s["discovery"].contains("all_ready_s")) {
     spdlog::info("launch: discovery ({}): all agents ready {:.3f} s after launch", s["discovery"]["mode"].get<std::string>(),
                  s["discovery"]["all_ready_s"].get<double>());

@@ -152,7 +152,7 @@ TEST(TaskSpaceSwarm, AJointSpaceCsvReadsBackWithoutX) {
   {
     StateCsv csv(file, 2);
     const Eigen::Vector2d v(0.1, 0.2);
-    csv.row(0.0, v, v, v, v, v, v, v, 0.5, 0.25);
+    csv.row(0.0, v, v, v, v, v, v, v, 0.5, 0.25, 0);
   }
   const StateLog log = read_state_csv(file, 2);
   EXPECT_FALSE(log.task_space());

@@ -16,6 +16,7 @@ struct RobotResult {
   control::ErrorStats sync;
   control::ErrorStats tracking;
   agent::AgentCounters counters;
+  agent::SafeStop safe_stop;
   std::uint64_t samples_sent = 0;       ///< samples this robot's peers sent it (all links in)
   std::uint64_t samples_delivered = 0;  ///< of which arrived
   std::uint64_t samples_lost = 0;       ///< lost to link loss or an offline end

@@ -62,6 +62,9 @@ struct RobotSpec {
   ControllerSpec controller;
   Vector q0;
   Vector qd0;
+  /// `limits: {q_min, q_max, qd_max}` (robot or defaults): leaving them trips the agent's safe
+  /// stop. Empty vectors: no limit.
+  agent::JointLimits limits;
   /// DDS implementation of this robot's agent (fastdds | cyclonedds); empty: the swarm's
   /// `dds.middleware`.
   std::string middleware;

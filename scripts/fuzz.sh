@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Runs the libFuzzer targets of tests/fuzz/ for a bounded time each, on a scratch copy of the
+# seed corpus in tests/fuzz/corpus/<target>/ (the repository's corpus is left as it is), after
+# replaying every input in tests/fuzz/regressions/<target>/ (past findings).
+#
+#   scripts/fuzz.sh [--seconds N] [--target swarm_loader|peer_samples] [--build-dir DIR] [--keep DIR]
+#
+# --seconds   per target (default 30)
+# --build-dir where the fuzz project is built (default build/fuzz; configured with clang++-14
+#             and built here when it has no fuzzers yet; the ci preset builds it as well)
+# --keep      keep the grown corpus in DIR/<target>/ (e.g. to add interesting inputs to the seeds)
+#
+# Prints, per target, runs, exec/s, coverage and corpus size; exits non-zero on a finding, with
+# the reproducer's path: copy it into tests/fuzz/regressions/<target>/, fix the bug, and the
+# unit test replaying that folder (label unit) keeps it fixed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+
+seconds=30
+targets=(swarm_loader peer_samples)
+build=build/fuzz
+keep=""
+while (($#)); do
+  case $1 in
+    --seconds) seconds=$2; shift 2 ;;
+    --target) targets=("$2"); shift 2 ;;
+    --build-dir) build=$2; shift 2 ;;
+    --keep) keep=$2; shift 2 ;;
+    *) echo "fuzz.sh: unknown argument '$1' (see the header of $0)" >&2; exit 2 ;;
+  esac
+done
+
+if [[ ! -x $build/fuzz_swarm_loader || ! -x $build/fuzz_peer_samples ]]; then
+  command -v clang++-14 >/dev/null || { echo "fuzz.sh: clang++-14 missing (scripts/setup.sh installs clang-14)" >&2; exit 1; }
+  cmake -S tests/fuzz -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 >/dev/null
+  cmake --build "$build" -j 2
+fi
+
+declare -A max_len=([swarm_loader]=8192 [peer_samples]=2048)
+scratch=$(mktemp -d)
+trap 'rm -rf "$scratch"' EXIT
+status=0
+for t in "${targets[@]}"; do
+  bin=$build/fuzz_$t
+  [[ -x $bin ]] || { echo "fuzz.sh: no $bin" >&2; exit 1; }
+  artifacts=$build/artifacts/$t
+  mkdir -p "$artifacts" "$scratch/$t"
+  regressions=(tests/fuzz/regressions/$t/*)
+  if [[ -e ${regressions[0]} ]]; then
+    "$bin" "${regressions[@]}" >"$scratch/$t.replay.log" 2>&1 ||
+      { echo "fuzz: $t: a past finding in tests/fuzz/regressions/$t/ fails again:"; tail -30 "$scratch/$t.replay.log"; status=1; continue; }
+  fi
+  # -timeout: one input taking 10 s is a finding too (a hang); -rss_limit_mb: so is a blow-up.
+  if "$bin" "$scratch/$t" "tests/fuzz/corpus/$t" -max_total_time="$seconds" -max_len="${max_len[$t]}" -timeout=10 \
+      -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$artifacts/" >"$scratch/$t.log" 2>&1; then
+    runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$scratch/$t.log")
+    cov=$(grep -o 'cov: [0-9]*' "$scratch/$t.log" | tail -1 | cut -d' ' -f2)
+    files=$(find "$scratch/$t" -type f | wc -l)
+    echo "fuzz: $t: ${runs:-?} runs in ${seconds} s ($(( ${runs:-0} / seconds )) exec/s), coverage ${cov:-?} edges, corpus +$files inputs, no finding"
+  else
+    echo "fuzz: $t: FINDING (reproducer in $artifacts/):"
+    grep -E 'ERROR|fuzz property broken|SUMMARY|Test unit written|deadly|uncaught|terminate' "$scratch/$t.log" | head -20
+    tail -40 "$scratch/$t.log"
+    status=1
+  fi
+  if [[ -n $keep ]]; then mkdir -p "$keep/$t" && cp -n "$scratch/$t"/* "$keep/$t/" 2>/dev/null || true; fi
+done
+exit $status

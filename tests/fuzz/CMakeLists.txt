@@ -1,0 +1,47 @@
+# libFuzzer targets, a project of its own: it must be compiled by clang (-fsanitize=fuzzer),
+# while the main build uses the system compiler. The top-level build runs it as an external
+# project when clang++-14 is installed (scripts/setup.sh installs it); scripts/fuzz.sh runs the
+# targets on the corpus in tests/fuzz/corpus/ for a bounded time.
+cmake_minimum_required(VERSION 3.25)
+project(robosync_fuzz LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "tests/fuzz needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++-14")
+endif()
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+
+set(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../..)
+# Everything the swarm loader and the agent's sample path run, instrumented for coverage and
+# with ASan + UBSan, so a memory error or UB in them is a crash the fuzzer reports. Warnings are
+# the gcc build's job (-Werror there); clang's own set would only add noise here.
+add_library(robosync_fuzz_core STATIC
+  ${ROOT}/plants/src/rigid_body_model.cpp ${ROOT}/plants/src/planar_arm.cpp ${ROOT}/plants/src/simulator.cpp
+  ${ROOT}/control/src/trajectory.cpp ${ROOT}/control/src/coupling.cpp ${ROOT}/control/src/pd_plus.cpp
+  ${ROOT}/control/src/metrics.cpp ${ROOT}/control/src/optimal_torque.cpp ${ROOT}/control/src/tracker.cpp
+  ${ROOT}/control/src/sliding_mode.cpp ${ROOT}/control/src/waypoint_trajectory.cpp
+  ${ROOT}/transport/src/messages.cpp ${ROOT}/transport/src/sim_transport.cpp ${ROOT}/transport/src/dds.cpp
+  ${ROOT}/transport/src/ros2_names.cpp ${ROOT}/transport/src/ros2_type_hash.cpp
+  ${ROOT}/agent/src/agent.cpp ${ROOT}/agent/src/sample_check.cpp
+  ${ROOT}/cli/src/swarm_loader.cpp ${ROOT}/cli/src/swarm_builder.cpp)
+foreach(m plants control transport agent cli)
+  target_include_directories(robosync_fuzz_core PUBLIC ${ROOT}/${m}/include)
+endforeach()
+set(SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+target_compile_options(robosync_fuzz_core PUBLIC ${SANITIZE} -fsanitize=fuzzer-no-link)
+target_link_options(robosync_fuzz_core PUBLIC ${SANITIZE})
+target_link_libraries(robosync_fuzz_core PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt OpenSSL::Crypto)
+
+foreach(target swarm_loader peer_samples)
+  add_executable(fuzz_${target} fuzz_${target}.cpp)
+  target_link_libraries(fuzz_${target} PRIVATE robosync_fuzz_core)
+  target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+endforeach()

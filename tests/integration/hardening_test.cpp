@@ -1,0 +1,213 @@
+// Hostile and broken input against real agent processes on Fast DDS: a peer sending every kind
+// of bad sample, a second writer claiming a running robot's id, a robot leaving its limits.
+// Every test uses its own DDS domain (180-189), is bounded in time and kills what it started.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "process_util.hpp"
+#include "robosync/transport/dds.hpp"
+#include "robosync/transport/fastdds.hpp"
+
+namespace robosync::testing {
+namespace {
+
+const fs::path kSource = ROBOSYNC_SOURCE_DIR;
+/// The process tests' 500 Hz (kTestPeriod): the demo's PD+ gains need it (at 200 Hz the
+/// sampled loop itself is unstable; the agents then stop themselves, state_not_finite).
+constexpr double kPeriod = kTestPeriod;
+
+fs::path swarm_file(const fs::path& dir, const std::string& name, int domain, double duration) {
+  return test_swarm(dir, name, domain, duration);
+}
+
+transport::DdsConfig intruder_config(int domain, const std::string& swarm) {
+  transport::DdsConfig cfg;
+  cfg.domain_id = domain;
+  cfg.partition = unique_name(swarm);
+  cfg.lease_s = 0.2;                       // as the swarm's: a longer offered lease would not match
+  cfg.state_deadline_s = 5 * kPeriod;      // likewise its deadline
+  return cfg;
+}
+
+/// Plays robot arm3 of a swarm whose arm1 and arm2 are real agents: reports itself ready,
+/// publishes the coordinator's q_d as its state (a perfect tracker: the coupling is undisturbed;
+/// echoing a real agent's state back to it would couple it to itself) and, while `hostile`, sends
+/// one bad sample of each kind in turn, pausing after each so that the agents' next steps see it
+/// (they read the newest sample only: one superseded within a period is never a candidate).
+class HostilePeer {
+ public:
+  HostilePeer(int domain, const std::string& swarm)
+      : ep_(transport::make_fastdds_agent(intruder_config(domain, swarm), "arm3", {"arm1", "arm2"})),
+        thread_([this] { run(); }) {}
+  ~HostilePeer() {
+    stop_ = true;
+    thread_.join();
+  }
+  std::atomic<bool> hostile{false};
+  std::atomic<int> bad_sent{0};
+
+ private:
+  void run() {
+    transport::StateMessage m;
+    transport::DesiredMessage desired;
+    m.robot_id = "arm3";
+    m.incarnation = 0xbad;
+    transport::AgentStatus status;
+    status.robot_id = "arm3";
+    status.incarnation = m.incarnation;
+    m.q = m.qd = m.qdd = Eigen::VectorXd::Zero(2);
+    int kind = 0;
+    while (!stop_) {
+      const auto now = monotonic_ns();
+      if (ep_->latest_desired(desired) && desired.q.size() == 2) {
+        m.q = desired.q;
+        m.qd = desired.qd;
+        m.qdd = desired.qdd;
+      }
+      transport::RunCommand cmd;
+      const bool started = ep_->latest_command(cmd);
+      status.time = now;
+      status.phase = started ? transport::AgentPhase::Running : transport::AgentPhase::Ready;
+      status.run_id = started ? cmd.run_id : 0;
+      ep_->publish_status(status);
+      m.sequence += 1;
+      m.source_time = now;
+      if (!hostile) {
+        ep_->publish_state(m);
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        continue;
+      }
+      transport::StateMessage bad = m;
+      switch (kind++ % 6) {
+        case 0: bad.q[1] = std::numeric_limits<double>::quiet_NaN(); break;
+        case 1: bad.qd[0] = 1e300; break;                           // finite, absurd
+        case 2: bad.q = Eigen::VectorXd::Zero(3); break;             // wrong dimension
+        case 3: bad.source_time = now - 1'000'000'000; break;        // a second old on arrival
+        case 4: bad.source_time = now + 1'000'000'000; break;        // a second in the future
+        case 5: bad.sequence = m.sequence - 20; break;               // replayed
+      }
+      ep_->publish_state(bad);
+      ++bad_sent;
+      std::this_thread::sleep_for(std::chrono::milliseconds(25));  // several agent periods
+      m.sequence += 1;
+      m.source_time = monotonic_ns();
+      ep_->publish_state(m);  // a good one again, so the peer stays in the coupling
+      std::this_thread::sleep_for(std::chrono::milliseconds(15));
+    }
+  }
+
+  std::unique_ptr<transport::AgentEndpoint> ep_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+TEST(Hardening, EveryKindOfBadPeerSampleIsDroppedAndCountedByReasonAndNeverUsed) {
+  const auto out = fresh_dir("hostile");
+  const int domain = 180;
+  const auto file = swarm_file(out, "hostile", domain, 6.0);
+  HostilePeer arm3(domain, "hostile");
+  std::vector<std::unique_ptr<Process>> agents;
+  for (const char* r : {"arm1", "arm2"}) {
+    agents.push_back(std::make_unique<Process>(
+        ROBOSYNC_AGENT_BIN, std::vector<std::string>{"--swarm", file.string(), "--robot", r, "--out", out.string()},
+        out / (std::string(r) + ".log")));
+  }
+  Process coordinator(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string()}, out / "coordinator.log");
+  ASSERT_TRUE(coordinator.wait_for_output("starts in", 40)) << coordinator.output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+
+  arm3.hostile = true;
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  arm3.hostile = false;
+
+  for (auto& a : agents) ASSERT_EQ(a->wait(30), 0) << a->output();
+  EXPECT_EQ(coordinator.wait(30), 0) << coordinator.output();
+  ASSERT_GE(arm3.bad_sent.load(), 30);
+  for (const char* id : {"arm1", "arm2"}) {
+    const auto r = read_json(out / (std::string(id) + ".json"));
+    const auto& d = r["dropped"];
+    for (const char* reason : {"nonfinite", "out_of_range", "dimension", "stale", "future", "backwards"}) {
+      EXPECT_GE(d[reason].get<int>(), 1) << id << " " << reason << ": " << d.dump();
+    }
+    EXPECT_EQ(d["duplicate_id"].get<int>(), 0) << id;
+    EXPECT_FALSE(r["safe_stop"]["tripped"].get<bool>()) << id << ": a peer's garbage stopped the agent";
+    EXPECT_EQ(r["controller_faults"].get<int>(), 0) << id;
+    EXPECT_TRUE(r["completed"].get<bool>()) << id;
+  }
+  // Never used: the arms stayed together through the attack (a NaN or 1e300 in the coupling
+  // would have thrown them apart or stopped them).
+  EXPECT_LT(max_q_difference(out / "arm1.csv", out / "arm2.csv", 2, 2.5, 6.1), 1e-2);
+}
+
+TEST(Hardening, ASecondWriterClaimingARunningRobotsIdIsReportedAndNotAveraged) {
+  const auto out = fresh_dir("duplicate-id");
+  const int domain = 181;
+  const auto file = swarm_file(out, "duplicate-id", domain, 6.0);
+  Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", (out / "run").string(), "--no-plots"}, out / "launch.log");
+  ASSERT_TRUE(launch.wait_for_output("starts in", 40)) << launch.output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+
+  // A twin (or an impostor) of arm2, far from where the real one is.
+  auto twin = transport::make_fastdds_agent(intruder_config(domain, "duplicate-id"), "arm2", {});
+  transport::StateMessage m;
+  m.robot_id = "arm2";
+  m.incarnation = 0xd0b1e;
+  m.q = Eigen::VectorXd::Constant(2, 2.0);
+  m.qd = m.qdd = Eigen::VectorXd::Zero(2);
+  const auto from = monotonic_ns();
+  while (monotonic_ns() - from < 2'000'000'000) {
+    m.sequence += 1;
+    m.source_time = monotonic_ns();
+    twin->publish_state(m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+
+  ASSERT_EQ(launch.wait(60), 0) << launch.output();
+  const auto s = read_json(out / "run" / "summary.json");
+  EXPECT_GT(s["dropped"]["duplicate_id"].get<int>(), 100) << s["dropped"].dump();
+  for (const char* id : {"arm1", "arm3"}) {
+    const auto& r = s["robots"][id];
+    EXPECT_EQ(r["duplicate_ids"], nlohmann::json::array({"arm2"})) << id;
+    EXPECT_GT(r["dropped"]["duplicate_id"].get<int>(), 100) << id;
+    // Not averaged: the twin's q = 2 never entered the coupling (its sample in place of arm2's
+    // would make this agent's sync error, which it computes from the peer samples it uses, ~2).
+    EXPECT_LT(max_value(out / "run" / (std::string(id) + ".csv"), "sync_error", 1.5, 10.0), 0.05) << id;
+  }
+  EXPECT_TRUE(s["converged"].get<bool>());
+  EXPECT_NE(slurp(out / "run" / "arm1.log").find("two writers claim robot id 'arm2'"), std::string::npos);
+}
+
+TEST(Hardening, ARobotLeavingItsLimitsStopsItselfAndLaunchSaysWhichAndWhy) {
+  const auto out = fresh_dir("safe-stop");
+  auto file = swarm_file(out, "safe-stop", 182, 4.0);
+  // arm2 may not pass q1 = 0.35 rad; the demo trajectory takes every arm beyond it.
+  std::string text = slurp(file);
+  const auto at = text.find("  - id: arm2\n") + 13;
+  text.insert(at, "    limits: {q_max: [0.35, .inf]}\n");
+  std::ofstream(file) << text;
+  Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", (out / "run").string(), "--no-plots"}, out / "launch.log");
+
+  ASSERT_EQ(launch.wait(60), 0) << "a safe stop is not a crash:\n" << launch.output();
+
+  const auto s = read_json(out / "run" / "summary.json");
+  EXPECT_FALSE(s["converged"].get<bool>());
+  ASSERT_EQ(s["safe_stops"].size(), 1U) << s["safe_stops"].dump();
+  const auto& stop = s["safe_stops"][0];
+  EXPECT_EQ(stop["robot"], "arm2");
+  EXPECT_EQ(stop["reason"], "joint_limit");
+  EXPECT_EQ(stop["joint"], 1);
+  EXPECT_GT(stop["value"].get<double>(), 0.35);
+  EXPECT_TRUE(s["robots"]["arm2"]["completed"].get<bool>()) << "it held until the run ended";
+  EXPECT_NE(launch.output().find("arm2 made a safe stop"), std::string::npos) << launch.output();
+  EXPECT_NE(slurp(out / "run" / "arm2.log").find("holding the arm at rest"), std::string::npos);
+  // Held at rest: arm2's velocity is back near zero by the end.
+  EXPECT_LT(std::abs(last_value(out / "run" / "arm2.csv", "dq1")), 1e-2);
+}
+
+}  // namespace
+}  // namespace robosync::testing
