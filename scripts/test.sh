@@ -13,11 +13,14 @@ ctest --preset ci -j "$(nproc)" "$@"
 if [[ ${ROBOSYNC_SANITIZERS:-1} != 0 ]]; then
   # Only the unit-test executables (and what they link): the process tests would also work, but
   # Fast DDS and Cyclone DDS themselves are not instrumented, and a 1 kHz loop under ASan would
-  # test the machine rather than the code. Measured cost: docs/hardening.md.
+  # test the machine rather than the code. The *_no_allocation_test executables are left out:
+  # they interpose malloc themselves, which ASan must own (they run in the ci build above).
+  # Measured cost: docs/hardening.md.
   started=$(date +%s)
   cmake --preset debug
-  cmake --build --preset debug -j "$(nproc)" --target plants_test plants_no_allocation_test control_test \
-    control_no_allocation_test transport_test agent_test agent_no_allocation_test swarm_loader_test
+  cmake --build --preset debug -j "$(nproc)" --target plants_test control_test transport_test agent_test \
+    swarm_loader_test
   ctest --preset debug -L unit -j "$(nproc)"
+
   echo "test.sh: ASan + UBSan unit tests passed in $(( $(date +%s) - started )) s"
 fi

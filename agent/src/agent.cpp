@@ -297,7 +297,8 @@ void Agent::update_desired(TimeNs now) noexcept {
       has_desired_ = true;
     }
   }
-  const double age = transport::to_seconds(now - desired_msg_.source_time);
+  // In floating point: a forged stamp near INT64_MIN/MAX must not overflow the difference.
+  const double age = (static_cast<double>(now) - static_cast<double>(desired_msg_.source_time)) * 1e-9;
   if (has_desired_ && age <= options_.desired_timeout_s && age >= -options_.future_tolerance_s) {
     // The sample was meant for its source time: carry it to now along its own derivatives
     // (q_d is exogenous, so unlike a peer's state this closes no loop).

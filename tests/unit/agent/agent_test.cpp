@@ -223,6 +223,21 @@ TEST_F(AgentTest, AStaleDesiredStreamFallsBackToTheLocalTrajectory) {
   EXPECT_EQ(sut_->counters().desired_fallbacks, 1U);
 }
 
+TEST_F(AgentTest, ADesiredSampleStampedAtTheEdgeOfTimeIsTooOldNotAnOverflow) {
+  make();
+  transport::DesiredMessage d;
+  d.sequence = 1;
+  d.source_time = std::numeric_limits<TimeNs>::min();  // now − stamp would overflow int64 (UBSan)
+  d.q = d.qd = d.qdd = Vector::Constant(2, 0.5);
+  net_->coordinator().publish_desired(d);
+
+  step_at(kMs);
+
+  EXPECT_EQ(sut_->counters().desired_missing, 1U);  // too old to carry to now: held at rest
+  EXPECT_EQ(sut_->last_step().desired_qd, Vector::Zero(2));
+  EXPECT_TRUE(u_.allFinite());
+}
+
 TEST_F(AgentTest, WithoutAnyDesiredSampleOrTrajectoryTheArmHoldsWhereItIs) {
   make();
 
