@@ -15,11 +15,12 @@ if [[ ${ROBOSYNC_SANITIZERS:-1} != 0 ]]; then
   # Fast DDS and Cyclone DDS themselves are not instrumented, and a 1 kHz loop under ASan would
   # test the machine rather than the code. The *_no_allocation_test executables are left out:
   # they interpose malloc themselves, which ASan must own (they run in the ci build above).
-  # Measured cost: docs/hardening.md.
+  # The swarm loader is left out too, to keep the stage's cost modest (it pulls in the whole
+  # cli library): it runs under ASan + UBSan in its fuzz target instead. Measured cost:
+  # docs/hardening.md.
   started=$(date +%s)
   cmake --preset debug
-  cmake --build --preset debug -j "$(nproc)" --target plants_test control_test transport_test agent_test \
-    swarm_loader_test
+  cmake --build --preset debug -j "$(nproc)" --target plants_test control_test transport_test agent_test
   ctest --preset debug -L unit -j "$(nproc)"
 
   echo "test.sh: ASan + UBSan unit tests passed in $(( $(date +%s) - started )) s"
