@@ -328,7 +328,11 @@ void Agent::trip(SafeStopReason reason, TimeNs now, int joint, double value, dou
   if (safe_stop_.tripped()) return;
   safe_stop_ = SafeStop{reason, now, counters_.steps, joint, value, limit};
   // Rest where the arm is now (in the coupling space); a non-finite position has no "where".
-  hold_reference_.q = own_y_.allFinite() ? own_y_ : Vector::Zero(dim_);
+  if (own_y_.allFinite()) {
+    hold_reference_.q = own_y_;
+  } else {
+    hold_reference_.q.setZero();
+  }
   hold_reference_.qd.setZero();
   hold_reference_.qdd_base.setZero();
   hold_reference_.own_accel_gain.setZero();

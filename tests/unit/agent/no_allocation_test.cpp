@@ -81,6 +81,33 @@ TEST(AgentStep, AllocatesNothingOnceWarmedUp) {
   EXPECT_GT(agents[0]->counters().samples_accepted, 2000U);  // the loop really exchanged samples
 }
 
+TEST(AgentStep, TrippingTheSafeStopAndHoldingAllocatesNothing) {
+  transport::SimNetwork net(1, 0.1);
+  transport::ManualClock clock;
+  const std::vector<std::string> ids{"a", "b"};
+  std::vector<std::unique_ptr<transport::Transport>> eps;
+  std::vector<std::unique_ptr<Agent>> agents;
+  std::vector<std::unique_ptr<plants::PlantSimulator>> plants_;
+  // q_d = 0.3 sin(π t) passes −0.2 at t ≈ 1.23 s: inside the counted periods (0.5 to 3 s).
+  control::SinusoidTrajectory traj(Vector::Zero(2), Vector::Constant(2, 0.3), Vector::Constant(2, 0.5), Vector::Zero(2));
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    eps.push_back(net.connect(ids[i], {ids[1 - i]}));
+    AgentOptions opt;
+    if (i == 0) opt.limits.q_min = Vector::Constant(2, -0.2);
+    auto ctl = std::make_unique<control::PdPlusController>(std::make_unique<plants::PlanarArm>(arm()),
+                                                           Vector::Constant(2, 100.0), Vector::Constant(2, 20.0));
+    agents.push_back(std::make_unique<Agent>(clock, *eps.back(), std::move(ctl), std::vector<Vector>(1, Vector::Ones(2)),
+                                             opt, traj.clone(), 0));
+    plants_.push_back(std::make_unique<plants::PlantSimulator>(std::make_unique<plants::PlanarArm>(arm()),
+                                                               plants::JointState{Vector::Zero(2), Vector::Zero(2)}, 2));
+  }
+  std::vector<Vector> u(agents.size(), Vector::Zero(2));
+  EXPECT_EQ(allocations_after_warm_up(net, clock, traj, agents, plants_, u), 0);
+  ASSERT_TRUE(agents[0]->safe_stop().tripped());
+  EXPECT_GT(agents[0]->safe_stop().time, 500'000'000);  // within the counted periods
+  EXPECT_EQ(agents[0]->safe_stop().reason, SafeStopReason::JointLimit);
+}
+
 TEST(AgentStep, ATaskSpaceMixedSwarmAllocatesNothingOnceWarmedUp) {
   // Two SCARA arms and a redundant arm coupled on their end-effectors: peers' q of another size,
   // x validation, the task-space reference and the optimal torque controller.
