@@ -1,6 +1,7 @@
 // Merging a distributed run's per-process files into the summary `robosync sim` writes.
 #include "robosync/cli/run_summary.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -119,6 +120,25 @@ json write_run_summary(const SwarmSpec& spec, const fs::path& dir, const RunSumm
     max_track = std::isnan(ft_i) || ft_i > max_track ? ft_i : max_track;
     series[i].id = id;
   }
+  // Which agents stopped themselves and why, and every refused peer sample by reason, swarm-wide.
+  json safe_stops = json::array();
+  json dropped = json::object();
+  bool all_completed = true;
+  for (const auto& [id, r] : robots.items()) {
+    const json stop = r.value("safe_stop", json::object());
+    if (stop.value("tripped", false)) {
+      json e = stop;
+      e.erase("tripped");
+      e["robot"] = id;
+      safe_stops.push_back(e);
+    }
+    const json d = r.value("dropped", json::object());
+    for (const auto& [reason, n] : d.items()) {
+      if (n.is_number_unsigned()) dropped[reason] = dropped.value(reason, std::uint64_t{0}) + n.get<std::uint64_t>();
+    }
+    all_completed = all_completed && r.value("completed", false);
+  }
+  const bool diverged = !std::isfinite(max_sync) || !std::isfinite(max_track);
   json summary = {{"swarm", spec.name},
                   {"source", spec.source.string()},
                   {"mode", options.mode},
@@ -132,7 +152,13 @@ json write_run_summary(const SwarmSpec& spec, const fs::path& dir, const RunSumm
                   {"compared_instants", common},
                   {"max_final_sync_error", max_sync},
                   {"max_final_tracking_error", max_track},
-                  {"diverged", !std::isfinite(max_sync) || !std::isfinite(max_track)},
+                  {"diverged", diverged},
+                  // Every agent ran to the end under its controller with finite errors (no NaN
+                  // run, no safe stop, no agent that ended early): only then are the errors above
+                  // a convergence result at all.
+                  {"converged", !diverged && safe_stops.empty() && all_completed},
+                  {"safe_stops", safe_stops},
+                  {"dropped", dropped},
                   {"discovery", discovery_summary(spec, dir, options.started_at)},
                   {"robots", robots}};
   std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
@@ -147,6 +173,14 @@ void log_run_summary(const SwarmSpec& spec, const json& s, const std::string& wh
                  number(j, "final_sync_error"), number(j, "final_tracking_error"), spec.units(), j.value("overruns", 0),
                  j.contains("peer_age_us") ? number(j["peer_age_us"], "p99") : std::numeric_limits<double>::quiet_NaN());
   }
+  for (const auto& stop : s["safe_stops"]) {
+    spdlog::error("{}: {} made a safe stop at t = {:.3f} s: {}{}", who, stop["robot"].get<std::string>(),
+                  stop["t"].get<double>(), stop["reason"].get<std::string>(),
+                  stop.contains("joint") ? fmt::format(" (joint {}: {:.6g} beyond {:.6g})", stop["joint"].get<int>(),
+                                                       stop["value"].get<double>(), stop["limit"].get<double>())
+                                         : std::string());
+  }
+  if (!s["dropped"].empty()) spdlog::info("{}: peer samples dropped, by reason: {}", who, s["dropped"].dump());
   if (s["discovery"].contains("all_ready_s")) {
     spdlog::info("{}: discovery ({}): all agents ready {:.3f} s after {}", who, s["discovery"]["mode"].get<std::string>(),
                  s["discovery"]["all_ready_s"].get<double>(), who == "launch" ? "launch" : "the coordinator started");

@@ -1,5 +1,6 @@
 // robosync launch: the coordinator and one agent process per robot on this machine, supervised;
 // their per-robot outputs merged into the same files `robosync sim` writes.
+#include <fmt/format.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <sys/wait.h>

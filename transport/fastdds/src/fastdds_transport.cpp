@@ -149,7 +149,8 @@ class CommandListener final : public LatestListener<wire::RunCommand, RunCommand
 /// knows the only robot its partition's writers may speak for.
 class StateListener final : public dds::DataReaderListener {
  public:
-  StateListener(std::string own_id, const std::vector<std::string>& peers) : slots(std::move(own_id), peers) {}
+  StateListener(std::string own_id, const std::vector<std::string>& peers, double lease_s)
+      : slots(std::move(own_id), peers, lease_s) {}
 
   void on_data_available(dds::DataReader* reader) override { take(reader, nullptr); }
 
@@ -233,7 +234,7 @@ class StateListener final : public dds::DataReaderListener {
 class FastDdsAgent final : public AgentEndpoint {
  public:
   FastDdsAgent(const DdsConfig& c, std::string id, std::vector<std::string> peers)
-      : id_(std::move(id)), peers_(std::move(peers)), state_listener_(id_, peers_), dds_(c, "robosync-agent-" + id_) {
+      : id_(std::move(id)), peers_(std::move(peers)), state_listener_(id_, peers_, c.lease_s), dds_(c, "robosync-agent-" + id_) {
     dds::Topic* state = dds_.topic<wire::JointStatePubSubType>(kStateTopic);
     dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesiredTopic);
     dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommandTopic);
