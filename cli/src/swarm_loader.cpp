@@ -80,6 +80,9 @@ class Reader {
   void only_keys(const YAML::Node& map, const std::string& key, const std::vector<std::string>& allowed) const {
     expect_map(map, key);
     for (const auto& kv : map) {
+      // A list or mapping as a key (`{length: 0.5, [0.1, 0.2]}`) has no name: as<std::string>
+      // would throw yaml-cpp's own exception, with no file or key (found by fuzz_swarm_loader).
+      if (!kv.first.IsScalar()) fail(kv.first, key, "a key must be a plain name, not a list or mapping");
       const auto name = kv.first.as<std::string>();
       if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
         fail(kv.first, child(key, name), "unknown key (allowed here: " + join(allowed) + ")");
@@ -930,7 +933,12 @@ SwarmSpec load_swarm_text(const std::string& text, const std::string& source_nam
   } catch (const YAML::ParserException& e) {
     throw SwarmFileError(source_name, e.mark.line + 1, e.mark.column + 1, "", "not valid YAML: " + e.msg);
   }
-  return parse(root, source_name);
+  try {
+    return parse(root, source_name);
+  } catch (const YAML::Exception& e) {
+    // Any structure the readers did not foresee still gets a file, line and column.
+    throw SwarmFileError(source_name, e.mark.line + 1, e.mark.column + 1, "", "unexpected YAML structure: " + e.msg);
+  }
 }
 
 std::string trajectory_to_yaml(const TrajectorySpec& t) {

@@ -85,6 +85,9 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadCase{"NotYaml", "  gain: 1.0", "  gain: [1.0", 20, "", "not valid YAML"},
         BadCase{"MisspeltKey", "  gain: 1.0", "  gian: 1.0", 19, "coupling.gian", "unknown key"},
+        // Found by fuzz_swarm_loader (tests/fuzz/regressions/swarm_loader/key-is-a-list.yaml).
+        BadCase{"AListAsAKey", "{length: 0.5, mass: 2.0}", "{length: 0.5, [0.1, 0.2]}", 9, "defaults.plant.links[0]",
+                "a key must be a plain name"},
         BadCase{"MissingKey", "duration: 1.0\n", "", 1, "duration", "missing required key"},
         BadCase{"NotANumber", "duration: 1.0", "duration: soon", 3, "duration", "expected a number, got 'soon'"},
         BadCase{"NegativeDuration", "duration: 1.0", "duration: -1", 3, "duration", "out of range"},
