@@ -29,7 +29,8 @@ add_library(robosync_fuzz_core STATIC
   ${ROOT}/control/src/metrics.cpp ${ROOT}/control/src/optimal_torque.cpp ${ROOT}/control/src/tracker.cpp
   ${ROOT}/control/src/sliding_mode.cpp ${ROOT}/control/src/waypoint_trajectory.cpp
   ${ROOT}/transport/src/messages.cpp ${ROOT}/transport/src/sim_transport.cpp ${ROOT}/transport/src/dds.cpp
-  ${ROOT}/transport/src/ros2_names.cpp ${ROOT}/transport/src/ros2_type_hash.cpp
+  ${ROOT}/transport/src/ros2_names.cpp ${ROOT}/transport/src/ros2_type_hash.cpp ${ROOT}/transport/src/link_model.cpp
+  ${ROOT}/transport/src/impaired_transport.cpp
   ${ROOT}/agent/src/agent.cpp ${ROOT}/agent/src/sample_check.cpp
   ${ROOT}/cli/src/swarm_loader.cpp ${ROOT}/cli/src/swarm_builder.cpp)
 foreach(m plants control transport agent cli)
