@@ -202,11 +202,19 @@ TEST(Ros2TrajectoryOnCyclone, TheCycloneReaderDecodesAPlainFastDdsJointTrajector
       name, "trajectory_msgs::msg::dds_::JointTrajectory_");
   dds::DataWriter* writer = dp.writer(topic);
   ASSERT_NE(writer, nullptr);
+  // Both sides must have matched: the reader can see the writer before the writer sees the
+  // reader, and a volatile writer gives a reader it has not matched yet nothing of what it wrote.
+  auto writer_matched = [&] {
+    dds::PublicationMatchedStatus st;
+    writer->get_publication_matched_status(st);
+    return st.current_count;
+  };
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(15);
-  while (sut->matched() == 0 && std::chrono::steady_clock::now() < give_up) {
+  while ((sut->matched() == 0 || writer_matched() == 0) && std::chrono::steady_clock::now() < give_up) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_EQ(sut->matched(), 1);
+  ASSERT_EQ(writer_matched(), 1);
 
   trajectory_msgs::msg::dds_::JointTrajectory_ m;
   m.header().stamp().sec(-2);
