@@ -89,8 +89,12 @@ json run_point(const ScaleOptions& o, int n, int rate, int index) {
   row["discovery_ms"] = num(static_cast<int>(heard.size()) == n ? maxv(heard) : NAN);
   row["peer_age_us"] = {{"p50", num(median(age_p50))}, {"p99", num(median(age_p99))}, {"p99_max", num(maxv(age_p99))}};
   row["cpu_pct_per_agent"] = {{"median", num(median(cpu_pct))}, {"max", num(maxv(cpu_pct))}};
-  row["max_final_sync_error"] = s.value("max_final_sync_error", NAN);
-  row["max_final_tracking_error"] = s.value("max_final_tracking_error", NAN);
+  // A diverged swarm has NaN errors, written as null: json::value() with a number default throws
+  // on null (it stopped `robosync scale` at the first swarm too large for the machine).
+  row["max_final_sync_error"] = num(get(s, "max_final_sync_error"));
+  row["max_final_tracking_error"] = num(get(s, "max_final_tracking_error"));
+  row["converged"] = s.value("converged", false);
+  row["safe_stops"] = s.contains("safe_stops") ? s["safe_stops"].size() : 0U;
   return row;
 }
 
