@@ -20,6 +20,7 @@
 #include <stdexcept>
 
 #include "robosync/cli/security.hpp"
+#include "robosync/transport/openssl_handles.hpp"
 
 namespace robosync::cli {
 
@@ -27,14 +28,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-template <class T, void (*Free)(T*)>
-struct Deleter {
-  void operator()(T* p) const { Free(p); }
-};
-using Bio = std::unique_ptr<BIO, Deleter<BIO, BIO_free_all>>;
-using X509Ptr = std::unique_ptr<X509, Deleter<X509, X509_free>>;
-using Key = std::unique_ptr<EVP_PKEY, Deleter<EVP_PKEY, EVP_PKEY_free>>;
-using Pkcs7 = std::unique_ptr<PKCS7, Deleter<PKCS7, PKCS7_free>>;
+using transport::openssl::Bio;
+using transport::openssl::Deleter;
+using transport::openssl::Key;
+using transport::openssl::Pkcs7;
+using transport::openssl::X509Ptr;
 
 [[noreturn]] void fail(const std::string& what) {
   const unsigned long e = ERR_get_error();

@@ -14,21 +14,18 @@
 #include <string>
 
 #include "robosync/transport/dds.hpp"
+#include "robosync/transport/openssl_handles.hpp"
 
 namespace robosync::transport {
 
 namespace {
 
-template <class T, void (*Free)(T*)>
-struct Deleter {
-  void operator()(T* p) const { Free(p); }
-};
-using Bio = std::unique_ptr<BIO, Deleter<BIO, BIO_free_all>>;
-using X509Ptr = std::unique_ptr<X509, Deleter<X509, X509_free>>;
-using Key = std::unique_ptr<EVP_PKEY, Deleter<EVP_PKEY, EVP_PKEY_free>>;
-using Store = std::unique_ptr<X509_STORE, Deleter<X509_STORE, X509_STORE_free>>;
-using StoreCtx = std::unique_ptr<X509_STORE_CTX, Deleter<X509_STORE_CTX, X509_STORE_CTX_free>>;
-using Pkcs7 = std::unique_ptr<PKCS7, Deleter<PKCS7, PKCS7_free>>;
+using openssl::Bio;
+using openssl::Key;
+using openssl::Pkcs7;
+using openssl::Store;
+using openssl::StoreCtx;
+using openssl::X509Ptr;
 
 [[noreturn]] void fail(const std::string& what, const std::string& file, const std::string& reason) {
   throw std::runtime_error("DDS Security: " + what + " " + file + ": " + reason);
