@@ -379,6 +379,7 @@ int run(const Args& a) {
       {"deadline_missed", deadline_missed},
       {"coordinator_lost", coordinator_lost},
       {"realtime_warnings", warnings},
+      {"timer_slack_ns", rs::agent::timer_slack_ns()},
       {"peer_events", peer_events},
       // CLOCK_MONOTONIC ns, comparable across the host's processes (`robosync scale`).
       {"process_start_ns", process_start},

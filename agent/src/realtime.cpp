@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <time.h>
 
 #include <cerrno>
@@ -49,7 +50,15 @@ std::vector<std::string> apply_realtime(const RealtimeRequest& r) {
                         (e == EPERM ? " — needs CAP_SYS_NICE or an RLIMIT_RTPRIO of at least that priority" : ""));
     }
   }
+  if (r.timer_slack_ns > 0 && prctl(PR_SET_TIMERSLACK, static_cast<unsigned long>(r.timer_slack_ns), 0, 0, 0) != 0) {
+    refused.push_back(std::string("cannot set the timer slack: ") + std::strerror(errno));
+  }
   return refused;
+}
+
+long timer_slack_ns() noexcept {
+  const int v = prctl(PR_GET_TIMERSLACK, 0, 0, 0, 0);
+  return v < 0 ? -1 : static_cast<long>(v);
 }
 
 }  // namespace robosync::agent

@@ -149,18 +149,40 @@ std::vector<Table> latency_tables(const json& s) {
 }
 
 std::vector<Table> scale_tables(const json& s) {
+  // Folders written before `--variants` existed have one unnamed variant.
+  auto variant = [](const json& p) { return p.contains("variant") ? cell(p["variant"]) : std::string("-"); };
   Table t{"Per swarm size",
-          {"N", "rate [Hz]", "ok", "overruns [%]", "discovery [ms]", "peer age p50 [us]", "peer age p99 [us]",
+          {"N", "rate [Hz]", "variant", "ok", "overruns [%]", "discovery [ms]", "peer age p50 [us]", "peer age p99 [us]",
            "CPU per agent [%]", "lost [%]"},
           {}};
   for (const auto& p : s["points"]) {
-    t.rows.push_back({cell(p["agents"]), cell(p["rate_hz"]), cell(p["ok"]), cell(at(p, "overrun_pct")),
+    t.rows.push_back({cell(p["agents"]), cell(p["rate_hz"]), variant(p), cell(p["ok"]), cell(at(p, "overrun_pct")),
                       cell(at(p, "discovery_ms")), cell(at(p, "peer_age_us.p50")), cell(at(p, "peer_age_us.p99")),
                       cell(at(p, "cpu_pct_per_agent.median")), cell(at(p, "lost_pct"))});
   }
-  Table h{"Largest N with under 1 % overruns", {"rate [Hz]", "N"}, {}};
-  for (const auto& [rate, n] : s["largest_n_under_1pct_overruns"].items()) h.rows.push_back({rate, cell(n)});
-  return {h, t};
+  Table h{"Largest N with under 1 % overruns", {"variant", "rate [Hz]", "N"}, {}};
+  if (s.contains("largest_n_under_1pct_overruns_by_variant")) {
+    for (const auto& [name, per_rate] : s["largest_n_under_1pct_overruns_by_variant"].items()) {
+      for (const auto& [rate, n] : per_rate.items()) h.rows.push_back({name, rate, cell(n)});
+    }
+  } else {
+    for (const auto& [rate, n] : s["largest_n_under_1pct_overruns"].items()) h.rows.push_back({"-", rate, cell(n)});
+  }
+  std::vector<Table> out{h};
+  if (s.contains("scheduling_floor")) {
+    Table f{"Machine floor: a lone thread that only sleeps to each deadline",
+            {"rate [Hz]", "scheduling", "overruns [%]", "wake-up lateness p50 [us]", "p99 [us]", "max [us]"},
+            {}};
+    for (const auto& [rate, per_policy] : s["scheduling_floor"].items()) {
+      for (const auto& [policy, m] : per_policy.items()) {
+        f.rows.push_back({rate, policy, cell(at(m, "overrun_pct")), cell(at(m, "wakeup_lateness_us.p50")),
+                          cell(at(m, "wakeup_lateness_us.p99")), cell(at(m, "wakeup_lateness_us.max"))});
+      }
+    }
+    out.push_back(std::move(f));
+  }
+  out.push_back(std::move(t));
+  return out;
 }
 
 std::vector<Table> sweep_tables(const json& s) {

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <thread>
 
 #include "robosync/agent/realtime.hpp"
@@ -29,29 +30,43 @@ using nlohmann::json;
 constexpr auto num = finite_or_null;
 constexpr auto get = number_at;
 
-/// Runs `robosync launch` on one generated swarm and reduces its summary to one row.
-json run_point(const ScaleOptions& o, int n, int rate, int index) {
-  const std::string tag = fmt::format("n{}_{}hz", n, rate);
+/// A variant's name as a directory suffix ('+' and '=' are awkward in paths and shells).
+std::string dir_suffix(const std::string& name) {
+  std::string d = name;
+  std::replace(d.begin(), d.end(), '+', '-');
+  std::replace(d.begin(), d.end(), '=', '-');
+  return d;
+}
+
+/// Runs `robosync launch` on one generated swarm and reduces its summary to one row. With one
+/// variant the folder is n<N>_<rate>hz, with several n<N>_<rate>hz_<variant>.
+json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n, int rate, int index) {
+  const std::string tag = several ? fmt::format("n{}_{}hz_{}", n, rate, dir_suffix(v.name)) : fmt::format("n{}_{}hz", n, rate);
   const fs::path dir = o.out / tag;
   fs::create_directories(dir);
   const std::string name = fmt::format("scale-{}-{}", ::getpid() % 100000, index);
   const fs::path swarm = dir / "swarm.yaml";
-  std::ofstream(swarm) << scale_swarm_yaml(name, n, rate, o.duration_s, o.domain, o.middleware, o.transports);
+  std::ofstream(swarm) << scale_swarm_yaml(name, n, rate, o.duration_s, o.domain, v.middleware, v.transports, v.fifo_priority);
   fs::remove(dir / "summary.json");
   const std::int64_t t_launch = agent::steady_now();
   const int status = spawn_and_wait(own_exe(), {"launch", swarm.string(), "--out", dir.string(), "--no-plots"}, dir / "launch.log");
   const double wall = static_cast<double>(agent::steady_now() - t_launch) * 1e-9;
-  json row = {{"agents", n}, {"rate_hz", rate}, {"dir", tag}, {"launch_exit", describe_exit(status)}, {"wall_s", wall}};
+  json row = {{"agents", n},          {"rate_hz", rate},
+              {"variant", v.name},     {"middleware", v.middleware},
+              {"transports", v.transports}, {"fifo_priority", v.fifo_priority},
+              {"dir", tag},            {"launch_exit", describe_exit(status)},
+              {"wall_s", wall}};
   std::ifstream in(dir / "summary.json");
   row["ok"] = WIFEXITED(status) && WEXITSTATUS(status) == 0 && in.good();
   if (!in) {
-    spdlog::error("scale: N={} at {} Hz: launch {} without a summary (see {})", n, rate, describe_exit(status),
+    spdlog::error("scale: N={} at {} Hz ({}): launch {} without a summary (see {})", n, rate, v.name, describe_exit(status),
                   (dir / "launch.log").string());
     return row;
   }
   const json s = json::parse(in);
   double steps = 0, overruns = 0, lost = 0, received = 0, late = 0;
   std::vector<double> age_p50, age_p99, cpu_pct, heard;
+  std::set<std::string> refused;  // what the OS refused of `realtime` (no CAP_SYS_NICE ...), once each
   for (const auto& [id, r] : s["robots"].items()) {
     steps += get(r, "steps");
     overruns += get(r, "overruns");
@@ -64,18 +79,19 @@ json run_point(const ScaleOptions& o, int n, int rate, int index) {
     }
     const double run_wall = get(r, "run_wall_s");
     if (run_wall > 0) cpu_pct.push_back(100.0 * get(r, "cpu_run_s") / run_wall);
+    if (r.contains("realtime_warnings") && !r["realtime_warnings"].empty()) refused.insert(r["realtime_warnings"][0].get<std::string>());
     const double h = get(r, "all_peers_heard_ns");
     if (h > 0) heard.push_back((h - static_cast<double>(t_launch)) * 1e-6);
   }
-  auto median = [](std::vector<double> v) -> double {
-    std::erase_if(v, [](double x) { return !std::isfinite(x); });
-    if (v.empty()) return NAN;
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
+  auto median = [](std::vector<double> xs) -> double {
+    std::erase_if(xs, [](double x) { return !std::isfinite(x); });
+    if (xs.empty()) return NAN;
+    std::sort(xs.begin(), xs.end());
+    return xs[xs.size() / 2];
   };
-  auto maxv = [](const std::vector<double>& v) -> double {
+  auto maxv = [](const std::vector<double>& xs) -> double {
     double m = NAN;
-    for (const double x : v) m = std::isfinite(m) ? std::max(m, x) : x;
+    for (const double x : xs) m = std::isfinite(m) ? std::max(m, x) : x;
     return m;
   };
   row["steps"] = steps;
@@ -95,21 +111,27 @@ json run_point(const ScaleOptions& o, int n, int rate, int index) {
   row["max_final_tracking_error"] = num(get(s, "max_final_tracking_error"));
   row["converged"] = s.value("converged", false);
   row["safe_stops"] = s.contains("safe_stops") ? s["safe_stops"].size() : 0U;
+  // A variant that asked for SCHED_FIFO and did not get it measured something else: say so.
+  row["realtime_refused"] = refused;
+  for (const auto& why : refused) spdlog::warn("scale: {} N = {}: {}", v.name, n, why);
   return row;
 }
 
-void write_plots(const ScaleOptions& o, const json& rows) {
+void write_plots(const ScaleOptions& o, const std::vector<ScaleVariant>& variants, const json& rows) {
   if (!o.plots || !gnuplot_available()) return;
   auto panel = [&](const std::string& title, const std::string& ylabel, bool logy, auto value) {
     Panel p{title, "agents N", ylabel, true, logy, {}, false};
-    for (const int rate : o.rates) {
-      Series s{std::to_string(rate) + " Hz", {}, {}, "linespoints"};
-      for (const auto& r : rows) {
-        if (r["rate_hz"] != rate) continue;
-        s.x.push_back(r["agents"].get<double>());
-        s.y.push_back(value(r));
+    for (const auto& v : variants) {
+      for (const int rate : o.rates) {
+        // One curve per rate, and per variant when several ran side by side.
+        Series s{(variants.size() > 1 ? v.name + " " : std::string()) + std::to_string(rate) + " Hz", {}, {}, "linespoints"};
+        for (const auto& r : rows) {
+          if (r["rate_hz"] != rate || r["variant"] != v.name) continue;
+          s.x.push_back(r["agents"].get<double>());
+          s.y.push_back(value(r));
+        }
+        p.series.push_back(std::move(s));
       }
-      p.series.push_back(std::move(s));
     }
     return p;
   };
@@ -132,8 +154,82 @@ void write_plots(const ScaleOptions& o, const json& rows) {
 
 }  // namespace
 
+ScaleVariant parse_scale_variant(const std::string& spec, int default_fifo) {
+  ScaleVariant v;
+  v.name = spec;
+  std::vector<std::string> parts;
+  for (std::size_t at = 0;;) {
+    const std::size_t plus = spec.find('+', at);
+    parts.push_back(spec.substr(at, plus == std::string::npos ? std::string::npos : plus - at));
+    if (plus == std::string::npos) break;
+    at = plus + 1;
+  }
+  auto bad = [&](const std::string& why) {
+    return std::invalid_argument("scale: --variants: '" + spec + "': " + why +
+                                 " (a variant is <fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P], e.g. cyclonedds+fifo)");
+  };
+  if (parts[0] != "fastdds" && parts[0] != "cyclonedds") throw bad("unknown middleware '" + parts[0] + "'");
+  v.middleware = parts[0];
+  bool transports_given = false;
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    const std::string& p = parts[i];
+    if (p == "udp" || p == "shm") {
+      if (v.middleware != "fastdds") throw bad("'+" + p + "' is a Fast DDS transport setting");
+      if (transports_given) throw bad("two transport settings");
+      transports_given = true;
+      v.transports = p;
+    } else if (p == "fifo") {
+      v.fifo_priority = default_fifo > 0 ? default_fifo : 50;
+    } else if (p.rfind("fifo=", 0) == 0) {
+      std::size_t used = 0;
+      int prio = 0;
+      try {
+        prio = std::stoi(p.substr(5), &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != p.size() - 5 || prio < 1 || prio > 99) throw bad("'" + p + "': the priority must be 1..99");
+      v.fifo_priority = prio;
+    } else {
+      throw bad("unknown part '" + p + "'");
+    }
+  }
+  return v;
+}
+
+json measure_scheduling_floor(int rate_hz, double duration_s, int fifo_priority) {
+  // Its own thread, so that SCHED_FIFO ends with it and never reaches the launches that follow.
+  json out;
+  std::thread t([&] {
+    const auto refused = agent::apply_realtime({fifo_priority, false, -1});
+    const std::int64_t period = std::llround(1e9 / rate_hz);
+    const long steps = std::max(1L, std::lround(duration_s * rate_hz));
+    std::vector<double> lateness_ns;
+    lateness_ns.reserve(static_cast<std::size_t>(steps));
+    long overruns = 0;
+    const std::int64_t start = agent::steady_now() + period;
+    for (long k = 0; k < steps && !g_stop_requested; ++k) {
+      const std::int64_t deadline = start + k * period;
+      agent::sleep_until(deadline, &g_stop_requested);
+      const std::int64_t wake = agent::steady_now();
+      lateness_ns.push_back(static_cast<double>(wake - deadline));
+      if (wake > deadline + period) ++overruns;  // as the agents count it, with no work in the step
+    }
+    const double done = static_cast<double>(lateness_ns.size());
+    out = {{"rate_hz", rate_hz},
+           {"fifo_priority", fifo_priority},
+           {"steps", lateness_ns.size()},
+           {"overruns", overruns},
+           {"overrun_pct", finite_or_null(done > 0 ? 100.0 * static_cast<double>(overruns) / done : NAN)},
+           {"wakeup_lateness_us", Distribution::of(lateness_ns, 1e-3).to_json()},
+           {"refused", refused}};
+  });
+  t.join();
+  return out;
+}
+
 std::string scale_swarm_yaml(const std::string& name, int agents, int rate_hz, double duration_s, int domain,
-                             const std::string& middleware, const std::string& transports) {
+                             const std::string& middleware, const std::string& transports, int fifo_priority) {
   std::string y = fmt::format(
       "# Generated by `robosync scale`: {} two-link arms, all-to-all, {} Hz.\n"
       "name: {}\ncontrol_period: {}\nduration: {}\nintegration_substeps: 1\nlog_every: {}\n"
@@ -149,8 +245,47 @@ std::string scale_swarm_yaml(const std::string& name, int agents, int rate_hz, d
   y += fmt::format("dds: {{domain: {}, middleware: {}, transports: {}}}\n", domain, middleware, transports);
   // 32 processes discover each other slowly on 2 cores: give the barrier time.
   y += "runtime: {ready_timeout: 90}\n";
+  if (fifo_priority > 0) y += fmt::format("realtime: {{fifo_priority: {}}}\n", fifo_priority);
   return y;
 }
+
+namespace {
+
+/// The largest N that held `rate` with under 1 % overruns, every smaller N too, in `variant`.
+int largest_n_holding(const ScaleOptions& o, const json& rows, int rate, const std::string& variant) {
+  int best = 0;
+  for (const int n : o.agents) {
+    bool ok = false;
+    for (const auto& r : rows) {
+      if (r["agents"] == n && r["rate_hz"] == rate && r["variant"] == variant && r["ok"].get<bool>() &&
+          r["overrun_pct"].is_number() && r["overrun_pct"].get<double>() < 1.0) {
+        ok = true;
+      }
+    }
+    if (!ok) break;
+    best = n;
+  }
+  return best;
+}
+
+void write_csv(const fs::path& file, const json& rows) {
+  std::ofstream csv(file);
+  // New columns go at the end: scripts read the first twelve by position.
+  csv << "agents,rate_hz,ok,steps,overruns,overrun_pct,discovery_ms,peer_age_p50_us,peer_age_p99_us,cpu_pct_per_agent,"
+         "samples_lost,lost_pct,variant,fifo_priority\n";
+  auto f = [](const json& j) { return j.is_number() ? fmt::format("{:.3f}", j.get<double>()) : std::string("nan"); };
+  for (const auto& r : rows) {
+    const bool full = r.contains("peer_age_us");
+    csv << r["agents"] << ',' << r["rate_hz"] << ',' << r["ok"] << ',' << f(r.value("steps", json())) << ','
+        << f(r.value("overruns", json())) << ',' << f(r.value("overrun_pct", json())) << ','
+        << f(r.value("discovery_ms", json())) << ',' << (full ? f(r["peer_age_us"]["p50"]) : "nan") << ','
+        << (full ? f(r["peer_age_us"]["p99"]) : "nan") << ',' << (full ? f(r["cpu_pct_per_agent"]["median"]) : "nan")
+        << ',' << f(r.value("samples_lost", json())) << ',' << f(r.value("lost_pct", json())) << ','
+        << r["variant"].get<std::string>() << ',' << r["fifo_priority"] << '\n';
+  }
+}
+
+}  // namespace
 
 int run_scale(const ScaleOptions& o) {
   for (const int n : o.agents) {
@@ -159,68 +294,94 @@ int run_scale(const ScaleOptions& o) {
   for (const int r : o.rates) {
     if (r < 1 || r > 10000) throw std::invalid_argument("scale: --rates: each in [1, 10000] Hz");
   }
+  if (o.fifo_priority < 0 || o.fifo_priority > 99) throw std::invalid_argument("scale: --fifo-priority: 0..99");
+  std::vector<ScaleVariant> variants;
+  if (o.variants.empty()) {
+    std::string name = o.middleware + (o.middleware == "fastdds" && o.transports != "udp" ? "+" + o.transports : "");
+    if (o.fifo_priority > 0) name += "+fifo=" + std::to_string(o.fifo_priority);
+    variants.push_back({name, o.middleware, o.transports, o.fifo_priority});
+  }
+  for (const auto& spec : o.variants) {
+    variants.push_back(parse_scale_variant(spec, o.fifo_priority));
+    for (std::size_t i = 0; i + 1 < variants.size(); ++i) {
+      if (variants[i].name == spec) throw std::invalid_argument("scale: --variants: '" + spec + "' given twice");
+    }
+  }
+  const bool several = variants.size() > 1;
   fs::create_directories(o.out);
   install_stop_signals();
   const std::int64_t t0 = agent::steady_now();
-  json rows = json::array();
-  int index = 0;
+
+  // What a lone sleeping thread gets from this machine, per rate and scheduling policy in use:
+  // the overruns no DDS tuning can remove.
+  json floor = json::object();
   for (const int rate : o.rates) {
-    for (const int n : o.agents) {
+    std::set<int> priorities;
+    for (const auto& v : variants) priorities.insert(v.fifo_priority);
+    for (const int prio : priorities) {
       if (g_stop_requested) break;
-      spdlog::info("scale: [{}/{}] N = {} at {} Hz, {} s", index + 1, o.rates.size() * o.agents.size(), n, rate, o.duration_s);
-      json r = run_point(o, n, rate, index++);
-      spdlog::info("scale: N = {:2d} {:5d} Hz: overruns {} %, discovery {} ms, peer age p50/p99 {}/{} us, cpu/agent {} %, "
-                   "lost {} %",
-                   n, rate, r.value("overrun_pct", json()).dump(), r.value("discovery_ms", json()).dump(),
-                   r.contains("peer_age_us") ? r["peer_age_us"]["p50"].dump() : "-",
-                   r.contains("peer_age_us") ? r["peer_age_us"]["p99"].dump() : "-",
-                   r.contains("cpu_pct_per_agent") ? r["cpu_pct_per_agent"]["median"].dump() : "-",
-                   r.value("lost_pct", json()).dump());
-      rows.push_back(std::move(r));
+      json f = measure_scheduling_floor(rate, o.duration_s, prio);
+      const std::string policy = prio > 0 ? "fifo=" + std::to_string(prio) : "other";
+      spdlog::info("scale: floor at {} Hz ({}): overruns {} %, wake-up lateness p50/p99/max {}/{}/{} us", rate, policy,
+                   f["overrun_pct"].dump(), f["wakeup_lateness_us"]["p50"].dump(), f["wakeup_lateness_us"]["p99"].dump(),
+                   f["wakeup_lateness_us"]["max"].dump());
+      floor[std::to_string(rate)][policy] = std::move(f);
     }
   }
-  // The largest N that held each rate with under 1 % overruns (every smaller N too).
-  json holds = json::object();
+
+  json rows = json::array();
+  int index = 0;
+  const std::size_t total = o.rates.size() * o.agents.size() * variants.size();
   for (const int rate : o.rates) {
-    int best = 0;
     for (const int n : o.agents) {
-      bool ok = false;
-      for (const auto& r : rows) {
-        if (r["agents"] == n && r["rate_hz"] == rate && r["ok"].get<bool>() && r["overrun_pct"].is_number() &&
-            r["overrun_pct"].get<double>() < 1.0) {
-          ok = true;
-        }
+      // Variants interleaved at each point: a machine that gets busier during the run affects all alike.
+      for (const auto& v : variants) {
+        if (g_stop_requested) break;
+        spdlog::info("scale: [{}/{}] N = {} at {} Hz, {}, {} s", index + 1, total, n, rate, v.name, o.duration_s);
+        json r = run_point(o, v, several, n, rate, index++);
+        spdlog::info("scale: N = {:2d} {:5d} Hz {}: overruns {} %, discovery {} ms, peer age p50/p99 {}/{} us, cpu/agent {} %, "
+                     "lost {} %",
+                     n, rate, v.name, r.value("overrun_pct", json()).dump(), r.value("discovery_ms", json()).dump(),
+                     r.contains("peer_age_us") ? r["peer_age_us"]["p50"].dump() : "-",
+                     r.contains("peer_age_us") ? r["peer_age_us"]["p99"].dump() : "-",
+                     r.contains("cpu_pct_per_agent") ? r["cpu_pct_per_agent"]["median"].dump() : "-",
+                     r.value("lost_pct", json()).dump());
+        rows.push_back(std::move(r));
       }
-      if (!ok) break;
-      best = n;
     }
-    holds[std::to_string(rate)] = best;
+  }
+  json holds = json::object();     // the first variant: the baseline
+  json by_variant = json::object();
+  for (const auto& v : variants) {
+    for (const int rate : o.rates) by_variant[v.name][std::to_string(rate)] = largest_n_holding(o, rows, rate, v.name);
+  }
+  holds = by_variant[variants.front().name];
+  json variants_json = json::array();
+  for (const auto& v : variants) {
+    variants_json.push_back({{"name", v.name}, {"middleware", v.middleware}, {"transports", v.transports},
+                             {"fifo_priority", v.fifo_priority}});
   }
   const json summary = {{"tool", "robosync scale"},
                         {"command", o.command_line},
                         {"duration_s", o.duration_s},
-                        {"middleware", o.middleware},
-                        {"transports", o.transports},
+                        {"middleware", variants.front().middleware},
+                        {"transports", variants.front().transports},
                         {"domain", o.domain},
                         {"cores", std::thread::hardware_concurrency()},
                         {"wall_s", static_cast<double>(agent::steady_now() - t0) * 1e-9},
+                        {"variants", variants_json},
+                        {"scheduling_floor", floor},
                         {"points", rows},
-                        {"largest_n_under_1pct_overruns", holds}};
+                        {"largest_n_under_1pct_overruns", holds},
+                        {"largest_n_under_1pct_overruns_by_variant", by_variant}};
   std::ofstream(o.out / "summary.json") << summary.dump(2) << '\n';
-  std::ofstream csv(o.out / "scale.csv");
-  csv << "agents,rate_hz,ok,steps,overruns,overrun_pct,discovery_ms,peer_age_p50_us,peer_age_p99_us,cpu_pct_per_agent,"
-         "samples_lost,lost_pct\n";
-  auto f = [](const json& j) { return j.is_number() ? fmt::format("{:.3f}", j.get<double>()) : std::string("nan"); };
-  for (const auto& r : rows) {
-    const bool full = r.contains("peer_age_us");
-    csv << r["agents"] << ',' << r["rate_hz"] << ',' << r["ok"] << ',' << f(r.value("steps", json())) << ','
-        << f(r.value("overruns", json())) << ',' << f(r.value("overrun_pct", json())) << ','
-        << f(r.value("discovery_ms", json())) << ',' << (full ? f(r["peer_age_us"]["p50"]) : "nan") << ','
-        << (full ? f(r["peer_age_us"]["p99"]) : "nan") << ',' << (full ? f(r["cpu_pct_per_agent"]["median"]) : "nan")
-        << ',' << f(r.value("samples_lost", json())) << ',' << f(r.value("lost_pct", json())) << '\n';
+  write_csv(o.out / "scale.csv", rows);
+  write_plots(o, variants, rows);
+  for (const auto& [name, per_rate] : by_variant.items()) {
+    for (const auto& [rate, n] : per_rate.items()) {
+      spdlog::info("scale: largest N at {} Hz with < 1 % overruns{}: {}", rate, several ? " (" + name + ")" : "", n.dump());
+    }
   }
-  write_plots(o, rows);
-  for (const auto& [rate, n] : holds.items()) spdlog::info("scale: largest N at {} Hz with < 1 % overruns: {}", rate, n.dump());
   if (g_stop_requested) return 130;
   for (const auto& r : rows) {
     if (!r["ok"].get<bool>()) return 1;

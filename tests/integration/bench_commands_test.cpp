@@ -96,6 +96,49 @@ TEST(ScaleCommand, RunsATwoAgentSwarmAndReportsEveryFigure) {
   expect_report(dir / "n2_1000hz", {"a00", "a01", "peer age p99"});
 }
 
+TEST(ScaleCommand, RunsVariantsSideBySideWithTheMachineFloor) {
+  const fs::path dir = fresh_dir("scale-variants");
+  // +fifo needs CAP_SYS_NICE: without it the run still completes and says what was refused.
+  const Outcome r = robosync("scale --out " + dir.string() + " --n 2 --rates 500 --duration 0.5 --domain 82 --no-plots" +
+                             " --variants fastdds,cyclonedds+fifo=20");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json s = read_json(dir / "summary.json");
+  ASSERT_EQ(s["points"].size(), 2U);
+  EXPECT_EQ(s["points"][0]["variant"], "fastdds");
+  EXPECT_EQ(s["points"][1]["variant"], "cyclonedds+fifo=20");
+  EXPECT_EQ(s["points"][1]["middleware"], "cyclonedds");
+  EXPECT_EQ(s["points"][1]["fifo_priority"], 20);
+  for (const auto& p : s["points"]) {
+    EXPECT_TRUE(p["ok"].get<bool>()) << p.dump();
+    EXPECT_TRUE(positive(p["steps"])) << p.dump();
+    EXPECT_TRUE(fs::exists(dir / p["dir"].get<std::string>() / "swarm.yaml")) << p.dump();
+  }
+  EXPECT_NE(slurp(dir / "n2_500hz_cyclonedds-fifo-20" / "swarm.yaml").find("fifo_priority: 20"), std::string::npos);
+  const json& by = s["largest_n_under_1pct_overruns_by_variant"];
+  EXPECT_TRUE(by.contains("fastdds") && by["fastdds"].contains("500")) << by.dump();
+  EXPECT_TRUE(by.contains("cyclonedds+fifo=20")) << by.dump();
+  EXPECT_EQ(s["largest_n_under_1pct_overruns"], by["fastdds"]) << "the first variant is the baseline";
+  // The floor: one lone sleeping thread per scheduling policy in use.
+  for (const char* policy : {"other", "fifo=20"}) {
+    const json& f = s["scheduling_floor"]["500"][policy];
+    EXPECT_TRUE(positive(f["steps"])) << policy << ": " << s["scheduling_floor"].dump();
+    EXPECT_TRUE(positive(f["wakeup_lateness_us"]["p50"])) << policy;
+  }
+  const std::string csv = slurp(dir / "scale.csv");
+  EXPECT_NE(csv.find(",variant,fifo_priority\n"), std::string::npos);
+  EXPECT_NE(csv.find(",cyclonedds+fifo=20,20\n"), std::string::npos) << csv;
+}
+
+TEST(ScaleCommand, RefusesAMalformedVariantBeforeRunningAnything) {
+  for (const char* bad : {"zenoh", "fastdds+fifo=0", "fastdds+fifo=x", "cyclonedds+shm", "fastdds+udp+shm", "fastdds+turbo"}) {
+    const fs::path dir = fresh_dir("scale-bad-variant");
+    const Outcome r = robosync("scale --out " + dir.string() + " --n 2 --rates 100 --duration 0.5 --variants " + bad);
+    EXPECT_NE(r.exit_code, 0) << bad;
+    EXPECT_NE(r.output.find(std::string("'") + bad + "'"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "summary.json")) << bad;
+  }
+}
+
 TEST(ReportCommand, SimWithReportFlagWritesAPageWithTorques) {
   const fs::path dir = fresh_dir("report-sim");
   const Outcome r = robosync("sim " + std::string(ROBOSYNC_SOURCE_DIR) + "/config/three-arms-pdplus.yaml --duration 0.5 -q --out " +

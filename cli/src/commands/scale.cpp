@@ -28,6 +28,15 @@ void add_scale(CLI::App& app, Result& result, int argc, char** argv) {
   cmd->add_option("--transports", o->transports, "dds.transports (Fast DDS)")
       ->check(CLI::IsMember({"udp", "shm"}))
       ->capture_default_str();
+  cmd->add_option("--fifo-priority", o->fifo_priority,
+                  "SCHED_FIFO priority of every agent's control thread (realtime.fifo_priority; 0: normal scheduling)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
+  cmd->add_option("--variants", o->variants,
+                  "configurations to run side by side at every point, the first is the baseline: "
+                  "<fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P], e.g. fastdds,fastdds+fifo,cyclonedds+fifo "
+                  "(default: one, from --middleware, --transports, --fifo-priority)")
+      ->delimiter(',');
   cmd->add_option("--domain", *domain, "DDS domain (default: 110 + pid % 60; every swarm has its own partition)")
       ->check(CLI::Range(0, 232));
   cmd->add_flag("--no-plots", *no_plots, "no PNG figure");
@@ -38,7 +47,7 @@ void add_scale(CLI::App& app, Result& result, int argc, char** argv) {
     for (int i = 0; i < argc; ++i) o->command_line += (i ? " " : "") + std::string(argv[i]);
     result.exit_code = run_scale(*o);
     if (*report) write_report(o->out);
-    std::cout << "results: " << std::filesystem::absolute(o->out).string() << " (summary.json, scale.csv, scale.png, n<N>_<rate>hz/)\n";
+    std::cout << "results: " << std::filesystem::absolute(o->out).string() << " (summary.json, scale.csv, scale.png, n<N>_<rate>hz[_<variant>]/)\n";
   });
 }
 

@@ -1,5 +1,5 @@
 robosync_test(agent_test
-  SOURCES agent_test.cpp task_space_agent_test.cpp prediction_test.cpp fuzz_regression_test.cpp
+  SOURCES agent_test.cpp task_space_agent_test.cpp prediction_test.cpp fuzz_regression_test.cpp realtime_test.cpp
   LIBS robosync::agent
   LABELS unit)
 
