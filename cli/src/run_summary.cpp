@@ -114,10 +114,8 @@ json write_run_summary(const SwarmSpec& spec, const fs::path& dir, const RunSumm
     r["rms_tracking_error"] = metrics.tracking(static_cast<int>(i)).rms();
     r.erase("robot");
     robots[id] = r;
-    // NaN wins (a diverged arm): std::max would drop it and report a diverged swarm as synchronized.
-    const double fs_i = metrics.sync(static_cast<int>(i)).final, ft_i = metrics.tracking(static_cast<int>(i)).final;
-    max_sync = std::isnan(fs_i) || fs_i > max_sync ? fs_i : max_sync;
-    max_track = std::isnan(ft_i) || ft_i > max_track ? ft_i : max_track;
+    max_sync = control::max_or_nan(max_sync, metrics.sync(static_cast<int>(i)).final);
+    max_track = control::max_or_nan(max_track, metrics.tracking(static_cast<int>(i)).final);
     series[i].id = id;
   }
   // Which agents stopped themselves and why, and every refused peer sample by reason, swarm-wide.

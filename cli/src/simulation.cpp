@@ -168,8 +168,8 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     if (result.diverged) {
       rr.sync.final = rr.tracking.final = std::numeric_limits<double>::quiet_NaN();
     }
-    result.max_final_sync_error = std::max(result.max_final_sync_error, rr.sync.final);
-    result.max_final_tracking_error = std::max(result.max_final_tracking_error, rr.tracking.final);
+    result.max_final_sync_error = control::max_or_nan(result.max_final_sync_error, rr.sync.final);
+    result.max_final_tracking_error = control::max_or_nan(result.max_final_tracking_error, rr.tracking.final);
     result.robots.push_back(rr);
   }
   rt.clear();  // flushes the CSV files

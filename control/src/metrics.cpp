@@ -7,9 +7,11 @@
 
 namespace robosync::control {
 
+double max_or_nan(double a, double b) noexcept { return std::isnan(a) || std::isnan(b) ? std::nan("") : std::max(a, b); }
+
 void ErrorStats::add(double e) noexcept {
   final = e;
-  max = samples == 0 ? e : std::max(max, e);
+  max = samples == 0 ? e : max_or_nan(max, e);
   sum_squares += e * e;
   ++samples;
 }
@@ -55,9 +57,9 @@ void SwarmMetrics::add(const std::vector<Vector>& q, const std::vector<Vector>& 
     const auto a = static_cast<std::size_t>(i);
     const auto b = static_cast<std::size_t>(j);
     const double e = (q[a] - q[b]).norm();
-    last_sync_[a] = std::max(last_sync_[a], e);
-    last_sync_[b] = std::max(last_sync_[b], e);
-    swarm = std::max(swarm, e);
+    last_sync_[a] = max_or_nan(last_sync_[a], e);
+    last_sync_[b] = max_or_nan(last_sync_[b], e);
+    swarm = max_or_nan(swarm, e);
   }
   for (std::size_t i = 0; i < p; ++i) {
     last_tracking_[i] = (q[i] - desired[i]).norm();

@@ -62,6 +62,24 @@ TEST(SwarmMetrics, OneDirectionIsEnoughForAnEdgeAndStatsAccumulate) {
   EXPECT_EQ(sut.robots(), 3);
 }
 
+TEST(SwarmMetrics, ADivergedRobotsNanErrorIsNeverReadAsZero) {
+  // std::max(0, NaN) is 0: a swarm whose arms all diverged once reported a final sync error of 0.
+  const auto graph = CouplingGraph::all_to_all(3, Vector::Ones(2));
+  SwarmMetrics sut(graph);
+  const double nan = std::nan("");
+  const std::vector<Vector> desired{v2(0, 0), v2(0, 0), v2(0, 0)};
+  sut.add({v2(0, 0), v2(1, 0), v2(0, 0)}, desired);
+  sut.add({v2(nan, 0), v2(0, 0), v2(0, 0)}, desired);
+  EXPECT_TRUE(std::isnan(sut.last_sync(0)));
+  EXPECT_TRUE(std::isnan(sut.last_sync(1))) << "every robot coupled to the diverged one";
+  EXPECT_TRUE(std::isnan(sut.swarm_sync().final));
+  EXPECT_TRUE(std::isnan(sut.swarm_sync().max));
+  EXPECT_TRUE(std::isnan(sut.tracking(0).max));
+  EXPECT_DOUBLE_EQ(sut.tracking(1).max, 1.0) << "the others' own tracking is unaffected";
+  sut.add({v2(nan, nan), v2(nan, 0), v2(nan, 1)}, desired);
+  EXPECT_TRUE(std::isnan(sut.swarm_sync().final)) << "all arms NaN";
+}
+
 TEST(SwarmMetrics, RefusesMismatchedInputs) {
   SwarmMetrics sut(CouplingGraph::all_to_all(2, Vector::Ones(1)));
   const Vector z = Vector::Zero(1);

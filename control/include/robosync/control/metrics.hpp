@@ -7,7 +7,11 @@
 
 namespace robosync::control {
 
-/// Running statistics of one scalar error signal.
+/// The larger of two errors, NaN when either is: std::max(x, NaN) is x, which would report a
+/// diverged robot (NaN error) as one with no error at all.
+[[nodiscard]] double max_or_nan(double a, double b) noexcept;
+
+/// Running statistics of one scalar error signal (a NaN sample makes `max` NaN for good).
 struct ErrorStats {
   double final = 0.0;
   double max = 0.0;
