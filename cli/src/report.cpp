@@ -181,6 +181,19 @@ std::vector<Table> scale_tables(const json& s) {
     }
     out.push_back(std::move(f));
   }
+  if (s.value("repeats", 1) > 1 && s.contains("medians")) {
+    Table m{"Medians over repeats (what decides N)",
+            {"N", "rate [Hz]", "variant", "repeats", "overruns [%]", "overruns of each run [%]", "CPU per agent [%]",
+             "peer age p99 [us]", "lost [%]"},
+            {}};
+    for (const auto& p : s["medians"]) {
+      std::string each;
+      for (const auto& x : p["overrun_pct_each"]) each += (each.empty() ? "" : " ") + cell(x);
+      m.rows.push_back({cell(p["agents"]), cell(p["rate_hz"]), cell(p["variant"]), cell(p["repeats"]), cell(p["overrun_pct"]),
+                        each, cell(p["cpu_pct_per_agent"]), cell(p["peer_age_p99_us"]), cell(p["lost_pct"])});
+    }
+    out.push_back(std::move(m));
+  }
   out.push_back(std::move(t));
   return out;
 }

@@ -30,6 +30,23 @@ using nlohmann::json;
 constexpr auto num = finite_or_null;
 constexpr auto get = number_at;
 
+/// The median of the finite values; NaN when there is none.
+double median_of(std::vector<double> xs) {
+  std::erase_if(xs, [](double x) { return !std::isfinite(x); });
+  if (xs.empty()) return NAN;
+  std::sort(xs.begin(), xs.end());
+  return xs[xs.size() / 2];
+}
+
+/// The rows of one (variant, rate, N): one per repeat.
+std::vector<const json*> rows_of(const json& rows, const std::string& variant, int rate, int n) {
+  std::vector<const json*> out;
+  for (const auto& r : rows) {
+    if (r["variant"] == variant && r["rate_hz"] == rate && r["agents"] == n) out.push_back(&r);
+  }
+  return out;
+}
+
 /// A variant's name as a directory suffix ('+' and '=' are awkward in paths and shells).
 std::string dir_suffix(const std::string& name) {
   std::string d = name;
@@ -40,8 +57,9 @@ std::string dir_suffix(const std::string& name) {
 
 /// Runs `robosync launch` on one generated swarm and reduces its summary to one row. With one
 /// variant the folder is n<N>_<rate>hz, with several n<N>_<rate>hz_<variant>.
-json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n, int rate, int index) {
-  const std::string tag = several ? fmt::format("n{}_{}hz_{}", n, rate, dir_suffix(v.name)) : fmt::format("n{}_{}hz", n, rate);
+json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n, int rate, int repeat, int index) {
+  std::string tag = several ? fmt::format("n{}_{}hz_{}", n, rate, dir_suffix(v.name)) : fmt::format("n{}_{}hz", n, rate);
+  if (o.repeats > 1) tag += fmt::format("_r{}", repeat);
   const fs::path dir = o.out / tag;
   fs::create_directories(dir);
   const std::string name = fmt::format("scale-{}-{}", ::getpid() % 100000, index);
@@ -53,6 +71,7 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
   const double wall = static_cast<double>(agent::steady_now() - t_launch) * 1e-9;
   json row = {{"agents", n},          {"rate_hz", rate},
               {"variant", v.name},     {"middleware", v.middleware},
+              {"repeat", repeat},
               {"transports", v.transports}, {"fifo_priority", v.fifo_priority},
               {"dir", tag},            {"launch_exit", describe_exit(status)},
               {"wall_s", wall}};
@@ -83,12 +102,7 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
     const double h = get(r, "all_peers_heard_ns");
     if (h > 0) heard.push_back((h - static_cast<double>(t_launch)) * 1e-6);
   }
-  auto median = [](std::vector<double> xs) -> double {
-    std::erase_if(xs, [](double x) { return !std::isfinite(x); });
-    if (xs.empty()) return NAN;
-    std::sort(xs.begin(), xs.end());
-    return xs[xs.size() / 2];
-  };
+  const auto median = median_of;
   auto maxv = [](const std::vector<double>& xs) -> double {
     double m = NAN;
     for (const double x : xs) m = std::isfinite(m) ? std::max(m, x) : x;
@@ -125,10 +139,12 @@ void write_plots(const ScaleOptions& o, const std::vector<ScaleVariant>& variant
       for (const int rate : o.rates) {
         // One curve per rate, and per variant when several ran side by side.
         Series s{(variants.size() > 1 ? v.name + " " : std::string()) + std::to_string(rate) + " Hz", {}, {}, "linespoints"};
-        for (const auto& r : rows) {
-          if (r["rate_hz"] != rate || r["variant"] != v.name) continue;
-          s.x.push_back(r["agents"].get<double>());
-          s.y.push_back(value(r));
+        for (const int n : o.agents) {  // with repeats: their median
+          std::vector<double> ys;
+          for (const json* r : rows_of(rows, v.name, rate, n)) ys.push_back(value(*r));
+          if (ys.empty()) continue;
+          s.x.push_back(n);
+          s.y.push_back(median_of(ys));
         }
         p.series.push_back(std::move(s));
       }
@@ -252,20 +268,58 @@ std::string scale_swarm_yaml(const std::string& name, int agents, int rate_hz, d
 namespace {
 
 /// The largest N that held `rate` with under 1 % overruns, every smaller N too, in `variant`.
+/// With repeats, a point holds when every repeat ran and their median overrun share is < 1 %.
 int largest_n_holding(const ScaleOptions& o, const json& rows, int rate, const std::string& variant) {
   int best = 0;
   for (const int n : o.agents) {
-    bool ok = false;
-    for (const auto& r : rows) {
-      if (r["agents"] == n && r["rate_hz"] == rate && r["variant"] == variant && r["ok"].get<bool>() &&
-          r["overrun_pct"].is_number() && r["overrun_pct"].get<double>() < 1.0) {
-        ok = true;
-      }
+    const auto runs = rows_of(rows, variant, rate, n);
+    std::vector<double> pct;
+    bool all_ran = !runs.empty();
+    for (const json* r : runs) {
+      all_ran = all_ran && (*r)["ok"].get<bool>() && (*r)["overrun_pct"].is_number();
+      if ((*r)["overrun_pct"].is_number()) pct.push_back((*r)["overrun_pct"].get<double>());
     }
-    if (!ok) break;
+    if (!all_ran || !(median_of(pct) < 1.0)) break;
     best = n;
   }
   return best;
+}
+
+/// One row per (variant, rate, N): the median over repeats of the figures that decide N.
+json medians(const ScaleOptions& o, const std::vector<ScaleVariant>& variants, const json& rows) {
+  json out = json::array();
+  for (const auto& v : variants) {
+    for (const int rate : o.rates) {
+      for (const int n : o.agents) {
+        const auto runs = rows_of(rows, v.name, rate, n);
+        if (runs.empty()) continue;
+        auto med = [&](const char* a, const char* b = nullptr) {
+          std::vector<double> xs;
+          for (const json* r : runs) {
+            const json* x = r->contains(a) ? &(*r)[a] : nullptr;
+            if (x != nullptr && b != nullptr) x = x->contains(b) ? &(*x)[b] : nullptr;
+            xs.push_back(x != nullptr && x->is_number() ? x->get<double>() : NAN);
+          }
+          return num(median_of(xs));
+        };
+        std::vector<double> pct;
+        for (const json* r : runs) pct.push_back(get(*r, "overrun_pct"));
+        std::sort(pct.begin(), pct.end());
+        out.push_back({{"variant", v.name},
+                       {"rate_hz", rate},
+                       {"agents", n},
+                       {"repeats", runs.size()},
+                       {"overrun_pct", med("overrun_pct")},
+                       {"overrun_pct_each", pct},
+                       {"cpu_pct_per_agent", med("cpu_pct_per_agent", "median")},
+                       {"peer_age_p50_us", med("peer_age_us", "p50")},
+                       {"peer_age_p99_us", med("peer_age_us", "p99")},
+                       {"lost_pct", med("lost_pct")},
+                       {"discovery_ms", med("discovery_ms")}});
+      }
+    }
+  }
+  return out;
 }
 
 void write_csv(const fs::path& file, const json& rows) {
@@ -295,6 +349,7 @@ int run_scale(const ScaleOptions& o) {
     if (r < 1 || r > 10000) throw std::invalid_argument("scale: --rates: each in [1, 10000] Hz");
   }
   if (o.fifo_priority < 0 || o.fifo_priority > 99) throw std::invalid_argument("scale: --fifo-priority: 0..99");
+  if (o.repeats < 1 || o.repeats > 100) throw std::invalid_argument("scale: --repeats: 1..100");
   std::vector<ScaleVariant> variants;
   if (o.variants.empty()) {
     std::string name = o.middleware + (o.middleware == "fastdds" && o.transports != "udp" ? "+" + o.transports : "");
@@ -331,22 +386,25 @@ int run_scale(const ScaleOptions& o) {
 
   json rows = json::array();
   int index = 0;
-  const std::size_t total = o.rates.size() * o.agents.size() * variants.size();
+  const std::size_t total = o.rates.size() * o.agents.size() * variants.size() * static_cast<std::size_t>(o.repeats);
   for (const int rate : o.rates) {
     for (const int n : o.agents) {
       // Variants interleaved at each point: a machine that gets busier during the run affects all alike.
-      for (const auto& v : variants) {
-        if (g_stop_requested) break;
-        spdlog::info("scale: [{}/{}] N = {} at {} Hz, {}, {} s", index + 1, total, n, rate, v.name, o.duration_s);
-        json r = run_point(o, v, several, n, rate, index++);
-        spdlog::info("scale: N = {:2d} {:5d} Hz {}: overruns {} %, discovery {} ms, peer age p50/p99 {}/{} us, cpu/agent {} %, "
-                     "lost {} %",
-                     n, rate, v.name, r.value("overrun_pct", json()).dump(), r.value("discovery_ms", json()).dump(),
-                     r.contains("peer_age_us") ? r["peer_age_us"]["p50"].dump() : "-",
-                     r.contains("peer_age_us") ? r["peer_age_us"]["p99"].dump() : "-",
-                     r.contains("cpu_pct_per_agent") ? r["cpu_pct_per_agent"]["median"].dump() : "-",
-                     r.value("lost_pct", json()).dump());
-        rows.push_back(std::move(r));
+      for (int rep = 0; rep < o.repeats; ++rep) {
+        for (const auto& v : variants) {
+          if (g_stop_requested) break;
+          spdlog::info("scale: [{}/{}] N = {} at {} Hz, {}{}, {} s", index + 1, total, n, rate, v.name,
+                       o.repeats > 1 ? fmt::format(", repeat {}", rep + 1) : "", o.duration_s);
+          json r = run_point(o, v, several, n, rate, rep, index++);
+          spdlog::info("scale: N = {:2d} {:5d} Hz {}: overruns {} %, discovery {} ms, peer age p50/p99 {}/{} us, cpu/agent {} %, "
+                       "lost {} %",
+                       n, rate, v.name, r.value("overrun_pct", json()).dump(), r.value("discovery_ms", json()).dump(),
+                       r.contains("peer_age_us") ? r["peer_age_us"]["p50"].dump() : "-",
+                       r.contains("peer_age_us") ? r["peer_age_us"]["p99"].dump() : "-",
+                       r.contains("cpu_pct_per_agent") ? r["cpu_pct_per_agent"]["median"].dump() : "-",
+                       r.value("lost_pct", json()).dump());
+          rows.push_back(std::move(r));
+        }
       }
     }
   }
@@ -371,7 +429,9 @@ int run_scale(const ScaleOptions& o) {
                         {"wall_s", static_cast<double>(agent::steady_now() - t0) * 1e-9},
                         {"variants", variants_json},
                         {"scheduling_floor", floor},
+                        {"repeats", o.repeats},
                         {"points", rows},
+                        {"medians", medians(o, variants, rows)},
                         {"largest_n_under_1pct_overruns", holds},
                         {"largest_n_under_1pct_overruns_by_variant", by_variant}};
   std::ofstream(o.out / "summary.json") << summary.dump(2) << '\n';

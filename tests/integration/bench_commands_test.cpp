@@ -99,21 +99,29 @@ TEST(ScaleCommand, RunsATwoAgentSwarmAndReportsEveryFigure) {
 TEST(ScaleCommand, RunsVariantsSideBySideWithTheMachineFloor) {
   const fs::path dir = fresh_dir("scale-variants");
   // +fifo needs CAP_SYS_NICE: without it the run still completes and says what was refused.
-  const Outcome r = robosync("scale --out " + dir.string() + " --n 2 --rates 500 --duration 0.5 --domain 82 --no-plots" +
-                             " --variants fastdds,cyclonedds+fifo=20");
+  const Outcome r = robosync("scale --out " + dir.string() + " --n 2 --rates 500 --duration 0.5 --domain 82" +
+                             " --variants fastdds,cyclonedds+fifo=20 --repeats 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json s = read_json(dir / "summary.json");
-  ASSERT_EQ(s["points"].size(), 2U);
+  ASSERT_EQ(s["points"].size(), 4U);
+  // Interleaved: both variants of repeat 0, then both of repeat 1.
   EXPECT_EQ(s["points"][0]["variant"], "fastdds");
   EXPECT_EQ(s["points"][1]["variant"], "cyclonedds+fifo=20");
   EXPECT_EQ(s["points"][1]["middleware"], "cyclonedds");
   EXPECT_EQ(s["points"][1]["fifo_priority"], 20);
+  EXPECT_EQ(s["points"][2]["repeat"], 1);
+  ASSERT_EQ(s["medians"].size(), 2U);
+  for (const auto& m : s["medians"]) {
+    EXPECT_EQ(m["repeats"], 2) << m.dump();
+    EXPECT_EQ(m["overrun_pct_each"].size(), 2U) << m.dump();
+    EXPECT_TRUE(m["overrun_pct"].is_number()) << m.dump();
+  }
   for (const auto& p : s["points"]) {
     EXPECT_TRUE(p["ok"].get<bool>()) << p.dump();
     EXPECT_TRUE(positive(p["steps"])) << p.dump();
     EXPECT_TRUE(fs::exists(dir / p["dir"].get<std::string>() / "swarm.yaml")) << p.dump();
   }
-  EXPECT_NE(slurp(dir / "n2_500hz_cyclonedds-fifo-20" / "swarm.yaml").find("fifo_priority: 20"), std::string::npos);
+  EXPECT_NE(slurp(dir / "n2_500hz_cyclonedds-fifo-20_r1" / "swarm.yaml").find("fifo_priority: 20"), std::string::npos);
   const json& by = s["largest_n_under_1pct_overruns_by_variant"];
   EXPECT_TRUE(by.contains("fastdds") && by["fastdds"].contains("500")) << by.dump();
   EXPECT_TRUE(by.contains("cyclonedds+fifo=20")) << by.dump();
@@ -127,6 +135,7 @@ TEST(ScaleCommand, RunsVariantsSideBySideWithTheMachineFloor) {
   const std::string csv = slurp(dir / "scale.csv");
   EXPECT_NE(csv.find(",variant,fifo_priority\n"), std::string::npos);
   EXPECT_NE(csv.find(",cyclonedds+fifo=20,20\n"), std::string::npos) << csv;
+  expect_report(dir, {"Medians over repeats", "Machine floor", "cyclonedds+fifo=20"});
 }
 
 TEST(ScaleCommand, RefusesAMalformedVariantBeforeRunningAnything) {

@@ -37,6 +37,10 @@ void add_scale(CLI::App& app, Result& result, int argc, char** argv) {
                   "<fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P], e.g. fastdds,fastdds+fifo,cyclonedds+fifo "
                   "(default: one, from --middleware, --transports, --fifo-priority)")
       ->delimiter(',');
+  cmd->add_option("--repeats", o->repeats,
+                  "runs of every point (variants interleaved); N holds when the median overrun share is < 1 %")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
   cmd->add_option("--domain", *domain, "DDS domain (default: 110 + pid % 60; every swarm has its own partition)")
       ->check(CLI::Range(0, 232));
   cmd->add_flag("--no-plots", *no_plots, "no PNG figure");

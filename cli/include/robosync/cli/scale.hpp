@@ -35,6 +35,8 @@ struct ScaleOptions {
   /// Variant specs (parse_scale_variant); empty: one variant from middleware, transports and
   /// fifo_priority. The first one is the baseline of `largest_n_under_1pct_overruns`.
   std::vector<std::string> variants;
+  /// Runs of every point; N holds when the median overrun share of its runs is under 1 %.
+  int repeats = 1;
   int domain = 0;
   bool plots = true;
   std::string command_line;
