@@ -5,6 +5,8 @@
 #include <memory>
 #include <optional>
 
+#include <spdlog/spdlog.h>
+
 #include "commands.hpp"
 #include "robosync/cli/report.hpp"
 #include "robosync/cli/scale.hpp"
@@ -45,9 +47,14 @@ void add_scale(CLI::App& app, Result& result, int argc, char** argv) {
       ->check(CLI::Range(0, 232));
   cmd->add_flag("--no-plots", *no_plots, "no PNG figure");
   cmd->add_flag("--report", *report, "also write DIR/report.html and DIR/report.md (robosync report)");
-  cmd->callback([o, domain, no_plots, report, &result, argc, argv] {
+  cmd->callback([o, cmd, domain, no_plots, report, &result, argc, argv] {
     o->domain = domain->value_or(110 + static_cast<int>(::getpid() % 60));
     o->plots = !*no_plots;
+    if (!o->variants.empty()) {
+      for (const char* opt : {"--middleware", "--transports"}) {
+        if (cmd->count(opt) > 0) spdlog::warn("scale: {} is ignored: --variants names each configuration's own", opt);
+      }
+    }
     for (int i = 0; i < argc; ++i) o->command_line += (i ? " " : "") + std::string(argv[i]);
     result.exit_code = run_scale(*o);
     if (*report) write_report(o->out);
