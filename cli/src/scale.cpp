@@ -125,6 +125,12 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
   row["max_final_tracking_error"] = num(get(s, "max_final_tracking_error"));
   row["converged"] = s.value("converged", false);
   row["safe_stops"] = s.contains("safe_stops") ? s["safe_stops"].size() : 0U;
+  if (!row["converged"].get<bool>()) {
+    // Its agents hold their arms at rest and drop each other's non-finite samples: overruns, CPU
+    // and discovery are still the transport's, peer age and losses are not a working swarm's.
+    spdlog::warn("scale: N = {} at {} Hz ({}): the swarm did not converge ({} safe stops, see {}/summary.json)", n, rate,
+                 v.name, row["safe_stops"].get<std::size_t>(), (o.out / tag).string());
+  }
   // A variant that asked for SCHED_FIFO and did not get it measured something else: say so.
   row["realtime_refused"] = refused;
   for (const auto& why : refused) spdlog::warn("scale: {} N = {}: {}", v.name, n, why);
