@@ -99,7 +99,7 @@ TEST(ScaleCommand, RunsATwoAgentSwarmAndReportsEveryFigure) {
 TEST(ScaleCommand, RunsVariantsSideBySideWithTheMachineFloor) {
   const fs::path dir = fresh_dir("scale-variants");
   // +fifo needs CAP_SYS_NICE: without it the run still completes and says what was refused.
-  const Outcome r = robosync("scale --out " + dir.string() + " --n 2 --rates 500 --duration 0.5 --domain 82" +
+  const Outcome r = robosync("scale --out " + dir.string() + " --n 2 --rates 100 --duration 0.5 --domain 82" +
                              " --variants fastdds,cyclonedds+fifo=20 --repeats 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json s = read_json(dir / "summary.json");
@@ -121,14 +121,14 @@ TEST(ScaleCommand, RunsVariantsSideBySideWithTheMachineFloor) {
     EXPECT_TRUE(positive(p["steps"])) << p.dump();
     EXPECT_TRUE(fs::exists(dir / p["dir"].get<std::string>() / "swarm.yaml")) << p.dump();
   }
-  EXPECT_NE(slurp(dir / "n2_500hz_cyclonedds-fifo-20_r1" / "swarm.yaml").find("fifo_priority: 20"), std::string::npos);
+  EXPECT_NE(slurp(dir / "n2_100hz_cyclonedds-fifo-20_r1" / "swarm.yaml").find("fifo_priority: 20"), std::string::npos);
   const json& by = s["largest_n_under_1pct_overruns_by_variant"];
-  EXPECT_TRUE(by.contains("fastdds") && by["fastdds"].contains("500")) << by.dump();
+  EXPECT_TRUE(by.contains("fastdds") && by["fastdds"].contains("100")) << by.dump();
   EXPECT_TRUE(by.contains("cyclonedds+fifo=20")) << by.dump();
   EXPECT_EQ(s["largest_n_under_1pct_overruns"], by["fastdds"]) << "the first variant is the baseline";
   // The floor: one lone sleeping thread per scheduling policy in use.
   for (const char* policy : {"other", "fifo=20"}) {
-    const json& f = s["scheduling_floor"]["500"][policy];
+    const json& f = s["scheduling_floor"]["100"][policy];
     EXPECT_TRUE(positive(f["steps"])) << policy << ": " << s["scheduling_floor"].dump();
     EXPECT_TRUE(positive(f["wakeup_lateness_us"]["p50"])) << policy;
   }
@@ -136,6 +136,24 @@ TEST(ScaleCommand, RunsVariantsSideBySideWithTheMachineFloor) {
   EXPECT_NE(csv.find(",variant,fifo_priority\n"), std::string::npos);
   EXPECT_NE(csv.find(",cyclonedds+fifo=20,20\n"), std::string::npos) << csv;
   expect_report(dir, {"Medians over repeats", "Machine floor", "cyclonedds+fifo=20"});
+}
+
+TEST(ScaleCommand, ItsSwarmsAreControlLoopsThatHoldTheirRate) {
+  // The generated gains once diverged at 100 Hz (kd·T too large for the held command), which made
+  // every 100 Hz figure a safe-stopped swarm's. The in-process simulation of the same file is
+  // deterministic: no timing of this machine enters.
+  const fs::path dir = fresh_dir("scale-gains");
+  for (const char* rate : {"100", "250", "1000"}) {
+    const Outcome r = robosync("scale --out " + (dir / rate).string() + " --n 4 --rates " + rate +
+                               " --duration 0.3 --domain 82 --no-plots");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const fs::path swarm = dir / rate / ("n4_" + std::string(rate) + "hz") / "swarm.yaml";
+    const Outcome sim = robosync("sim " + swarm.string() + " --duration 4 -q --no-plots --out " + (dir / rate / "sim").string());
+    ASSERT_EQ(sim.exit_code, 0) << sim.output;
+    const json s = read_json(dir / rate / "sim" / "summary.json");
+    EXPECT_TRUE(s["converged"].get<bool>()) << rate << " Hz: " << s.dump();
+    EXPECT_LT(s["max_final_tracking_error"].get<double>(), 0.05) << rate << " Hz";
+  }
 }
 
 TEST(ScaleCommand, RefusesAMalformedVariantBeforeRunningAnything) {
