@@ -69,11 +69,15 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
   const std::int64_t t_launch = agent::steady_now();
   const int status = spawn_and_wait(own_exe(), {"launch", swarm.string(), "--out", dir.string(), "--no-plots"}, dir / "launch.log");
   const double wall = static_cast<double>(agent::steady_now() - t_launch) * 1e-9;
-  json row = {{"agents", n},          {"rate_hz", rate},
-              {"variant", v.name},     {"middleware", v.middleware},
+  json row = {{"agents", n},
+              {"rate_hz", rate},
+              {"variant", v.name},
+              {"middleware", v.middleware},
+              {"transports", v.transports},
+              {"fifo_priority", v.fifo_priority},
               {"repeat", repeat},
-              {"transports", v.transports}, {"fifo_priority", v.fifo_priority},
-              {"dir", tag},            {"launch_exit", describe_exit(status)},
+              {"dir", tag},
+              {"launch_exit", describe_exit(status)},
               {"wall_s", wall}};
   std::ifstream in(dir / "summary.json");
   row["ok"] = WIFEXITED(status) && WEXITSTATUS(status) == 0 && in.good();
@@ -98,7 +102,9 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
     }
     const double run_wall = get(r, "run_wall_s");
     if (run_wall > 0) cpu_pct.push_back(100.0 * get(r, "cpu_run_s") / run_wall);
-    if (r.contains("realtime_warnings") && !r["realtime_warnings"].empty()) refused.insert(r["realtime_warnings"][0].get<std::string>());
+    for (const auto& why : r.value("realtime_warnings", json::array())) {
+      if (why.is_string()) refused.insert(why.get<std::string>());
+    }
     const double h = get(r, "all_peers_heard_ns");
     if (h > 0) heard.push_back((h - static_cast<double>(t_launch)) * 1e-6);
   }
