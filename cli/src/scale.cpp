@@ -28,15 +28,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr auto num = finite_or_null;
-constexpr auto get = number_at;
-
-/// The median of the finite values; NaN when there is none.
-double median_of(std::vector<double> xs) {
-  std::erase_if(xs, [](double x) { return !std::isfinite(x); });
-  if (xs.empty()) return NAN;
-  std::sort(xs.begin(), xs.end());
-  return xs[xs.size() / 2];
-}
+constexpr auto get = [](const json& j, auto... keys) { return number_at(j, keys...); };
 
 /// The rows of one (variant, rate, N): one per repeat.
 std::vector<const json*> rows_of(const json& rows, const std::string& variant, int rate, int n) {
@@ -108,7 +100,6 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
     const double h = get(r, "all_peers_heard_ns");
     if (h > 0) heard.push_back((h - static_cast<double>(t_launch)) * 1e-6);
   }
-  const auto median = median_of;
   auto maxv = [](const std::vector<double>& xs) -> double {
     double m = NAN;
     for (const double x : xs) m = std::isfinite(m) ? std::max(m, x) : x;
@@ -123,8 +114,8 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
   row["lost_pct"] = num(lost + received > 0 ? 100.0 * lost / (lost + received) : NAN);
   // All matched: the last agent to have heard every peer, from the launch command.
   row["discovery_ms"] = num(static_cast<int>(heard.size()) == n ? maxv(heard) : NAN);
-  row["peer_age_us"] = {{"p50", num(median(age_p50))}, {"p99", num(median(age_p99))}, {"p99_max", num(maxv(age_p99))}};
-  row["cpu_pct_per_agent"] = {{"median", num(median(cpu_pct))}, {"max", num(maxv(cpu_pct))}};
+  row["peer_age_us"] = {{"p50", num(median_of(age_p50))}, {"p99", num(median_of(age_p99))}, {"p99_max", num(maxv(age_p99))}};
+  row["cpu_pct_per_agent"] = {{"median", num(median_of(cpu_pct))}, {"max", num(maxv(cpu_pct))}};
   // A diverged swarm has NaN errors, written as null: json::value() with a number default throws
   // on null (it stopped `robosync scale` at the first swarm too large for the machine).
   row["max_final_sync_error"] = num(get(s, "max_final_sync_error"));
@@ -164,19 +155,14 @@ void write_plots(const ScaleOptions& o, const std::vector<ScaleVariant>& variant
     return p;
   };
   // A failed point has only its exit status: every figure of it is NaN (a gap in the curve).
-  auto field = [](const json& r, const char* a, const char* b = nullptr) -> double {
-    if (!r.contains(a)) return NAN;
-    const json& x = b == nullptr ? r[a] : (r[a].is_object() && r[a].contains(b) ? r[a][b] : json());
-    return x.is_number() ? x.get<double>() : NAN;
-  };
   std::vector<Panel> panels{
-      panel("overruns", "% of steps", false, [&](const json& r) { return field(r, "overrun_pct"); }),
-      panel("discovery: launch to all peers heard", "ms", true, [&](const json& r) { return field(r, "discovery_ms"); }),
-      panel("peer sample age p50 (median over agents)", "us", true, [&](const json& r) { return field(r, "peer_age_us", "p50"); }),
-      panel("peer sample age p99 (median over agents)", "us", true, [&](const json& r) { return field(r, "peer_age_us", "p99"); }),
+      panel("overruns", "% of steps", false, [&](const json& r) { return get(r, "overrun_pct"); }),
+      panel("discovery: launch to all peers heard", "ms", true, [&](const json& r) { return get(r, "discovery_ms"); }),
+      panel("peer sample age p50 (median over agents)", "us", true, [&](const json& r) { return get(r, "peer_age_us", "p50"); }),
+      panel("peer sample age p99 (median over agents)", "us", true, [&](const json& r) { return get(r, "peer_age_us", "p99"); }),
       panel("CPU per agent during the run (median)", "% of one core", false,
-            [&](const json& r) { return field(r, "cpu_pct_per_agent", "median"); }),
-      panel("lost samples (sequence gaps)", "% of samples", false, [&](const json& r) { return field(r, "lost_pct"); })};
+            [&](const json& r) { return get(r, "cpu_pct_per_agent", "median"); }),
+      panel("lost samples (sequence gaps)", "% of samples", false, [&](const json& r) { return get(r, "lost_pct"); })};
   write_png(panels, o.out / "scale.png", 2, 1200, 360);
 }
 
@@ -313,13 +299,9 @@ json medians(const ScaleOptions& o, const std::vector<ScaleVariant>& variants, c
       for (const int n : o.agents) {
         const auto runs = rows_of(rows, v.name, rate, n);
         if (runs.empty()) continue;
-        auto med = [&](const char* a, const char* b = nullptr) {
+        auto med = [&](auto... keys) {
           std::vector<double> xs;
-          for (const json* r : runs) {
-            const json* x = r->contains(a) ? &(*r)[a] : nullptr;
-            if (x != nullptr && b != nullptr) x = x->contains(b) ? &(*x)[b] : nullptr;
-            xs.push_back(x != nullptr && x->is_number() ? x->get<double>() : NAN);
-          }
+          for (const json* r : runs) xs.push_back(get(*r, keys...));
           return num(median_of(xs));
         };
         std::vector<double> pct;
@@ -390,9 +372,9 @@ int run_scale(const ScaleOptions& o) {
   // What a lone sleeping thread gets from this machine, per rate and scheduling policy in use:
   // the overruns no DDS tuning can remove.
   json floor = json::object();
+  std::set<int> priorities;
+  for (const auto& v : variants) priorities.insert(v.fifo_priority);
   for (const int rate : o.rates) {
-    std::set<int> priorities;
-    for (const auto& v : variants) priorities.insert(v.fifo_priority);
     for (const int prio : priorities) {
       if (g_stop_requested) break;
       json f = measure_scheduling_floor(rate, o.duration_s, prio);
@@ -428,12 +410,11 @@ int run_scale(const ScaleOptions& o) {
       }
     }
   }
-  json holds = json::object();     // the first variant: the baseline
   json by_variant = json::object();
   for (const auto& v : variants) {
     for (const int rate : o.rates) by_variant[v.name][std::to_string(rate)] = largest_n_holding(o, rows, rate, v.name);
   }
-  holds = by_variant[variants.front().name];
+  const json holds = by_variant[variants.front().name];  // the first variant: the baseline
   json variants_json = json::array();
   for (const auto& v : variants) {
     variants_json.push_back({{"name", v.name}, {"middleware", v.middleware}, {"transports", v.transports},

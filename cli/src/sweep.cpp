@@ -33,7 +33,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr auto num = finite_or_null;
-constexpr auto get = number_at;
+constexpr auto get = [](const json& j, auto... keys) { return number_at(j, keys...); };
 
 /// A shell command's exit status and its output (stdout and stderr together).
 std::pair<int, std::string> shell(const std::string& cmd) {
@@ -77,11 +77,9 @@ json reduce_run(const fs::path& dir, double stable_below) {
     lost += get(r, "samples_lost");
     received += get(r, "samples_received");
     if (r.contains("completed")) completed = completed && r["completed"].get<bool>();
-    if (r.contains("peer_age_us") && r["peer_age_us"].is_object()) ages.push_back(get(r["peer_age_us"], "p50"));
+    ages.push_back(get(r, "peer_age_us", "p50"));  // NaN when absent: the median skips it
   }
   const bool diverged = s.value("diverged", false) || !finite || robots == 0;
-  std::erase_if(ages, [](double a) { return !std::isfinite(a); });
-  std::sort(ages.begin(), ages.end());
   row["ok"] = completed && robots > 0;
   row["diverged"] = diverged;
   row["stable"] = !diverged && completed && final_sync < stable_below;
@@ -91,7 +89,7 @@ json reduce_run(const fs::path& dir, double stable_below) {
   row["rms_tracking_error"] = num(diverged ? NAN : std::sqrt(sq_track / robots));
   row["final_sync_error"] = num(diverged ? NAN : final_sync);
   row["final_tracking_error"] = num(diverged ? NAN : final_track);
-  row["peer_age_p50_us"] = num(ages.empty() ? NAN : ages[ages.size() / 2]);
+  row["peer_age_p50_us"] = num(median_of(ages));
   row["lost_pct"] = num(lost + received > 0 ? 100.0 * lost / (lost + received) : NAN);
   return row;
 }

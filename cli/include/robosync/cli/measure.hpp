@@ -20,6 +20,18 @@ inline nlohmann::json finite_or_null(double x) { return std::isfinite(x) ? nlohm
 inline double number_at(const nlohmann::json& j, const char* k) {
   return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN;
 }
+/// The number at `j[a][b]`; NaN when either is absent or it is not a number.
+inline double number_at(const nlohmann::json& j, const char* a, const char* b) {
+  return j.contains(a) && j[a].is_object() ? number_at(j[a], b) : NAN;
+}
+
+/// The median (upper middle) of the finite values; NaN when there is none.
+inline double median_of(std::vector<double> xs) {
+  std::erase_if(xs, [](double x) { return !std::isfinite(x); });
+  if (xs.empty()) return NAN;
+  std::sort(xs.begin(), xs.end());
+  return xs[xs.size() / 2];
+}
 
 /// min / p50 / p99 / p99.9 / max of a sample, in the sample's unit scaled by `scale`.
 struct Distribution {
