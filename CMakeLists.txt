@@ -19,6 +19,7 @@ option(ROBOSYNC_BUILD_BENCH "Build the benchmarks" ON)
 option(ROBOSYNC_CORE_ONLY "Build only plants and control" OFF)
 
 include(cmake/robosync_warnings.cmake)
+include(cmake/robosync_layout.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -32,8 +33,13 @@ add_subdirectory(control)
 if(NOT ROBOSYNC_CORE_ONLY)
   add_subdirectory(transport)
   add_subdirectory(agent)
+  add_subdirectory(plot)
+  add_subdirectory(swarm)
+  add_subdirectory(ros2)
+  add_subdirectory(deploy)
+  add_subdirectory(lab)
+  add_subdirectory(processes)
   add_subdirectory(cli)
-  add_subdirectory(coordinator)
 endif()
 
 if(ROBOSYNC_BUILD_TESTS)
@@ -45,3 +51,8 @@ if(ROBOSYNC_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# Dependencies only point down (cmake/robosync_layout.cmake): what every target links, and what
+# every file includes.
+robosync_check_layout_links()
+robosync_check_layout_includes(${PROJECT_SOURCE_DIR})

@@ -20,6 +20,7 @@
 #include "robosync/transport/cyclonedds.hpp"
 #include "robosync/transport/dds.hpp"
 #include "robosync/transport/ros2.hpp"
+#include "robosync/transport/dds_factory.hpp"
 #include "sensor_msgs/msg/JointState.h"
 #include "support/allocation_counter.hpp"
 

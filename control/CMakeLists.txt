@@ -1,4 +1,4 @@
+include(sources.cmake)
 robosync_module(control
-  SOURCES src/trajectory.cpp src/coupling.cpp src/pd_plus.cpp src/metrics.cpp src/optimal_torque.cpp src/tracker.cpp
-    src/sliding_mode.cpp src/waypoint_trajectory.cpp
+  SOURCES ${robosync_control_sources}
   PUBLIC_DEPS Eigen3::Eigen robosync::plants)

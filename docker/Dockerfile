@@ -27,7 +27,7 @@ COPY robosync-health /usr/local/bin/robosync-health
 
 USER robosync
 WORKDIR /home/robosync
-# robosync-agent and robosync-coordinator touch this file from their loops (cli/health_file.hpp).
+# robosync-agent and robosync-coordinator touch this file from their loops (swarm/include/robosync/swarm/health_file.hpp).
 ENV ROBOSYNC_HEALTH_FILE=/tmp/robosync.health
 HEALTHCHECK --interval=2s --timeout=2s --start-period=10s --retries=3 CMD ["/usr/local/bin/robosync-health"]
 CMD ["robosync", "--help"]

@@ -1,3 +1,4 @@
+include(sources.cmake)
 robosync_module(plants
-  SOURCES src/rigid_body_model.cpp src/planar_arm.cpp src/simulator.cpp
+  SOURCES ${robosync_plants_sources}
   PUBLIC_DEPS Eigen3::Eigen)

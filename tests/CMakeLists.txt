@@ -10,12 +10,21 @@ function(robosync_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()
 
+# The layout rule on the files as they are now (the configure checked them when it ran).
+add_test(NAME Layout.NoFolderIncludesAHeaderOfAFolderAboveIt
+  COMMAND ${CMAKE_COMMAND} -DROBOSYNC_ROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/robosync_layout.cmake)
+set_tests_properties(Layout.NoFolderIncludesAHeaderOfAFolderAboveIt PROPERTIES LABELS unit)
+
 add_subdirectory(unit/plants)
 add_subdirectory(unit/control)
 if(NOT ROBOSYNC_CORE_ONLY)
   add_subdirectory(unit/transport)
   add_subdirectory(unit/agent)
-  add_subdirectory(unit/cli)
+  add_subdirectory(unit/plot)
+  add_subdirectory(unit/swarm)
+  add_subdirectory(unit/ros2)
+  add_subdirectory(unit/deploy)
+  add_subdirectory(unit/lab)
   add_subdirectory(integration)
   add_subdirectory(docker)
 endif()

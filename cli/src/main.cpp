@@ -4,8 +4,8 @@
 #include <spdlog/spdlog.h>
 
 #include "commands/commands.hpp"
-#include "robosync/cli/process_main.hpp"
-#include "robosync/cli/swarm_spec.hpp"
+#include "robosync/swarm/process_main.hpp"
+#include "robosync/swarm/swarm_spec.hpp"
 
 int main(int argc, char** argv) {
   namespace cmd = robosync::cli::commands;
@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "robosync 0.1.0");
 
-  robosync::cli::log_to_stderr("robosync");
+  robosync::swarm::log_to_stderr("robosync");
   cmd::Result result;
   cmd::add_validate(app, result);
   cmd::add_sim(app, result);
@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
-  } catch (const robosync::cli::SwarmFileError& e) {
+  } catch (const robosync::swarm::SwarmFileError& e) {
     spdlog::error("{}", e.what());
     return 2;
   } catch (const std::exception& e) {

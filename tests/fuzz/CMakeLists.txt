@@ -23,17 +23,19 @@ set(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../..)
 # Everything the swarm loader and the agent's sample path run, instrumented for coverage and
 # with ASan + UBSan, so a memory error or UB in them is a crash the fuzzer reports. Warnings are
 # the gcc build's job (-Werror there); clang's own set would only add noise here.
-add_library(robosync_fuzz_core STATIC
-  ${ROOT}/plants/src/rigid_body_model.cpp ${ROOT}/plants/src/planar_arm.cpp ${ROOT}/plants/src/simulator.cpp
-  ${ROOT}/control/src/trajectory.cpp ${ROOT}/control/src/coupling.cpp ${ROOT}/control/src/pd_plus.cpp
-  ${ROOT}/control/src/metrics.cpp ${ROOT}/control/src/optimal_torque.cpp ${ROOT}/control/src/tracker.cpp
-  ${ROOT}/control/src/sliding_mode.cpp ${ROOT}/control/src/waypoint_trajectory.cpp
-  ${ROOT}/transport/src/messages.cpp ${ROOT}/transport/src/sim_transport.cpp ${ROOT}/transport/src/dds.cpp
-  ${ROOT}/transport/src/ros2_names.cpp ${ROOT}/transport/src/ros2_type_hash.cpp ${ROOT}/transport/src/link_model.cpp
-  ${ROOT}/transport/src/impaired_transport.cpp
-  ${ROOT}/agent/src/agent.cpp ${ROOT}/agent/src/sample_check.cpp
-  ${ROOT}/cli/src/swarm_loader.cpp ${ROOT}/cli/src/swarm_builder.cpp)
-foreach(m plants control transport agent cli)
+# The main targets' own source lists (<module>/sources.cmake): the fuzz build compiles what
+# they compile, never a copy of their lists. Of swarm/ only the swarm file itself.
+set(fuzz_sources)
+foreach(m plants control transport agent swarm)
+  include(${ROOT}/${m}/sources.cmake)
+endforeach()
+set(robosync_swarm_sources ${robosync_swarm_file_sources})
+foreach(m plants control transport agent swarm)
+  list(TRANSFORM robosync_${m}_sources PREPEND ${ROOT}/${m}/ OUTPUT_VARIABLE sources)
+  list(APPEND fuzz_sources ${sources})
+endforeach()
+add_library(robosync_fuzz_core STATIC ${fuzz_sources})
+foreach(m plants control transport agent swarm plot)
   target_include_directories(robosync_fuzz_core PUBLIC ${ROOT}/${m}/include)
 endforeach()
 set(SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)

@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "robosync/cli/swarm_spec.hpp"
+#include "robosync/swarm/swarm_spec.hpp"
 
 namespace robosync::fuzz {
 
@@ -19,23 +19,23 @@ namespace robosync::fuzz {
 /// Loads `text`; aborts (a fuzzer finding) when anything but a SwarmFileError escapes or an
 /// accepted file cannot be used. Returns whether it was accepted.
 inline bool check_swarm_text(const std::string& text) {
-  cli::SwarmSpec spec;
+  swarm::SwarmSpec spec;
   try {
-    spec = cli::load_swarm_text(text, "fuzz.yaml");
-  } catch (const cli::SwarmFileError& e) {
+    spec = swarm::load_swarm_text(text, "fuzz.yaml");
+  } catch (const swarm::SwarmFileError& e) {
     if (e.line() < 0 || e.reason().empty()) broken("a refusal without a line or a reason");
     return false;
   }
   // Accepted: everything a run builds from it must build.
-  (void)cli::make_coupling_graph(spec);
+  (void)swarm::make_coupling_graph(spec);
   for (const auto& r : spec.robots) {
-    (void)cli::make_plant(r.plant);
-    (void)cli::make_tracker(r, spec.coupling.space);
+    (void)swarm::make_plant(r.plant);
+    (void)swarm::make_tracker(r, spec.coupling.space);
   }
-  (void)cli::make_trajectory(spec.trajectory, spec.dim());
+  (void)swarm::make_trajectory(spec.trajectory, spec.dim());
   try {
-    (void)cli::parse_trajectory_yaml(cli::trajectory_to_yaml(spec.trajectory), spec.coupling.space, spec.dim(), "round trip");
-  } catch (const cli::SwarmFileError&) {
+    (void)swarm::parse_trajectory_yaml(swarm::trajectory_to_yaml(spec.trajectory), spec.coupling.space, spec.dim(), "round trip");
+  } catch (const swarm::SwarmFileError&) {
     broken("an accepted trajectory does not survive its YAML round trip");
   }
   return true;

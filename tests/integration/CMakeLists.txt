@@ -28,7 +28,7 @@ endif()
 if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
   add_executable(discovery_test discovery_test.cpp)
   target_link_libraries(discovery_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
-  target_include_directories(discovery_test PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/cli/include)
+  target_include_directories(discovery_test PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/deploy/include)
   target_compile_definitions(discovery_test PRIVATE
     ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ROBOSYNC_BIN="$<TARGET_FILE:robosync>"

@@ -14,6 +14,7 @@
 
 #include "robosync/transport/cyclonedds.hpp"
 #include "robosync/transport/dds.hpp"
+#include "robosync/transport/dds_factory.hpp"
 
 namespace robosync::transport {
 namespace {

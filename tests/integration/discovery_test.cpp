@@ -8,7 +8,7 @@
 #include <cstdlib>
 
 #include "process_util.hpp"
-#include "robosync/cli/proc_net.hpp"
+#include "robosync/deploy/proc_net.hpp"
 
 namespace robosync::testing {
 namespace {
@@ -21,7 +21,7 @@ int sh(const std::string& command) { return std::system((command + " >/dev/null 
 /// no swarm's participant takes it, and different for concurrent test runs.
 int server_port() { return 7000 + ::getpid() % 400; }
 
-using cli::udp_port_bound;
+using deploy::udp_port_bound;
 
 /// A network namespace with only a loopback interface, multicast-capable and routed (so a
 /// participant's multicast is really sent), whose firewall drops all IPv4 multicast and counts

@@ -19,6 +19,7 @@
 #include <mutex>
 
 #include "robosync/transport/ros2.hpp"
+#include "robosync/transport/dds_factory.hpp"
 #include "ros2_wire_util.hpp"
 #include "sensor_msgs/msg/JointStatePubSubTypes.h"
 #include "trajectory_msgs/msg/JointTrajectoryPubSubTypes.h"

@@ -8,7 +8,7 @@
 #include <functional>
 
 #include "process_util.hpp"
-#include "robosync/cli/security.hpp"
+#include "robosync/swarm/security.hpp"
 #include "robosync/transport/dds.hpp"
 #include "robosync/transport/fastdds.hpp"
 
@@ -158,7 +158,7 @@ TEST(Security, AParticipantWithAForeignCaIdentitySeesAndInjectsNothing) {
   const auto heard = run_with_intruder(
       "sec-foreign", 172,
       [](const fs::path& dir, const fs::path& file) {
-        const auto creds = cli::security_files(foreign_credentials(dir, file), "arm2");
+        const auto creds = swarm::security_files(foreign_credentials(dir, file), "arm2");
         return transport::make_fastdds_agent(like_the_swarm("sec-foreign", 172, creds), "arm2", {"arm1", "arm3"});
       },
       "arm2", out);
@@ -174,7 +174,7 @@ TEST(Security, ARobotsGenuineCredentialsCannotSpeakForAnotherRobot) {
   (void)run_with_intruder(
       "sec-spoof", 173,
       [](const fs::path& dir, const fs::path&) {
-        return transport::make_fastdds_agent(like_the_swarm("sec-spoof", 173, cli::security_files(dir / "creds", "arm1")),
+        return transport::make_fastdds_agent(like_the_swarm("sec-spoof", 173, swarm::security_files(dir / "creds", "arm1")),
                                              "arm1", {"arm2", "arm3"});
       },
       "arm2", out);

@@ -5,10 +5,12 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "robosync/cli/report.hpp"
-#include "robosync/cli/experiments/scara_deadband.hpp"
+#include "robosync/lab/report.hpp"
+#include "robosync/lab/experiments/scara_deadband.hpp"
 
 namespace robosync::cli::commands {
+
+using namespace lab;
 
 namespace {
 

@@ -7,9 +7,11 @@
 #include <optional>
 
 #include "commands.hpp"
-#include "robosync/cli/latency.hpp"
+#include "robosync/lab/latency.hpp"
 
 namespace robosync::cli::commands {
+
+using namespace lab;
 
 namespace {
 

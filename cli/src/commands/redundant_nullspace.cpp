@@ -5,10 +5,12 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "robosync/cli/report.hpp"
-#include "robosync/cli/experiments/redundant_nullspace.hpp"
+#include "robosync/lab/report.hpp"
+#include "robosync/lab/experiments/redundant_nullspace.hpp"
 
 namespace robosync::cli::commands {
+
+using namespace lab;
 
 namespace {
 

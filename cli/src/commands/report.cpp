@@ -3,9 +3,11 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "robosync/cli/report.hpp"
+#include "robosync/lab/report.hpp"
 
 namespace robosync::cli::commands {
+
+using namespace lab;
 
 void add_report(CLI::App& app, Result& result) {
   auto dir = std::make_shared<std::string>();

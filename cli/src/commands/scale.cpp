@@ -8,10 +8,12 @@
 #include <spdlog/spdlog.h>
 
 #include "commands.hpp"
-#include "robosync/cli/report.hpp"
-#include "robosync/cli/scale.hpp"
+#include "robosync/lab/report.hpp"
+#include "robosync/lab/scale.hpp"
 
 namespace robosync::cli::commands {
+
+using namespace lab;
 
 void add_scale(CLI::App& app, Result& result, int argc, char** argv) {
   auto o = std::make_shared<ScaleOptions>();

@@ -8,10 +8,13 @@
 #include <string>
 
 #include "commands.hpp"
-#include "robosync/cli/security.hpp"
-#include "robosync/cli/swarm_spec.hpp"
+#include "robosync/deploy/security_init.hpp"
+#include "robosync/swarm/swarm_spec.hpp"
 
 namespace robosync::cli::commands {
+
+using namespace swarm;
+using namespace deploy;
 
 namespace {
 

@@ -5,11 +5,14 @@
 #include <optional>
 
 #include "commands.hpp"
-#include "robosync/cli/report.hpp"
-#include "robosync/cli/simulation.hpp"
-#include "robosync/cli/swarm_spec.hpp"
+#include "robosync/lab/report.hpp"
+#include "robosync/swarm/simulation.hpp"
+#include "robosync/swarm/swarm_spec.hpp"
 
 namespace robosync::cli::commands {
+
+using namespace swarm;
+using namespace lab;
 
 namespace {
 

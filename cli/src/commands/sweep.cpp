@@ -5,10 +5,12 @@
 #include <optional>
 
 #include "commands.hpp"
-#include "robosync/cli/report.hpp"
-#include "robosync/cli/sweep.hpp"
+#include "robosync/lab/report.hpp"
+#include "robosync/lab/sweep.hpp"
 
 namespace robosync::cli::commands {
+
+using namespace lab;
 
 void add_sweep(CLI::App& app, Result& result, int argc, char** argv) {
   auto o = std::make_shared<SweepOptions>();

@@ -6,9 +6,11 @@
 #include <string>
 
 #include "commands.hpp"
-#include "robosync/cli/swarm_spec.hpp"
+#include "robosync/swarm/swarm_spec.hpp"
 
 namespace robosync::cli::commands {
+
+using namespace swarm;
 
 namespace {
 

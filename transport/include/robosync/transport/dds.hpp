@@ -113,16 +113,7 @@ enum class Middleware { FastDds, CycloneDds };
 /// "fastdds" or "cyclonedds"; nullopt for anything else.
 [[nodiscard]] std::optional<Middleware> parse_middleware(std::string_view name) noexcept;
 [[nodiscard]] const char* to_string(Middleware m) noexcept;
-/// Whether this build has the backend (a CMake option may leave one out).
-[[nodiscard]] bool middleware_available(Middleware m) noexcept;
 
-/// Creates the participant of robot `robot_id` coupled to `peers` on middleware `m`. Throws
-/// std::runtime_error saying which entity the vendor refused to create, or that the backend is
-/// not in this build.
-[[nodiscard]] std::unique_ptr<AgentEndpoint> make_dds_agent(Middleware m, const DdsConfig& config,
-                                                            const std::string& robot_id,
-                                                            std::vector<std::string> peers);
-/// Creates the coordinator's participant on middleware `m`.
-[[nodiscard]] std::unique_ptr<CoordinatorChannel> make_dds_coordinator(Middleware m, const DdsConfig& config);
-
+// The factories that create endpoints on a backend are in robosync/transport/dds_factory.hpp
+// (library robosync_transport_dds): this interface names no vendor.
 }  // namespace robosync::transport

@@ -1,0 +1,163 @@
+// robosync launch: the coordinator and one agent process per robot on this machine, supervised;
+// their per-robot outputs merged into the same files `robosync sim` writes.
+#include "robosync/deploy/launch.hpp"
+
+#include <fmt/format.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+
+#include "robosync/deploy/discovery_servers.hpp"
+#include "robosync/agent/realtime.hpp"
+#include "robosync/deploy/spawn.hpp"
+#include "robosync/swarm/run_summary.hpp"
+#include "robosync/swarm/security.hpp"
+#include "robosync/swarm/swarm_spec.hpp"
+
+namespace robosync::deploy {
+
+using namespace swarm;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+volatile sig_atomic_t g_interrupted = 0;
+void on_sigint(int) { g_interrupted = 1; }
+
+struct Child {
+  std::string name;  // robot id or "coordinator"
+  pid_t pid = -1;
+  bool running = false;
+  int status = 0;
+};
+
+fs::path own_dir() { return own_exe().parent_path(); }
+
+void signal_all(std::vector<Child>& children, int sig) {
+  for (auto& c : children) {
+    if (c.running) ::kill(c.pid, sig);
+  }
+}
+
+/// Waits for every child, forwarding Ctrl-C. Returns false when one failed (already reported).
+bool supervise(std::vector<Child>& children, const fs::path& out, double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  bool forwarded = false;
+  bool ok = true;
+  while (std::any_of(children.begin(), children.end(), [](const Child& c) { return c.running; })) {
+    if (g_interrupted && !forwarded) {
+      spdlog::warn("launch: interrupted: stopping every process");
+      signal_all(children, SIGINT);
+      forwarded = true;
+    }
+    if (std::chrono::steady_clock::now() > deadline) {
+      spdlog::error("launch: the run did not end within {:.0f} s: terminating it", timeout_s);
+      signal_all(children, SIGTERM);
+      std::this_thread::sleep_for(std::chrono::seconds(2));
+      signal_all(children, SIGKILL);
+      ok = false;
+    }
+    for (auto& c : children) {
+      if (!c.running) continue;
+      int status = 0;
+      if (::waitpid(c.pid, &status, WNOHANG) == c.pid) {
+        c.running = false;
+        c.status = status;
+        const bool clean = WIFEXITED(status) && (WEXITSTATUS(status) == 0 || (forwarded && WEXITSTATUS(status) == 130));
+        if (!clean && ok) {
+          spdlog::error("launch: {} (pid {}) {}; see {}", c.name, c.pid, describe_exit(status),
+                        c.name == "coordinator" ? std::string("the output above") : (out / (c.name + ".log")).string());
+          ok = false;
+          signal_all(children, SIGTERM);
+        }
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return ok && !g_interrupted;
+}
+
+}  // namespace
+
+int launch(const LaunchOptions& a) {
+  SwarmSpec spec = load_swarm_file(a.file);
+  if (a.domain) spec.dds.domain = *a.domain;
+  if (a.middleware == std::string("cyclonedds") && spec.dds.discovery.mode == transport::DiscoveryMode::Server) {
+    throw std::invalid_argument("launch: --middleware cyclonedds with dds.discovery mode server: Cyclone DDS cannot be a "
+                                "client of a Fast DDS Discovery Server (use mode peers)");
+  }
+  if (spec.dds.secured()) {
+    // Every process would refuse its credentials on its own, one log each: say it here, once.
+    for (const auto& r : spec.robots) transport::check_security(security_files(spec.dds.security_dir, r.id));
+    transport::check_security(security_files(spec.dds.security_dir, kCoordinatorParticipant));
+    spdlog::info("launch: DDS Security on (credentials in {})", spec.dds.security_dir.string());
+  }
+  const fs::path out = fs::absolute(a.out);
+  fs::create_directories(out);
+  for (const auto& r : spec.robots) {
+    fs::remove(out / (r.id + ".csv"));
+    fs::remove(out / (r.id + ".json"));
+  }
+  fs::remove(out / "coordinator.json");
+  const fs::path bin = own_dir();
+  const fs::path agent_exe = bin / "robosync-agent";
+  const fs::path coordinator_exe = bin / "robosync-coordinator";
+  for (const auto& exe : {agent_exe, coordinator_exe}) {
+    if (!fs::exists(exe)) throw std::runtime_error("launch: " + exe.string() + " is missing (build it: it sits next to robosync)");
+  }
+  std::vector<std::string> common{"--swarm", fs::absolute(a.file).string(), "--domain", std::to_string(spec.dds.domain)};
+  if (a.middleware) common.insert(common.end(), {"--middleware", *a.middleware});
+  const transport::TimeNs launch_start = agent::steady_now();
+  std::optional<DiscoveryServers> servers;
+  if (spec.dds.discovery.mode == transport::DiscoveryMode::Server && spec.dds.start_discovery_server) {
+    servers.emplace(spec.dds.discovery.servers, out);
+    spdlog::info("launch: {} Fast DDS discovery server(s) running (logs in {})", spec.dds.discovery.servers.size(), out.string());
+  }
+
+  struct sigaction sa {};
+  sa.sa_handler = on_sigint;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  std::vector<Child> children;
+  for (const auto& r : spec.robots) {
+    auto args = common;
+    args.insert(args.end(), {"--robot", r.id, "--out", out.string()});
+    children.push_back({r.id, spawn(agent_exe, args, out / (r.id + ".log")), true, 0});
+  }
+  auto coordinator_args = common;
+  coordinator_args.insert(coordinator_args.end(), {"--out", out.string()});
+  children.push_back({"coordinator", spawn(coordinator_exe, coordinator_args, std::nullopt), true, 0});
+  spdlog::info("launch: swarm '{}': coordinator and {} agents started on DDS domain {} (logs in {})", spec.name,
+               spec.robots.size(), spec.dds.domain, out.string());
+
+  const double timeout = spec.runtime.ready_timeout_s + spec.runtime.start_delay_s + spec.duration_s + 30.0;
+  const bool ok = supervise(children, out, timeout);
+  if (servers && !servers->failed().empty()) spdlog::warn("launch: discovery server(s) ended during the run: {}", servers->failed());
+  servers.reset();
+  if (!ok) {
+    spdlog::error("launch: the run failed{}", g_interrupted ? " (interrupted)" : "");
+    return g_interrupted ? 130 : 1;
+  }
+  RunSummaryOptions summary_options;
+  summary_options.mode = "launch";
+  summary_options.plots = !a.no_plots;
+  summary_options.started_at = launch_start;
+  for (const auto& c : children) summary_options.per_robot[c.name] = {{"pid", c.pid}};
+  log_run_summary(spec, write_run_summary(spec, out, summary_options), "launch");
+  return 0;
+}
+
+}  // namespace robosync::deploy

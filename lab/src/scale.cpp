@@ -1,0 +1,457 @@
+// robosync scale: one `robosync launch` per (N, rate), its agents' counters gathered per N.
+#include "robosync/lab/scale.hpp"
+
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "robosync/agent/realtime.hpp"
+#include "robosync/swarm/measure.hpp"
+#include "robosync/plot/plot.hpp"
+#include "robosync/swarm/process_main.hpp"
+#include "robosync/deploy/spawn.hpp"
+
+namespace robosync::lab {
+
+using namespace swarm;
+using namespace plot;
+using namespace deploy;
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr auto num = finite_or_null;
+constexpr auto get = [](const json& j, auto... keys) { return number_at(j, keys...); };
+
+/// The rows of one (variant, rate, N): one per repeat.
+std::vector<const json*> rows_of(const json& rows, const std::string& variant, int rate, int n) {
+  std::vector<const json*> out;
+  for (const auto& r : rows) {
+    if (r["variant"] == variant && r["rate_hz"] == rate && r["agents"] == n) out.push_back(&r);
+  }
+  return out;
+}
+
+/// A variant's name as a directory suffix ('+' and '=' are awkward in paths and shells).
+std::string dir_suffix(const std::string& name) {
+  std::string d = name;
+  std::replace(d.begin(), d.end(), '+', '-');
+  std::replace(d.begin(), d.end(), '=', '-');
+  return d;
+}
+
+/// Runs `robosync launch` on one generated swarm and reduces its summary to one row. With one
+/// variant the folder is n<N>_<rate>hz, with several n<N>_<rate>hz_<variant>.
+json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n, int rate, int repeat, int index) {
+  std::string tag = several ? fmt::format("n{}_{}hz_{}", n, rate, dir_suffix(v.name)) : fmt::format("n{}_{}hz", n, rate);
+  if (o.repeats > 1) tag += fmt::format("_r{}", repeat);
+  const fs::path dir = o.out / tag;
+  fs::create_directories(dir);
+  const std::string name = fmt::format("scale-{}-{}", ::getpid() % 100000, index);
+  const fs::path swarm = dir / "swarm.yaml";
+  std::ofstream(swarm) << scale_swarm_yaml(name, n, rate, o.duration_s, o.domain, v.middleware, v.transports, v.fifo_priority);
+  fs::remove(dir / "summary.json");
+  const std::int64_t t_launch = agent::steady_now();
+  const int status = spawn_and_wait(own_exe(), {"launch", swarm.string(), "--out", dir.string(), "--no-plots"}, dir / "launch.log");
+  const double wall = static_cast<double>(agent::steady_now() - t_launch) * 1e-9;
+  json row = {{"agents", n},
+              {"rate_hz", rate},
+              {"variant", v.name},
+              {"middleware", v.middleware},
+              {"transports", v.transports},
+              {"fifo_priority", v.fifo_priority},
+              {"repeat", repeat},
+              {"dir", tag},
+              {"launch_exit", describe_exit(status)},
+              {"wall_s", wall}};
+  std::ifstream in(dir / "summary.json");
+  row["ok"] = WIFEXITED(status) && WEXITSTATUS(status) == 0 && in.good();
+  if (!in) {
+    spdlog::error("scale: N={} at {} Hz ({}): launch {} without a summary (see {})", n, rate, v.name, describe_exit(status),
+                  (dir / "launch.log").string());
+    return row;
+  }
+  const json s = json::parse(in);
+  double steps = 0, overruns = 0, lost = 0, received = 0, late = 0;
+  std::vector<double> age_p50, age_p99, cpu_pct, heard;
+  std::set<std::string> refused;  // what the OS refused of `realtime` (no CAP_SYS_NICE ...), once each
+  for (const auto& [id, r] : s["robots"].items()) {
+    steps += get(r, "steps");
+    overruns += get(r, "overruns");
+    late += get(r, "late_wakeups");
+    lost += get(r, "samples_lost");
+    received += get(r, "samples_received");
+    if (r.contains("peer_age_us")) {
+      age_p50.push_back(get(r["peer_age_us"], "p50"));
+      age_p99.push_back(get(r["peer_age_us"], "p99"));
+    }
+    const double run_wall = get(r, "run_wall_s");
+    if (run_wall > 0) cpu_pct.push_back(100.0 * get(r, "cpu_run_s") / run_wall);
+    for (const auto& why : r.value("realtime_warnings", json::array())) {
+      if (why.is_string()) refused.insert(why.get<std::string>());
+    }
+    const double h = get(r, "all_peers_heard_ns");
+    if (h > 0) heard.push_back((h - static_cast<double>(t_launch)) * 1e-6);
+  }
+  auto maxv = [](const std::vector<double>& xs) -> double {
+    double m = NAN;
+    for (const double x : xs) m = std::isfinite(m) ? std::max(m, x) : x;
+    return m;
+  };
+  row["steps"] = steps;
+  row["overruns"] = overruns;
+  row["overrun_pct"] = num(steps > 0 ? 100.0 * overruns / steps : NAN);
+  row["late_wakeups"] = late;
+  row["samples_lost"] = lost;
+  row["samples_received"] = received;
+  row["lost_pct"] = num(lost + received > 0 ? 100.0 * lost / (lost + received) : NAN);
+  // All matched: the last agent to have heard every peer, from the launch command.
+  row["discovery_ms"] = num(static_cast<int>(heard.size()) == n ? maxv(heard) : NAN);
+  row["peer_age_us"] = {{"p50", num(median_of(age_p50))}, {"p99", num(median_of(age_p99))}, {"p99_max", num(maxv(age_p99))}};
+  row["cpu_pct_per_agent"] = {{"median", num(median_of(cpu_pct))}, {"max", num(maxv(cpu_pct))}};
+  // A diverged swarm has NaN errors, written as null: json::value() with a number default throws
+  // on null (it stopped `robosync scale` at the first swarm too large for the machine).
+  row["max_final_sync_error"] = num(get(s, "max_final_sync_error"));
+  row["max_final_tracking_error"] = num(get(s, "max_final_tracking_error"));
+  row["converged"] = s.value("converged", false);
+  row["safe_stops"] = s.contains("safe_stops") ? s["safe_stops"].size() : 0U;
+  if (!row["converged"].get<bool>()) {
+    // Its agents hold their arms at rest and drop each other's non-finite samples: overruns, CPU
+    // and discovery are still the transport's, peer age and losses are not a working swarm's.
+    spdlog::warn("scale: N = {} at {} Hz ({}): the swarm did not converge ({} safe stops, see {}/summary.json)", n, rate,
+                 v.name, row["safe_stops"].get<std::size_t>(), (o.out / tag).string());
+  }
+  // A variant that asked for SCHED_FIFO and did not get it measured something else: say so.
+  row["realtime_refused"] = refused;
+  for (const auto& why : refused) spdlog::warn("scale: {} N = {}: {}", v.name, n, why);
+  return row;
+}
+
+void write_plots(const ScaleOptions& o, const std::vector<ScaleVariant>& variants, const json& rows) {
+  if (!o.plots || !gnuplot_available()) return;
+  auto panel = [&](const std::string& title, const std::string& ylabel, bool logy, auto value) {
+    Panel p{title, "agents N", ylabel, true, logy, {}, false};
+    for (const auto& v : variants) {
+      for (const int rate : o.rates) {
+        // One curve per rate, and per variant when several ran side by side.
+        Series s{(variants.size() > 1 ? v.name + " " : std::string()) + std::to_string(rate) + " Hz", {}, {}, "linespoints"};
+        for (const int n : o.agents) {  // with repeats: their median
+          std::vector<double> ys;
+          for (const json* r : rows_of(rows, v.name, rate, n)) ys.push_back(value(*r));
+          if (ys.empty()) continue;
+          s.x.push_back(n);
+          s.y.push_back(median_of(ys));
+        }
+        p.series.push_back(std::move(s));
+      }
+    }
+    return p;
+  };
+  // A failed point has only its exit status: every figure of it is NaN (a gap in the curve).
+  std::vector<Panel> panels{
+      panel("overruns", "% of steps", false, [&](const json& r) { return get(r, "overrun_pct"); }),
+      panel("discovery: launch to all peers heard", "ms", true, [&](const json& r) { return get(r, "discovery_ms"); }),
+      panel("peer sample age p50 (median over agents)", "us", true, [&](const json& r) { return get(r, "peer_age_us", "p50"); }),
+      panel("peer sample age p99 (median over agents)", "us", true, [&](const json& r) { return get(r, "peer_age_us", "p99"); }),
+      panel("CPU per agent during the run (median)", "% of one core", false,
+            [&](const json& r) { return get(r, "cpu_pct_per_agent", "median"); }),
+      panel("lost samples (sequence gaps)", "% of samples", false, [&](const json& r) { return get(r, "lost_pct"); })};
+  write_png(panels, o.out / "scale.png", 2, 1200, 360);
+}
+
+}  // namespace
+
+ScaleVariant parse_scale_variant(const std::string& spec, int default_fifo) {
+  ScaleVariant v;
+  v.name = spec;
+  std::vector<std::string> parts;
+  for (std::size_t at = 0;;) {
+    const std::size_t plus = spec.find('+', at);
+    parts.push_back(spec.substr(at, plus == std::string::npos ? std::string::npos : plus - at));
+    if (plus == std::string::npos) break;
+    at = plus + 1;
+  }
+  auto bad = [&](const std::string& why) {
+    return std::invalid_argument("scale: --variants: '" + spec + "': " + why +
+                                 " (a variant is <fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P], e.g. cyclonedds+fifo)");
+  };
+  if (parts[0] != "fastdds" && parts[0] != "cyclonedds") throw bad("unknown middleware '" + parts[0] + "'");
+  v.middleware = parts[0];
+  bool transports_given = false;
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    const std::string& p = parts[i];
+    if (p == "udp" || p == "shm") {
+      if (v.middleware != "fastdds") throw bad("'+" + p + "' is a Fast DDS transport setting");
+      if (transports_given) throw bad("two transport settings");
+      transports_given = true;
+      v.transports = p;
+    } else if (p == "fifo") {
+      v.fifo_priority = default_fifo > 0 ? default_fifo : 50;
+    } else if (p.rfind("fifo=", 0) == 0) {
+      std::size_t used = 0;
+      int prio = 0;
+      try {
+        prio = std::stoi(p.substr(5), &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != p.size() - 5 || prio < 1 || prio > 99) throw bad("'" + p + "': the priority must be 1..99");
+      v.fifo_priority = prio;
+    } else {
+      throw bad("unknown part '" + p + "'");
+    }
+  }
+  return v;
+}
+
+json measure_scheduling_floor(int rate_hz, double duration_s, int fifo_priority) {
+  // Its own thread, so that SCHED_FIFO ends with it and never reaches the launches that follow.
+  json out;
+  std::thread t([&] {
+    const auto refused = agent::apply_realtime({fifo_priority, false, -1});
+    const std::int64_t period = std::llround(1e9 / rate_hz);
+    const long steps = std::max(1L, std::lround(duration_s * rate_hz));
+    std::vector<double> lateness_ns;
+    lateness_ns.reserve(static_cast<std::size_t>(steps));
+    long overruns = 0;
+    const std::int64_t start = agent::steady_now() + period;
+    for (long k = 0; k < steps && !g_stop_requested; ++k) {
+      const std::int64_t deadline = start + k * period;
+      agent::sleep_until(deadline, &g_stop_requested);
+      const std::int64_t wake = agent::steady_now();
+      lateness_ns.push_back(static_cast<double>(wake - deadline));
+      if (wake > deadline + period) ++overruns;  // as the agents count it, with no work in the step
+    }
+    const double done = static_cast<double>(lateness_ns.size());
+    out = {{"rate_hz", rate_hz},
+           {"fifo_priority", fifo_priority},
+           {"steps", lateness_ns.size()},
+           {"overruns", overruns},
+           {"overrun_pct", finite_or_null(done > 0 ? 100.0 * static_cast<double>(overruns) / done : NAN)},
+           {"wakeup_lateness_us", Distribution::of(lateness_ns, 1e-3).to_json()},
+           {"refused", refused}};
+  });
+  t.join();
+  return out;
+}
+
+std::string scale_swarm_yaml(const std::string& name, int agents, int rate_hz, double duration_s, int domain,
+                             const std::string& middleware, const std::string& transports, int fifo_priority) {
+  // Gains the sampled loop holds at this rate. PD+ held for a period T diverges once kd·T is a
+  // sizeable fraction of the smallest joint inertia (~0.08 kg m² for the second link): kp 100,
+  // kd 20 diverged at 100 Hz from N = 2 on (kd·T = 0.2), kd 5 stayed finite but ended 4 rad off
+  // (kd·T = 0.05), kd·T = 0.02 tracked at every rate tried from 75 Hz to 1 kHz (robosync sim,
+  // docs/scale.md). kp = kd² (about critical damping for the arm's mean inertia), capped at the
+  // 1 kHz gains: kp 100, kd 20 from 1 kHz up, as before.
+  const double kd = std::min(20.0, 0.02 * rate_hz);
+  const double kp = std::min(100.0, kd * kd);
+  std::string y = fmt::format(
+      "# Generated by `robosync scale`: {} two-link arms, all-to-all, {} Hz.\n"
+      "name: {}\ncontrol_period: {}\nduration: {}\nintegration_substeps: 1\nlog_every: {}\n"
+      "defaults:\n  plant: {{type: planar, plane: vertical, links: [{{length: 0.5, mass: 2.0}}, {{length: 0.4, mass: 1.5}}]}}\n"
+      "  controller: {{type: pdplus, kp: {:g}, kd: {:g}}}\nrobots:\n",
+      agents, rate_hz, name, 1.0 / rate_hz, duration_s, std::max(1, rate_hz / 100), kp, kd);
+  for (int i = 0; i < agents; ++i) {
+    y += fmt::format("  - {{id: a{:02d}, initial: {{q: [{:.3f}, {:.3f}]}}}}\n", i, 0.4 - 0.8 * i / std::max(1, agents - 1),
+                     -0.3 + 0.6 * i / std::max(1, agents - 1));
+  }
+  y += "coupling: {topology: all-to-all, gain: 1.0}\n"
+       "trajectory: {type: sinusoid, amplitude: [0.5, 0.3], frequency: 0.25}\n";
+  y += fmt::format("dds: {{domain: {}, middleware: {}, transports: {}}}\n", domain, middleware, transports);
+  // 32 processes discover each other slowly on 2 cores: give the barrier time.
+  y += "runtime: {ready_timeout: 90}\n";
+  if (fifo_priority > 0) y += fmt::format("realtime: {{fifo_priority: {}}}\n", fifo_priority);
+  return y;
+}
+
+namespace {
+
+/// The largest N that held `rate` with under 1 % overruns, every smaller N too, in `variant`.
+/// With repeats, a point holds when every repeat ran and their median overrun share is < 1 %.
+int largest_n_holding(const ScaleOptions& o, const json& rows, int rate, const std::string& variant) {
+  int best = 0;
+  for (const int n : o.agents) {
+    const auto runs = rows_of(rows, variant, rate, n);
+    std::vector<double> pct;
+    bool all_ran = !runs.empty();
+    for (const json* r : runs) {
+      all_ran = all_ran && (*r)["ok"].get<bool>() && (*r)["overrun_pct"].is_number();
+      if ((*r)["overrun_pct"].is_number()) pct.push_back((*r)["overrun_pct"].get<double>());
+    }
+    if (!all_ran || !(median_of(pct) < 1.0)) break;
+    best = n;
+  }
+  return best;
+}
+
+/// One row per (variant, rate, N): the median over repeats of the figures that decide N.
+json medians(const ScaleOptions& o, const std::vector<ScaleVariant>& variants, const json& rows) {
+  json out = json::array();
+  for (const auto& v : variants) {
+    for (const int rate : o.rates) {
+      for (const int n : o.agents) {
+        const auto runs = rows_of(rows, v.name, rate, n);
+        if (runs.empty()) continue;
+        auto med = [&](auto... keys) {
+          std::vector<double> xs;
+          for (const json* r : runs) xs.push_back(get(*r, keys...));
+          return num(median_of(xs));
+        };
+        std::vector<double> pct;
+        for (const json* r : runs) pct.push_back(get(*r, "overrun_pct"));
+        std::sort(pct.begin(), pct.end());
+        out.push_back({{"variant", v.name},
+                       {"rate_hz", rate},
+                       {"agents", n},
+                       {"repeats", runs.size()},
+                       {"overrun_pct", med("overrun_pct")},
+                       {"overrun_pct_each", pct},
+                       {"cpu_pct_per_agent", med("cpu_pct_per_agent", "median")},
+                       {"peer_age_p50_us", med("peer_age_us", "p50")},
+                       {"peer_age_p99_us", med("peer_age_us", "p99")},
+                       {"lost_pct", med("lost_pct")},
+                       {"discovery_ms", med("discovery_ms")}});
+      }
+    }
+  }
+  return out;
+}
+
+void write_csv(const fs::path& file, const json& rows) {
+  std::ofstream csv(file);
+  // New columns go at the end: scripts read the first twelve by position.
+  csv << "agents,rate_hz,ok,steps,overruns,overrun_pct,discovery_ms,peer_age_p50_us,peer_age_p99_us,cpu_pct_per_agent,"
+         "samples_lost,lost_pct,variant,fifo_priority\n";
+  auto f = [](const json& j) { return j.is_number() ? fmt::format("{:.3f}", j.get<double>()) : std::string("nan"); };
+  for (const auto& r : rows) {
+    const bool full = r.contains("peer_age_us");
+    csv << r["agents"] << ',' << r["rate_hz"] << ',' << r["ok"] << ',' << f(r.value("steps", json())) << ','
+        << f(r.value("overruns", json())) << ',' << f(r.value("overrun_pct", json())) << ','
+        << f(r.value("discovery_ms", json())) << ',' << (full ? f(r["peer_age_us"]["p50"]) : "nan") << ','
+        << (full ? f(r["peer_age_us"]["p99"]) : "nan") << ',' << (full ? f(r["cpu_pct_per_agent"]["median"]) : "nan")
+        << ',' << f(r.value("samples_lost", json())) << ',' << f(r.value("lost_pct", json())) << ','
+        << r["variant"].get<std::string>() << ',' << r["fifo_priority"] << '\n';
+  }
+}
+
+}  // namespace
+
+int run_scale(const ScaleOptions& o) {
+  for (const int n : o.agents) {
+    if (n < 2 || n > 60) throw std::invalid_argument("scale: --n: each in [2, 60]");
+  }
+  for (const int r : o.rates) {
+    if (r < 1 || r > 10000) throw std::invalid_argument("scale: --rates: each in [1, 10000] Hz");
+  }
+  if (o.fifo_priority < 0 || o.fifo_priority > 99) throw std::invalid_argument("scale: --fifo-priority: 0..99");
+  if (o.repeats < 1 || o.repeats > 100) throw std::invalid_argument("scale: --repeats: 1..100");
+  std::vector<ScaleVariant> variants;
+  if (o.variants.empty()) {
+    std::string name = o.middleware + (o.middleware == "fastdds" && o.transports != "udp" ? "+" + o.transports : "");
+    if (o.fifo_priority > 0) name += "+fifo=" + std::to_string(o.fifo_priority);
+    variants.push_back({name, o.middleware, o.transports, o.fifo_priority});
+  }
+  for (const auto& spec : o.variants) {
+    variants.push_back(parse_scale_variant(spec, o.fifo_priority));
+    for (std::size_t i = 0; i + 1 < variants.size(); ++i) {
+      if (variants[i].name == spec) throw std::invalid_argument("scale: --variants: '" + spec + "' given twice");
+    }
+  }
+  const bool several = variants.size() > 1;
+  fs::create_directories(o.out);
+  install_stop_signals();
+  const std::int64_t t0 = agent::steady_now();
+
+  // What a lone sleeping thread gets from this machine, per rate and scheduling policy in use:
+  // the overruns no DDS tuning can remove.
+  json floor = json::object();
+  std::set<int> priorities;
+  for (const auto& v : variants) priorities.insert(v.fifo_priority);
+  for (const int rate : o.rates) {
+    for (const int prio : priorities) {
+      if (g_stop_requested) break;
+      json f = measure_scheduling_floor(rate, o.duration_s, prio);
+      const std::string policy = prio > 0 ? "fifo=" + std::to_string(prio) : "other";
+      spdlog::info("scale: floor at {} Hz ({}): overruns {} %, wake-up lateness p50/p99/max {}/{}/{} us", rate, policy,
+                   f["overrun_pct"].dump(), f["wakeup_lateness_us"]["p50"].dump(), f["wakeup_lateness_us"]["p99"].dump(),
+                   f["wakeup_lateness_us"]["max"].dump());
+      floor[std::to_string(rate)][policy] = std::move(f);
+    }
+  }
+
+  json rows = json::array();
+  int index = 0;
+  const std::size_t total = o.rates.size() * o.agents.size() * variants.size() * static_cast<std::size_t>(o.repeats);
+  for (const int rate : o.rates) {
+    for (const int n : o.agents) {
+      // Variants interleaved at each point: a machine that gets busier during the run affects all alike.
+      for (int rep = 0; rep < o.repeats; ++rep) {
+        for (const auto& v : variants) {
+          if (g_stop_requested) break;
+          spdlog::info("scale: [{}/{}] N = {} at {} Hz, {}{}, {} s", index + 1, total, n, rate, v.name,
+                       o.repeats > 1 ? fmt::format(", repeat {}", rep + 1) : "", o.duration_s);
+          json r = run_point(o, v, several, n, rate, rep, index++);
+          spdlog::info("scale: N = {:2d} {:5d} Hz {}: overruns {} %, discovery {} ms, peer age p50/p99 {}/{} us, cpu/agent {} %, "
+                       "lost {} %",
+                       n, rate, v.name, r.value("overrun_pct", json()).dump(), r.value("discovery_ms", json()).dump(),
+                       r.contains("peer_age_us") ? r["peer_age_us"]["p50"].dump() : "-",
+                       r.contains("peer_age_us") ? r["peer_age_us"]["p99"].dump() : "-",
+                       r.contains("cpu_pct_per_agent") ? r["cpu_pct_per_agent"]["median"].dump() : "-",
+                       r.value("lost_pct", json()).dump());
+          rows.push_back(std::move(r));
+        }
+      }
+    }
+  }
+  json by_variant = json::object();
+  for (const auto& v : variants) {
+    for (const int rate : o.rates) by_variant[v.name][std::to_string(rate)] = largest_n_holding(o, rows, rate, v.name);
+  }
+  const json holds = by_variant[variants.front().name];  // the first variant: the baseline
+  json variants_json = json::array();
+  for (const auto& v : variants) {
+    variants_json.push_back({{"name", v.name}, {"middleware", v.middleware}, {"transports", v.transports},
+                             {"fifo_priority", v.fifo_priority}});
+  }
+  const json summary = {{"tool", "robosync scale"},
+                        {"command", o.command_line},
+                        {"duration_s", o.duration_s},
+                        {"middleware", variants.front().middleware},
+                        {"transports", variants.front().transports},
+                        {"domain", o.domain},
+                        {"cores", std::thread::hardware_concurrency()},
+                        {"wall_s", static_cast<double>(agent::steady_now() - t0) * 1e-9},
+                        {"variants", variants_json},
+                        {"scheduling_floor", floor},
+                        {"repeats", o.repeats},
+                        {"points", rows},
+                        {"medians", medians(o, variants, rows)},
+                        {"largest_n_under_1pct_overruns", holds},
+                        {"largest_n_under_1pct_overruns_by_variant", by_variant}};
+  std::ofstream(o.out / "summary.json") << summary.dump(2) << '\n';
+  write_csv(o.out / "scale.csv", rows);
+  write_plots(o, variants, rows);
+  for (const auto& [name, per_rate] : by_variant.items()) {
+    for (const auto& [rate, n] : per_rate.items()) {
+      spdlog::info("scale: largest N at {} Hz with < 1 % overruns{}: {}", rate, several ? " (" + name + ")" : "", n.dump());
+    }
+  }
+  if (g_stop_requested) return 130;
+  for (const auto& r : rows) {
+    if (!r["ok"].get<bool>()) return 1;
+  }
+  return 0;
+}
+
+}  // namespace robosync::lab

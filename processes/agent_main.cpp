@@ -1,0 +1,444 @@
+// robosync-agent: one robot of a swarm as its own process. It simulates its arm, publishes its
+// state on DDS, waits for the coordinator's start command, then runs the same Agent step as
+// `robosync sim` at the swarm's control period on absolute deadlines of the steady clock.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+
+#include "robosync/agent/agent.hpp"
+#include "robosync/agent/realtime.hpp"
+#include "robosync/swarm/run_outputs.hpp"
+#include "robosync/swarm/dds_config.hpp"
+#include "robosync/swarm/health_file.hpp"
+#include "robosync/swarm/measure.hpp"
+#include "robosync/swarm/process_main.hpp"
+#include "robosync/ros2/ros2_mirror.hpp"
+#include "robosync/swarm/swarm_spec.hpp"
+#include "robosync/plants/simulator.hpp"
+#include "robosync/transport/dds.hpp"
+#include "robosync/transport/dds_factory.hpp"
+
+namespace {
+
+using robosync::transport::TimeNs;
+namespace rs = robosync;
+
+
+struct Args {
+  std::string swarm;
+  std::string robot;
+  std::string out = ".";
+  std::optional<int> domain;
+  std::optional<double> lease;
+  std::optional<std::string> middleware;
+  double wait_timeout_s = 120.0;
+};
+
+std::uint64_t random_incarnation() {
+  std::random_device rd;
+  return (static_cast<std::uint64_t>(rd()) << 32U) ^ rd() ^ static_cast<std::uint64_t>(::getpid());
+}
+
+/// Percentile of a sample (sorted in place); 0 for an empty one.
+double percentile(std::vector<double>& v, double p) {
+  if (v.empty()) return 0.0;
+  const auto k = static_cast<std::size_t>(std::clamp(p * static_cast<double>(v.size() - 1), 0.0, static_cast<double>(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+nlohmann::json distribution_us(std::vector<double>& ns) {
+  if (ns.empty()) return {{"p50", nullptr}, {"p99", nullptr}, {"max", nullptr}, {"count", 0}};
+  const double mx = *std::max_element(ns.begin(), ns.end());
+  return {{"p50", percentile(ns, 0.50) / 1e3}, {"p99", percentile(ns, 0.99) / 1e3}, {"max", mx / 1e3}, {"count", ns.size()}};
+}
+
+/// How long a secured agent waits for its peers and the coordinator before it starts its
+/// handshakes over: twice the slowest secured matching seen here (4.6 s, docs/security.md), well
+/// inside the coordinator's default ready timeout (30 s).
+constexpr double kSecuredRematch_s = 10.0;
+
+int run(const Args& a) {
+  const TimeNs process_start = rs::agent::steady_now();  // `robosync scale`: discovery time
+  rs::swarm::SwarmSpec spec = rs::swarm::load_swarm_file(a.swarm);
+  if (a.domain) spec.dds.domain = *a.domain;
+  if (a.lease) spec.dds.lease_s = *a.lease;
+  const int me = spec.index_of(a.robot);
+  if (me < 0) {
+    std::string ids;
+    for (const auto& r : spec.robots) ids += (ids.empty() ? "" : ", ") + r.id;
+    spdlog::error("agent: no robot '{}' in {} (robots: {})", a.robot, a.swarm, ids);
+    return 2;
+  }
+  const auto& robot = spec.robots[static_cast<std::size_t>(me)];
+  const int n = robot.dof();   // this arm's joints (a task-space swarm may mix arms)
+  const int dim = spec.dim();  // the coupled coordinates
+  const auto graph = rs::swarm::make_coupling_graph(spec);
+  std::vector<std::string> peer_ids;
+  std::vector<rs::agent::Vector> gains;
+  for (const int j : graph.peers_of(me)) {
+    peer_ids.push_back(spec.robots[static_cast<std::size_t>(j)].id);
+    gains.push_back(*graph.gain(me, j));
+  }
+  const std::string tag = "agent " + robot.id;
+
+  const auto middleware = rs::swarm::middleware_for(spec, me, a.middleware);
+  // The agent's clock: the control step reads it, and the impairment layer releases held samples by it.
+  rs::agent::SteadyClock clock;
+  rs::transport::ImpairedEndpoint* impaired = nullptr;
+  // A participant, wrapped in the impairment layer when the swarm file asks (network.apply_to_dds).
+  // Called again when a secured agent starts its handshakes over with a new participant.
+  auto make_endpoint = [&]() -> std::unique_ptr<rs::transport::AgentEndpoint> {
+    auto dds = rs::transport::make_dds_agent(middleware, rs::swarm::dds_config(spec, robot.id), robot.id, peer_ids);
+    if (!spec.network.apply_to_dds) return dds;
+    auto wrapped = std::make_unique<rs::transport::ImpairedEndpoint>(std::move(dds), clock,
+                                                                     rs::swarm::inbound_impairment(spec, me, peer_ids));
+    impaired = wrapped.get();
+    return wrapped;
+  };
+  std::unique_ptr<rs::transport::AgentEndpoint> endpoint = make_endpoint();
+  if (spec.network.apply_to_dds) {
+    const auto d = spec.network.default_link;
+    spdlog::info("{}: network.apply_to_dds: inbound samples impaired (default link: delay {} s, jitter {} s, loss {}{})",
+                 tag, d.delay_s, d.jitter_s, d.loss, spec.network.links.empty() ? "" : ", with per-link overrides");
+  }
+  const std::uint64_t incarnation = random_incarnation();
+  spdlog::info("{}: pid {} on {} DDS domain {} partition '{}', {} peers, incarnation {:016x}", tag, ::getpid(),
+               rs::transport::to_string(middleware), spec.dds.domain, spec.name, peer_ids.size(), incarnation);
+
+  // Mirrored to ROS 2 (ros2.mirror): also at rest before the run, so ROS 2 tools see the arm at once.
+  const auto mirror = rs::ros2::Ros2Mirror::create(spec, me, middleware, rs::swarm::dds_config(spec, robot.id),
+                                                  static_cast<std::size_t>(std::lround(spec.duration_s / spec.control_period_s)) + 1);
+  if (mirror) spdlog::info("{}: mirrored to ROS 2 on {} every {} control period(s)", tag, mirror->topic(), mirror->every());
+  const rs::agent::Vector no_torque = rs::agent::Vector::Zero(n);
+
+  // Wait for the start command, announcing ourselves so peers hear us before the run.
+  rs::plants::PlantSimulator plant(rs::swarm::make_plant(robot.plant), rs::plants::JointState{robot.q0, robot.qd0},
+                                   spec.integration_substeps);
+  rs::transport::StateMessage hold;
+  hold.robot_id = robot.id;
+  hold.incarnation = incarnation;
+  rs::transport::AgentStatus status;
+  status.robot_id = robot.id;
+  status.incarnation = incarnation;
+  rs::transport::RunCommand cmd;
+  const TimeNs waited_from = rs::agent::steady_now();
+  TimeNs endpoint_since = waited_from;
+  TimeNs all_heard_at = 0;  // first instant every peer's samples had arrived
+  rs::swarm::HealthFile health;
+  while (true) {
+    if (rs::swarm::g_stop_requested) return 0;
+    const TimeNs now = rs::agent::steady_now();
+    health.beat(now);
+    hold.sequence += 1;
+    hold.source_time = now;
+    hold.q = plant.state().q;
+    hold.qd = plant.state().qd;
+    hold.qdd = rs::agent::Vector::Zero(n);
+    if (spec.task_space()) {
+      // Task-space peers validate x: announce it too, so the pre-run samples are not counted
+      // as malformed once their agents start.
+      const auto& model = plant.model();
+      rs::plants::TaskJacobian J(2, n);
+      model.jacobian(plant.state().q, J);
+      hold.x = model.end_effector(plant.state().q);
+      hold.xd = J * plant.state().qd;
+      hold.xdd = rs::agent::Vector::Zero(dim);
+    }
+    endpoint->publish_state(hold);
+    if (mirror) mirror->publish(now, hold.q, hold.qd, no_torque);
+    // A peer that has never been heard from is not matched yet: "ready" means every peer's
+    // samples reach us, so the coupling can start complete.
+    std::uint32_t heard = 0;
+    for (std::size_t k = 0; k < peer_ids.size(); ++k) heard += endpoint->peer_stats(k).received > 0 ? 1 : 0;
+    if (heard == peer_ids.size() && all_heard_at == 0) all_heard_at = now;
+    if (spec.dds.secured() && (heard < peer_ids.size() || !endpoint->coordinator_alive()) &&
+        rs::transport::to_seconds(now - endpoint_since) > kSecuredRematch_s) {
+      // Secured matching is a handshake per pair of participants, and Fast DDS 2.9.1 gives up on
+      // a pair whose handshake failed (seen under load: one agent never matched in 30 s,
+      // docs/security.md): a new participant starts every handshake afresh.
+      spdlog::warn("{}: DDS Security: {} of {} peers and {} matched after {:.0f} s: new participant", tag, heard,
+                   peer_ids.size(), endpoint->coordinator_alive() ? "the coordinator" : "not the coordinator", kSecuredRematch_s);
+      endpoint.reset();
+      impaired = nullptr;
+      endpoint = make_endpoint();
+      endpoint_since = now;
+    }
+    status.time = now;
+    status.phase = heard == peer_ids.size() ? rs::transport::AgentPhase::Ready : rs::transport::AgentPhase::Waiting;
+    status.coordinator_alive = endpoint->coordinator_alive();
+    endpoint->publish_status(status);
+    if (endpoint->latest_command(cmd) && cmd.kind == rs::transport::CommandKind::Start) break;
+    if (rs::transport::to_seconds(now - waited_from) > a.wait_timeout_s) {
+      spdlog::error("{}: no start command from the coordinator within {} s (domain {}, swarm '{}')", tag,
+                    a.wait_timeout_s, spec.dds.domain, spec.name);
+      return 4;
+    }
+    rs::agent::sleep_until(now + 20'000'000, &rs::swarm::g_stop_requested);
+  }
+
+  rs::swarm::TrajectorySpec traj_spec = spec.trajectory;
+  if (!cmd.trajectory_yaml.empty()) {
+    traj_spec = rs::swarm::parse_trajectory_yaml(cmd.trajectory_yaml, spec.coupling.space, dim,
+                                               "the coordinator's start command");
+  }
+  const double duration_s = cmd.duration_s > 0.0 ? cmd.duration_s : spec.duration_s;
+  rs::agent::AgentOptions options = spec.agent;
+  options.incarnation = incarnation;
+  options.initial_sequence = hold.sequence;
+  if (impaired != nullptr) {
+    // Dropouts count from the run's start; the held copies take their sizes now, not in the loop.
+    impaired->impairment().set_origin(cmd.start_time);
+    rs::transport::DesiredMessage desired_like;
+    desired_like.q = desired_like.qd = desired_like.qdd = rs::agent::Vector::Zero(dim);
+    impaired->impairment().warm_up(hold, desired_like);
+  }
+  options.limits = robot.limits;
+  rs::agent::Agent agent(clock, *endpoint, rs::swarm::make_tracker(robot, spec.coupling.space), gains, options,
+                         rs::swarm::make_trajectory(traj_spec, dim), cmd.start_time);
+
+  const auto warnings = rs::agent::apply_realtime({spec.realtime.fifo_priority, spec.realtime.lock_memory, spec.realtime.cpu});
+  for (const auto& w : warnings) spdlog::warn("{}: {}", tag, w);
+
+  const TimeNs period = rs::transport::from_seconds(spec.control_period_s);
+  const long last = std::lround(duration_s / spec.control_period_s);
+  const TimeNs now0 = rs::agent::steady_now();
+  const long first = now0 > cmd.start_time ? static_cast<long>((now0 - cmd.start_time + period - 1) / period) : 0;
+  if (first > last) {
+    spdlog::error("{}: run {} already ended", tag, cmd.run_id);
+    return 4;
+  }
+  if (first > 0) spdlog::info("{}: joining run {} under way at step {} (t = {:.3f} s)", tag, cmd.run_id, first, static_cast<double>(first) * spec.control_period_s);
+
+  std::filesystem::create_directories(a.out);
+  rs::swarm::StateCsv csv(std::filesystem::path(a.out) / (robot.id + ".csv"), n, spec.task_space() ? dim : 0);
+  const auto steps = static_cast<std::size_t>(last - first + 1);
+  std::vector<double> lateness_ns;
+  lateness_ns.reserve(steps);
+  std::vector<std::vector<double>> age_by_peer_ns(peer_ids.size());  // same- vs cross-vendor pairs
+  for (auto& v : age_by_peer_ns) v.reserve(steps);
+  std::uint64_t overruns = 0, late_wakeups = 0, coordinator_lost = 0;
+  // When each peer left or (re)entered the coupling: the fault tests read these.
+  nlohmann::json peer_events = nlohmann::json::array();
+  std::vector<bool> in_use(peer_ids.size(), false);
+  bool coordinator_alive = true;
+  bool stop_reported = false;
+  std::vector<bool> duplicate_reported(peer_ids.size(), false);
+  rs::agent::Vector u = rs::agent::Vector::Zero(n);
+  rs::agent::Vector tau = rs::agent::Vector::Zero(n);
+  const long status_every = std::max(1L, std::lround(spec.runtime.status_period_s / spec.control_period_s));
+  status.run_id = cmd.run_id;
+  status.run_start_time = cmd.start_time;
+  status.run_duration_s = duration_s;
+  status.phase = rs::transport::AgentPhase::Running;
+  rs::transport::RunCommand latest;
+  TimeNs last_wake = 0;
+  std::uint64_t fallbacks_seen = 0;
+  long k = first;
+  const double cpu_run_begin = rs::swarm::process_cpu_s();
+  const TimeNs run_begin = rs::agent::steady_now();
+  for (; k <= last && !rs::swarm::g_stop_requested; ++k) {
+    const TimeNs deadline = cmd.start_time + k * period;
+    rs::agent::sleep_until(deadline, &rs::swarm::g_stop_requested);
+    const TimeNs wake = rs::agent::steady_now();
+    // The simulated arm lives in real time, as a physical one would: it moves under the held
+    // command for as long as actually passed since the last step (a late step means a longer
+    // zero-order hold, not a slower world), in RK4 steps no longer than the nominal ones.
+    if (last_wake != 0) {
+      const double dt = rs::transport::to_seconds(wake - last_wake);
+      const int pieces = std::max(1, static_cast<int>(std::ceil(dt / spec.control_period_s - 1e-9)));
+      for (int i = 0; i < pieces; ++i) plant.advance(u, dt / pieces);
+    }
+    last_wake = wake;
+    lateness_ns.push_back(static_cast<double>(wake - deadline));
+    if (wake - deadline > period / 5) ++late_wakeups;
+
+    const auto& s = plant.state();
+    agent.step(rs::agent::Measurement{&s.q, &s.qd, &plant.acceleration()}, u);
+    tau = plant.model().input_gain().cwiseProduct(u);
+    const auto& rec = agent.last_step();
+    if (mirror) mirror->step(k - first, rec.time, s.q, s.qd, tau);
+    double sync = 0.0;
+    for (std::size_t j = 0; j < agent.peer_count(); ++j) {
+      const auto* qj = agent.peer_position(j);
+      if (qj != nullptr) {
+        sync = std::max(sync, (rec.position - *qj).norm());  // in the coupling space
+        age_by_peer_ns[j].push_back(static_cast<double>(agent.peer_age(j)));
+      }
+      if ((qj != nullptr) != in_use[j]) {
+        in_use[j] = qj != nullptr;
+        const double t = rs::transport::to_seconds(wake - cmd.start_time);
+        peer_events.push_back({{"peer", peer_ids[j]}, {"event", in_use[j] ? "joined" : "left"}, {"t", t}});
+        if (k > first) spdlog::info("{}: peer {} {} the coupling at t = {:.3f} s", tag, peer_ids[j], in_use[j] ? "joined" : "left", t);
+      }
+    }
+    const double tracking = (rec.position - rec.desired_q).norm();
+    if ((k - first) % spec.log_every == 0 || k == last) {
+      csv.row(rs::transport::to_seconds(wake - cmd.start_time), s.q, s.qd, plant.acceleration(), rec.desired_q,
+              rec.reference_q, tau, rec.position, sync, tracking, k);
+    }
+    if (agent.safe_stop().tripped() && !stop_reported) {
+      stop_reported = true;
+      spdlog::error("{}: {}: holding the arm at rest (zero velocity) until the run ends", tag,
+                    rs::swarm::describe(agent.safe_stop(), cmd.start_time));
+      status.phase = rs::transport::AgentPhase::Failed;
+    }
+
+    if ((k - first) % status_every == 0) {
+      // A killed agent loses at most a status period of rows (the soak test checks the rest).
+      csv.flush();
+      for (std::size_t j = 0; j < peer_ids.size(); ++j) {
+        const auto st = endpoint->peer_stats(j);
+        if (st.duplicate > 0 && !duplicate_reported[j]) {
+          duplicate_reported[j] = true;
+          spdlog::error("{}: two writers claim robot id '{}': the second one's samples are dropped (duplicate_id)", tag,
+                        peer_ids[j]);
+        }
+      }
+      // Lost: its command writer is unmatched (takes a participant lease), or its q_d stream went
+      // stale for most of this status period (we fell back to our own copy): whichever is first.
+      const std::uint64_t fallbacks = agent.counters().desired_fallbacks;
+      const bool stream_stale = fallbacks - fallbacks_seen > static_cast<std::uint64_t>(status_every / 2);
+      fallbacks_seen = fallbacks;
+      const bool alive = endpoint->coordinator_alive() && !stream_stale;
+      if (alive != coordinator_alive) {
+        coordinator_alive = alive;
+        if (!alive) ++coordinator_lost;
+        if (alive) {
+          spdlog::info("{}: coordinator back", tag);
+        } else {
+          spdlog::warn("{}: coordinator lost at t = {:.3f} s: following the trajectory it gave", tag,
+                       static_cast<double>(k) * spec.control_period_s);
+        }
+      }
+      health.beat(wake);
+      status.time = wake;
+      status.steps = agent.counters().steps;
+      status.overruns = overruns;
+      status.peers_used = static_cast<std::uint32_t>(rec.peers_used);
+      status.sync_error = sync;
+      status.tracking_error = tracking;
+      status.coordinator_alive = alive;
+      endpoint->publish_status(status);
+      if (endpoint->latest_command(latest) && latest.run_id == cmd.run_id && latest.kind == rs::transport::CommandKind::Stop) {
+        spdlog::info("{}: stop command at t = {:.3f} s", tag, static_cast<double>(k) * spec.control_period_s);
+        ++k;
+        break;
+      }
+    }
+    if (rs::agent::steady_now() > deadline + period) ++overruns;
+  }
+  const double cpu_run_s = rs::swarm::process_cpu_s() - cpu_run_begin;
+  const double run_wall_s = rs::transport::to_seconds(rs::agent::steady_now() - run_begin);
+  csv.flush();
+  status.phase = rs::transport::AgentPhase::Done;
+  status.steps = agent.counters().steps;
+  status.overruns = overruns;
+  for (int i = 0; i < 3; ++i) endpoint->publish_status(status);
+
+  const auto& c = agent.counters();
+  std::uint64_t received = 0, lost = 0, deadline_missed = 0, duplicate = 0, backwards = 0;
+  nlohmann::json duplicate_ids = nlohmann::json::array();
+  for (std::size_t j = 0; j < peer_ids.size(); ++j) {
+    const auto st = endpoint->peer_stats(j);
+    received += st.received;
+    lost += st.lost;
+    deadline_missed += st.deadline_missed;
+    duplicate += st.duplicate;
+    backwards += st.backwards;
+    if (st.duplicate > 0) duplicate_ids.push_back(peer_ids[j]);
+  }
+  std::vector<double> age_ns;  // all peers together
+  for (const auto& v : age_by_peer_ns) age_ns.insert(age_ns.end(), v.begin(), v.end());
+  nlohmann::json age_by_peer = nlohmann::json::object();
+  for (std::size_t j = 0; j < peer_ids.size(); ++j) age_by_peer[peer_ids[j]] = distribution_us(age_by_peer_ns[j]);
+  nlohmann::json out = {
+      {"robot", robot.id},
+      {"middleware", rs::transport::to_string(middleware)},
+      {"pid", ::getpid()},
+      {"incarnation", fmt::format("{:016x}", incarnation)},
+      {"run_id", cmd.run_id},
+      {"start_time_ns", cmd.start_time},
+      {"first_step", first},
+      {"steps", c.steps},
+      {"completed", k > last},
+      {"overruns", overruns},
+      {"late_wakeups", late_wakeups},
+      {"wakeup_lateness_us", distribution_us(lateness_ns)},
+      {"peer_age_us", distribution_us(age_ns)},
+      {"peer_age_us_by_peer", age_by_peer},
+      {"samples_received", received},
+      {"samples_lost", lost},
+      {"deadline_missed", deadline_missed},
+      {"coordinator_lost", coordinator_lost},
+      {"realtime_warnings", warnings},
+      {"timer_slack_ns", rs::agent::timer_slack_ns()},
+      {"peer_events", peer_events},
+      // CLOCK_MONOTONIC ns, comparable across the host's processes (`robosync scale`).
+      {"process_start_ns", process_start},
+      {"all_peers_heard_ns", all_heard_at},
+      {"cpu_run_s", cpu_run_s},
+      {"run_wall_s", run_wall_s},
+      {"cpu_total_s", rs::swarm::process_cpu_s()},
+  };
+  out.update(rs::swarm::agent_counters_json(c));
+  out["dropped"]["unknown_robot"] = endpoint->dropped_unknown_robot();
+  if (impaired != nullptr) {
+    const auto& imp = impaired->impairment();
+    auto link_json = [](const rs::transport::LinkStats& l) {
+      return nlohmann::json{{"seen", l.sent}, {"lost", l.lost}, {"delivered", l.delivered},
+                            {"dropped_offline", l.dropped_offline}, {"overflow", l.overflow}};
+    };
+    nlohmann::json links = nlohmann::json::object();
+    for (std::size_t j = 0; j < peer_ids.size(); ++j) links[peer_ids[j]] = link_json(imp.link_stats(j));
+    links[rs::transport::SimNetwork::kCoordinatorId] = link_json(imp.desired_link_stats());
+    out["impairment"] = {{"links", links}, {"suppressed_publishes", imp.suppressed_publishes()}};
+  }
+  out["dropped"]["impersonating"] = endpoint->dropped_impersonating();
+  out["secured"] = spec.dds.secured();
+  // Refused by the receive side before the agent saw them (peer_slots.hpp); the agent's own
+  // "backwards" count adds those that reached it anyway.
+  out["dropped"]["duplicate_id"] = duplicate;
+  out["dropped"]["backwards"] = out["dropped"]["backwards"].get<std::uint64_t>() + backwards;
+  out["duplicate_ids"] = duplicate_ids;
+  out["safe_stop"] = rs::swarm::safe_stop_json(agent.safe_stop(), cmd.start_time);
+  if (mirror) {
+    const bool flushed = mirror->flush(std::chrono::milliseconds(500));
+    if (!flushed) spdlog::warn("{}: ROS 2 mirror: not every reader acknowledged the last samples within 0.5 s", tag);
+    out["ros2_mirror"] = {{"topic", mirror->topic()},
+                          {"flushed", flushed},
+                          {"every", mirror->every()},
+                          {"matched_at_end", mirror->matched()},
+                          {"publish_us", distribution_us(mirror->publish_ns())}};
+  }
+  std::ofstream(std::filesystem::path(a.out) / (robot.id + ".json")) << out.dump(2) << '\n';
+  spdlog::info("{}: {} steps, {} overruns, {} late wake-ups, {} samples received, {} lost", tag, c.steps, overruns,
+               late_wakeups, received, lost);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"robosync-agent: one robot of a swarm, in its own process on DDS"};
+  Args a;
+  app.add_option("--swarm", a.swarm, "swarm YAML file")->required()->check(CLI::ExistingFile);
+  app.add_option("--robot", a.robot, "this robot's id in the swarm file")->required();
+  app.add_option("--out", a.out, "where <id>.csv and <id>.json go")->capture_default_str();
+  app.add_option("--domain", a.domain, "override the swarm file's DDS domain")->check(CLI::Range(0, 232));
+  app.add_option("--lease", a.lease, "override the swarm file's liveliness lease [s]")->check(CLI::PositiveNumber);
+  app.add_option("--middleware", a.middleware, "override the swarm file's DDS implementation")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  app.add_option("--wait-timeout", a.wait_timeout_s, "give up waiting for the start command after [s]")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  return rs::swarm::guarded_main("agent " + a.robot, [&] { return run(a); });
+}

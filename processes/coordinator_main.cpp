@@ -1,0 +1,263 @@
+// robosync-coordinator: waits until every agent of the swarm is up and hears its peers, sends the
+// start command (common start time and the trajectory's definition), streams q_d every control
+// period, watches the agents' status and ends the run at its duration.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <set>
+
+#include "robosync/agent/realtime.hpp"
+#include "robosync/swarm/dds_config.hpp"
+#include "robosync/swarm/health_file.hpp"
+#include "robosync/swarm/process_main.hpp"
+#include "robosync/ros2/ros2_trajectory_input.hpp"
+#include "robosync/swarm/swarm_spec.hpp"
+#include "robosync/transport/dds.hpp"
+#include "robosync/transport/dds_factory.hpp"
+
+namespace {
+
+using robosync::transport::TimeNs;
+namespace rs = robosync;
+
+
+struct Args {
+  std::string swarm;
+  std::optional<int> domain;
+  std::optional<double> lease;
+  std::optional<std::string> middleware;
+  std::optional<double> ready_timeout;
+  std::optional<std::string> out;  // writes coordinator.json (the readiness timeline) there
+  bool resume = false;  // take over the run in progress
+  bool stop = false;    // stop the run in progress
+};
+
+/// The run the agents report being in (a restarted coordinator learns it from them).
+std::optional<rs::transport::AgentStatus> run_in_progress(rs::transport::CoordinatorChannel& channel, double timeout_s) {
+  const TimeNs end = rs::agent::steady_now() + rs::transport::from_seconds(timeout_s);
+  while (!rs::swarm::g_stop_requested && rs::agent::steady_now() < end) {
+    for (const auto& s : channel.statuses()) {
+      if (s.phase == rs::transport::AgentPhase::Running && s.run_id != 0) return s;
+    }
+    rs::agent::sleep_until(rs::agent::steady_now() + 50'000'000, &rs::swarm::g_stop_requested);
+  }
+  return std::nullopt;
+}
+
+/// Who is not ready yet, and why, in words.
+std::string missing(const rs::swarm::SwarmSpec& spec, const std::vector<rs::transport::AgentStatus>& statuses,
+                    const rs::control::CouplingGraph& graph) {
+  std::string out;
+  for (std::size_t i = 0; i < spec.robots.size(); ++i) {
+    const auto& id = spec.robots[i].id;
+    const auto it = std::find_if(statuses.begin(), statuses.end(), [&](const auto& s) { return s.robot_id == id; });
+    const auto peers = graph.peers_of(static_cast<int>(i)).size();
+    std::string why;
+    if (it == statuses.end()) {
+      why = "not heard from";
+    } else if (it->phase == rs::transport::AgentPhase::Waiting) {
+      why = fmt::format("hears {} of its {} peers", it->peers_heard, peers);
+    }
+    if (!why.empty()) out += (out.empty() ? "" : ", ") + id + " (" + why + ")";
+  }
+  return out;
+}
+
+int run(const Args& a) {
+  rs::swarm::SwarmSpec spec = rs::swarm::load_swarm_file(a.swarm);
+  if (a.domain) spec.dds.domain = *a.domain;
+  if (a.lease) spec.dds.lease_s = *a.lease;
+  if (a.ready_timeout) spec.runtime.ready_timeout_s = *a.ready_timeout;
+  const auto graph = rs::swarm::make_coupling_graph(spec);
+  const int n = spec.dim();  // q_d, or x_d in a task-space swarm
+  const auto middleware = rs::swarm::middleware_for(spec, -1, a.middleware);
+  auto channel = rs::transport::make_dds_coordinator(middleware, rs::swarm::dds_config(spec, rs::swarm::kCoordinatorParticipant));
+  // ros2.desired_trajectory: a JointTrajectory from ROS 2 replaces the swarm file's trajectory.
+  const auto ros2_input = rs::ros2::Ros2TrajectoryInput::create(spec, middleware, rs::swarm::dds_config(spec, rs::swarm::kCoordinatorParticipant));
+  if (ros2_input) spdlog::info("coordinator: takes trajectory_msgs/msg/JointTrajectory on {}", ros2_input->topic());
+  spdlog::info("coordinator: pid {}, swarm '{}' ({} robots) on {} DDS domain {}", ::getpid(), spec.name,
+               spec.robots.size(), rs::transport::to_string(middleware), spec.dds.domain);
+
+  rs::swarm::HealthFile health;
+  rs::transport::RunCommand cmd;
+  cmd.kind = rs::transport::CommandKind::Start;
+  cmd.duration_s = spec.duration_s;
+  cmd.trajectory_yaml = rs::swarm::trajectory_to_yaml(spec.trajectory);
+  if (a.resume || a.stop) {
+    // A coordinator started again: the agents know the run; take it over or end it.
+    const auto running = run_in_progress(*channel, spec.runtime.ready_timeout_s);
+    if (!running) {
+      spdlog::error("coordinator: no run in progress in swarm '{}' on domain {} (no agent reports one within {} s)",
+                    spec.name, spec.dds.domain, spec.runtime.ready_timeout_s);
+      return 4;
+    }
+    cmd.run_id = running->run_id;
+    cmd.start_time = running->run_start_time;
+    cmd.duration_s = running->run_duration_s;
+    if (a.stop) {
+      cmd.kind = rs::transport::CommandKind::Stop;
+      channel->publish_command(cmd);
+      spdlog::info("coordinator: stop sent to run {:016x}", cmd.run_id);
+      rs::agent::sleep_until(rs::agent::steady_now() + 500'000'000);
+      return 0;
+    }
+    channel->publish_command(cmd);
+    spdlog::info("coordinator: resuming run {:016x} at t = {:.3f} s", cmd.run_id,
+                 rs::transport::to_seconds(rs::agent::steady_now() - cmd.start_time));
+  } else {
+    // 1. Every agent up and hearing all its peers.
+    const TimeNs t0 = rs::agent::steady_now();
+    TimeNs last_report = t0;
+    // When each agent was first seen up, and first seen hearing all its peers (steady clock:
+    // one clock for every process on the host, so `launch` can measure discovery from its start).
+    std::map<std::string, TimeNs> seen, ready;
+    while (true) {
+      if (rs::swarm::g_stop_requested) return 130;
+      const auto statuses = channel->statuses();
+      const TimeNs seen_at = rs::agent::steady_now();
+      health.beat(seen_at);
+      for (const auto& st : statuses) {
+        seen.emplace(st.robot_id, seen_at);
+        if (st.phase == rs::transport::AgentPhase::Ready) ready.emplace(st.robot_id, seen_at);
+      }
+      const std::string waiting = missing(spec, statuses, graph);
+      if (waiting.empty()) break;
+      const TimeNs now = rs::agent::steady_now();
+      if (rs::transport::to_seconds(now - t0) > spec.runtime.ready_timeout_s) {
+        spdlog::error("coordinator: agents not ready after {} s: {}", spec.runtime.ready_timeout_s, waiting);
+        return 4;
+      }
+      if (now - last_report > 2'000'000'000) {
+        spdlog::info("coordinator: waiting for {}", waiting);
+        last_report = now;
+      }
+      rs::agent::sleep_until(now + 20'000'000, &rs::swarm::g_stop_requested);
+    }
+    const TimeNs all_ready = rs::agent::steady_now();
+    spdlog::info("coordinator: all {} agents ready after {:.3f} s", spec.robots.size(), rs::transport::to_seconds(all_ready - t0));
+    if (a.out) {
+      nlohmann::json j = {{"coordinator_start_steady_ns", t0}, {"all_ready_steady_ns", all_ready},
+                          {"discovery_mode", rs::transport::to_string(spec.dds.discovery.mode)}};
+      for (const auto& [id, at] : seen) j["agents"][id]["first_seen_steady_ns"] = at;
+      for (const auto& [id, at] : ready) j["agents"][id]["ready_steady_ns"] = at;
+      std::ofstream(std::filesystem::path(*a.out) / "coordinator.json") << j.dump(2) << '\n';
+    }
+
+    // 2. The start command: a common start time and the trajectory's definition.
+    std::random_device rd;
+    cmd.run_id = (static_cast<std::uint64_t>(rd()) << 32U) | rd();
+    cmd.start_time = rs::agent::steady_now() + rs::transport::from_seconds(spec.runtime.start_delay_s);
+    channel->publish_command(cmd);
+    spdlog::info("coordinator: run {:016x} starts in {} s for {} s", cmd.run_id, spec.runtime.start_delay_s, spec.duration_s);
+  }
+
+  // 3. Stream q_d and watch the swarm.
+  const auto trajectory = rs::swarm::make_trajectory(spec.trajectory, n);
+  auto sample = trajectory->make_sample();
+  rs::transport::DesiredMessage d;
+  const TimeNs period = rs::transport::from_seconds(spec.control_period_s);
+  const long last = std::lround(cmd.duration_s / spec.control_period_s);
+  const TimeNs now0 = rs::agent::steady_now();
+  const long first = now0 > cmd.start_time ? static_cast<long>((now0 - cmd.start_time) / period) + 1 : 0;
+  const long report_every = std::max(1L, std::lround(1.0 / spec.control_period_s));
+  // An agent is lost when its status stops for longer than the lease (and a few status periods):
+  // reported at once, and again when it comes back or restarts (a new incarnation).
+  const double lost_after = std::max(spec.dds.lease_s, 3.0 * spec.runtime.status_period_s) + 0.05;
+  const long watch_every = std::max(1L, std::lround(spec.runtime.status_period_s / spec.control_period_s));
+  std::set<std::string> lost;
+  std::map<std::string, std::uint64_t> incarnations;
+  auto watch = [&](TimeNs now, bool report, double t) {
+    health.beat(now);
+    const auto statuses = channel->statuses();
+    double worst_sync = 0.0;
+    std::uint64_t overruns = 0;
+    int running = 0;
+    for (const auto& r : spec.robots) {
+      const auto it = std::find_if(statuses.begin(), statuses.end(), [&](const auto& s) { return s.robot_id == r.id; });
+      if (it == statuses.end()) continue;
+      const bool fresh = rs::transport::to_seconds(now - it->time) < lost_after;
+      if (!fresh && lost.insert(r.id).second) spdlog::warn("coordinator: agent {} lost at t = {:.2f} s (no status for {:.2f} s)", r.id, t, lost_after);
+      if (fresh && lost.erase(r.id) > 0) spdlog::info("coordinator: agent {} is back at t = {:.2f} s", r.id, t);
+      auto& inc = incarnations[r.id];
+      if (inc != 0 && inc != it->incarnation) spdlog::info("coordinator: agent {} restarted (new process) at t = {:.2f} s", r.id, t);
+      inc = it->incarnation;
+      if (fresh) {
+        ++running;
+        worst_sync = std::max(worst_sync, it->sync_error);
+        overruns += it->overruns;
+      }
+    }
+    if (report) {
+      spdlog::info("coordinator: t = {:6.2f} s  agents {}/{}  sync error (agents' view) {:.3e} rad  overruns {}", t, running,
+                   spec.robots.size(), worst_sync, overruns);
+    }
+  };
+  for (long k = first; k <= last && !rs::swarm::g_stop_requested; ++k) {
+    const TimeNs at = cmd.start_time + k * period;
+    rs::agent::sleep_until(at, &rs::swarm::g_stop_requested);
+    if (ros2_input) {
+      ros2_input->evaluate(at, *trajectory, static_cast<double>(k) * spec.control_period_s, sample);
+    } else {
+      trajectory->evaluate(static_cast<double>(k) * spec.control_period_s, sample);
+    }
+    d.sequence = static_cast<std::uint64_t>(k + 1);
+    d.source_time = at;
+    d.q = sample.pos;
+    d.qd = sample.vel;
+    d.qdd = sample.acc;
+    channel->publish_desired(d);
+    if (k % watch_every == 0) watch(rs::agent::steady_now(), k % report_every == 0 && k > 0,
+                                    static_cast<double>(k) * spec.control_period_s);
+  }
+
+  // 4. The end: wait briefly for the agents to finish, then say stop (for any that did not).
+  const TimeNs end_wait = rs::agent::steady_now() + 3'000'000'000;
+  while (!rs::swarm::g_stop_requested && rs::agent::steady_now() < end_wait) {
+    const auto statuses = channel->statuses();
+    const bool all_done = std::all_of(spec.robots.begin(), spec.robots.end(), [&](const auto& r) {
+      return std::any_of(statuses.begin(), statuses.end(), [&](const auto& s) {
+        return s.robot_id == r.id && s.run_id == cmd.run_id && s.phase == rs::transport::AgentPhase::Done;
+      });
+    });
+    if (all_done) break;
+    rs::agent::sleep_until(rs::agent::steady_now() + 50'000'000);
+  }
+  cmd.kind = rs::transport::CommandKind::Stop;
+  channel->publish_command(cmd);
+  spdlog::info("coordinator: run {:016x} {}", cmd.run_id, rs::swarm::g_stop_requested ? "interrupted: stop sent" : "complete");
+  if (ros2_input) {
+    spdlog::info("coordinator: ROS 2 trajectories: {} received, {} followed, {} refused", ros2_input->received(),
+                 ros2_input->accepted(), ros2_input->refused());
+  }
+  // Reliable delivery of the stop needs the participant alive for a moment.
+  rs::agent::sleep_until(rs::agent::steady_now() + 200'000'000);
+  return rs::swarm::g_stop_requested ? 130 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"robosync-coordinator: starts, feeds and watches a swarm of robosync agents"};
+  Args a;
+  app.add_option("--swarm", a.swarm, "swarm YAML file")->required()->check(CLI::ExistingFile);
+  app.add_option("--domain", a.domain, "override the swarm file's DDS domain")->check(CLI::Range(0, 232));
+  app.add_option("--lease", a.lease, "override the swarm file's liveliness lease [s]")->check(CLI::PositiveNumber);
+  app.add_option("--middleware", a.middleware, "override the swarm file's DDS implementation")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  app.add_option("--ready-timeout", a.ready_timeout, "give up waiting for the agents after [s]")->check(CLI::PositiveNumber);
+  app.add_option("--out", a.out, "write coordinator.json (when each agent was seen and ready) to this directory")
+      ->check(CLI::ExistingDirectory);
+  auto* resume = app.add_flag("--resume", a.resume, "take over the run the agents are in (after a coordinator was lost)");
+  app.add_flag("--stop", a.stop, "stop the run the agents are in, then exit")->excludes(resume);
+  CLI11_PARSE(app, argc, argv);
+
+  return rs::swarm::guarded_main("coordinator", [&] { return run(a); });
+}

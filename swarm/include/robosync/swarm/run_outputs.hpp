@@ -1,0 +1,83 @@
+#pragma once
+
+// The files every run writes, whether `robosync sim` (one process) or `robosync launch` (one
+// process per robot): DIR/<id>.csv, DIR/errors.png; and the reader `launch` merges them with.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <fmt/os.h>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "robosync/transport/messages.hpp"
+
+namespace robosync::agent {
+struct AgentCounters;
+struct SafeStop;
+}
+
+namespace robosync::swarm {
+
+using Vector = Eigen::VectorXd;
+
+/// An agent's counters as the summary.json and <id>.json fields (the same names in `sim` and
+/// `launch`): "dropped": {...}, "stale_peer_steps", "peers_lost", ... .
+[[nodiscard]] nlohmann::json agent_counters_json(const agent::AgentCounters& counters);
+/// "safe_stop": {"tripped": false} or {"tripped": true, "reason", "t" (s since `run_start`),
+/// "step", and for a limit "joint" (1-based), "value", "limit"}.
+[[nodiscard]] nlohmann::json safe_stop_json(const agent::SafeStop& stop, transport::TimeNs run_start);
+/// One line for logs: "safe stop at t = 1.234 s: joint_limit (joint 2: q 1.6 beyond 1.5)".
+[[nodiscard]] std::string describe(const agent::SafeStop& stop, transport::TimeNs run_start);
+
+/// DIR/<robot id>.csv: t, then per joint q, dq, ddq, qdes, qref, tau; in a task-space swarm then
+/// x1, x2, xdes1, xdes2, xref1, xref2 (end-effector, x_d, x_ri in metres; qdes and qref are
+/// "nan" there: no joint-space reference exists); then sync_error and tracking_error (in the
+/// coupling space's units); then seq, the control step's index in the run (consecutive rows
+/// differ by log_every: a gap is a lost row). Buffered: rows reach the disk in blocks, on
+/// flush() and on destruction.
+class StateCsv {
+ public:
+  /// `task_dim`: 0 for a joint-space swarm, 2 for a task-space one.
+  StateCsv(const std::filesystem::path& file, int joints, int task_dim = 0);
+  /// `desired`, `reference` and `position` are in the coupling space (Agent's StepRecord):
+  /// q_d, q_ri (and q) in joint space, x_d, x_ri, x in task space.
+  void row(double t, const Vector& q, const Vector& qd, const Vector& qdd, const Vector& desired,
+           const Vector& reference, const Vector& tau, const Vector& position, double sync_error,
+           double tracking_error, std::int64_t seq);
+  void flush() { out_.flush(); }
+
+ private:
+  fmt::ostream out_;
+  int task_dim_;
+};
+
+/// A robot's CSV read back: the columns `launch` needs to recompute swarm errors.
+struct StateLog {
+  std::vector<double> t;
+  std::vector<Vector> q;
+  std::vector<Vector> qdes;  ///< NaN in a task-space CSV
+  std::vector<Vector> x;     ///< task-space CSV only (else empty)
+  std::vector<Vector> xdes;  ///< task-space CSV only (else empty)
+  std::vector<double> sync_error;
+  std::vector<double> tracking_error;
+  std::vector<std::int64_t> seq;  ///< empty for a log without the seq column
+  [[nodiscard]] bool task_space() const noexcept { return !x.empty(); }
+};
+
+/// Reads either layout (the header says which). Throws std::runtime_error naming the file and
+/// line when it is not a robosync state CSV of a `joints`-joint arm.
+[[nodiscard]] StateLog read_state_csv(const std::filesystem::path& file, int joints);
+
+/// The logged error series of one robot, for the figure.
+struct ErrorSeries {
+  std::string id;
+  std::vector<double> t, sync, tracking;
+};
+
+/// DIR/errors.png: sync and tracking error against time, one curve per robot, log scale.
+/// `units`: "rad" (joint space: errors on q) or "m" (task space: errors on x).
+void write_error_plot(const std::vector<ErrorSeries>& series, const std::filesystem::path& png,
+                      const std::string& units = "rad");
+
+}  // namespace robosync::swarm

@@ -1,0 +1,61 @@
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "robosync/agent/agent.hpp"
+#include "robosync/swarm/swarm_spec.hpp"
+#include "robosync/control/metrics.hpp"
+
+namespace robosync::swarm {
+
+struct RobotResult {
+  std::string id;
+  control::ErrorStats sync;
+  control::ErrorStats tracking;
+  agent::AgentCounters counters;
+  agent::SafeStop safe_stop;
+  std::uint64_t samples_sent = 0;       ///< samples this robot's peers sent it (all links in)
+  std::uint64_t samples_delivered = 0;  ///< of which arrived
+  std::uint64_t samples_lost = 0;       ///< lost to link loss or an offline end
+};
+
+struct SimResult {
+  std::string swarm;
+  long steps = 0;
+  double simulated_s = 0.0;
+  double wall_s = 0.0;
+  std::vector<RobotResult> robots;
+  double max_final_sync_error = 0.0;
+  double max_final_tracking_error = 0.0;
+  /// A plant state went non-finite: the run stopped there and the errors are NaN.
+  bool diverged = false;
+  double diverged_at_s = 0.0;
+  std::string diverged_robot;
+};
+
+struct SimOptions {
+  std::filesystem::path out_dir;  ///< where <id>.csv and summary.json go; empty: write nothing
+  /// Also render DIR/errors.png (sync and tracking error against time, per robot) with gnuplot;
+  /// skipped with a warning where gnuplot is missing.
+  bool plots = true;
+  /// Called about every 10 % of the run with (simulated time, duration, swarm sync error now).
+  std::function<void(double, double, double)> progress;
+};
+
+/// Runs the whole swarm in one process in virtual time (`robosync sim`): one Agent, plant
+/// simulator and SimNetwork endpoint per robot, the coordinator streaming q_d through the same
+/// network. Deterministic: the same spec gives bit-identical outputs.
+///
+/// Each control instant t_k: (1) the coordinator publishes q_d(t_k); (2) the network delivers
+/// what has arrived by t_k and applies dropouts; (3) every agent steps from its arm's measured
+/// state; (4) errors are recorded and a CSV row written; (5) every plant advances one period
+/// under its held command.
+SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options);
+
+/// Writes DIR/summary.json for a result (also done by run_simulation when out_dir is set).
+void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::filesystem::path& file);
+
+}  // namespace robosync::swarm

@@ -1,0 +1,6 @@
+# The module's sources, relative to this folder (read here and by tests/fuzz/). The swarm file
+# itself (loading, validation, building the objects it describes) is a list of its own: it is what
+# the fuzz targets run.
+set(robosync_swarm_file_sources src/swarm_loader.cpp src/swarm_builder.cpp)
+set(robosync_swarm_sources ${robosync_swarm_file_sources} src/simulation.cpp src/run_outputs.cpp src/run_summary.cpp
+  src/security.cpp)

@@ -1,5 +1,0 @@
-robosync_test(swarm_loader_test
-  SOURCES swarm_loader_test.cpp task_space_test.cpp plot_test.cpp redundant_nullspace_test.cpp scara_deadband_test.cpp ros2_config_test.cpp
-    ros2_trajectory_test.cpp compose_test.cpp security_test.cpp limits_test.cpp fuzz_regression_test.cpp
-  LIBS robosync::swarm nlohmann_json::nlohmann_json yaml-cpp
-  LABELS unit)

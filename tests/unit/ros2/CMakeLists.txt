@@ -1,0 +1,4 @@
+robosync_test(ros2_test
+  SOURCES ros2_trajectory_test.cpp
+  LIBS robosync::ros2
+  LABELS unit)

@@ -1,0 +1,35 @@
+#pragma once
+
+// A refused swarm file and how it must be refused: shared by the loader's test files.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "robosync/swarm/swarm_spec.hpp"
+
+namespace robosync::swarm::test_support {
+
+struct BadCase {
+  std::string name;
+  std::string from, to;  // the edit applied to the test's valid text
+  int line;
+  std::string key;
+  std::string reason;  // a substring of the reason
+};
+
+/// `text` (called bad.yaml) must be refused at c.line with c.key and a reason containing c.reason.
+inline void expect_refused_as(const std::string& text, const BadCase& c) {
+  try {
+    (void)load_swarm_text(text, "bad.yaml");
+    FAIL() << "accepted";
+  } catch (const SwarmFileError& e) {
+    EXPECT_EQ(e.file(), "bad.yaml");
+    EXPECT_EQ(e.line(), c.line) << e.what();
+    EXPECT_EQ(e.key(), c.key) << e.what();
+    EXPECT_NE(e.reason().find(c.reason), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.yaml:" + std::to_string(c.line) + ":"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace robosync::swarm::test_support
