@@ -15,6 +15,7 @@
 
 #include "robosync/agent/agent.hpp"
 #include "robosync/agent/realtime.hpp"
+#include "robosync/agent/swarm_clock.hpp"
 #include "robosync/swarm/run_outputs.hpp"
 #include "robosync/swarm/dds_config.hpp"
 #include "robosync/swarm/health_file.hpp"
@@ -40,6 +41,7 @@ struct Args {
   std::optional<double> lease;
   std::optional<std::string> middleware;
   double wait_timeout_s = 120.0;
+  double inject_clock_offset_s = 0.0;
 };
 
 std::uint64_t random_incarnation() {
@@ -91,8 +93,9 @@ int run(const Args& a) {
   const std::string tag = "agent " + robot.id;
 
   const auto middleware = rs::swarm::middleware_for(spec, me, a.middleware);
-  // The agent's clock: the control step reads it, and the impairment layer releases held samples by it.
-  rs::agent::SteadyClock clock;
+  // Swarm time (docs/hosts.md): every stamp this process sends, the control step's clock and the
+  // impairment layer's. The loop itself sleeps on CLOCK_MONOTONIC.
+  rs::agent::SwarmClock clock(rs::swarm::injected_clock_offset(a.inject_clock_offset_s, tag));
   rs::transport::ImpairedEndpoint* impaired = nullptr;
   // A participant, wrapped in the impairment layer when the swarm file asks (network.apply_to_dds).
   // Called again when a secured agent starts its handshakes over with a new participant.
@@ -116,7 +119,8 @@ int run(const Args& a) {
 
   // Mirrored to ROS 2 (ros2.mirror): also at rest before the run, so ROS 2 tools see the arm at once.
   const auto mirror = rs::ros2::Ros2Mirror::create(spec, me, middleware, rs::swarm::dds_config(spec, robot.id),
-                                                  static_cast<std::size_t>(std::lround(spec.duration_s / spec.control_period_s)) + 1);
+                                                  static_cast<std::size_t>(std::lround(spec.duration_s / spec.control_period_s)) + 1,
+                                                  clock);
   if (mirror) spdlog::info("{}: mirrored to ROS 2 on {} every {} control period(s)", tag, mirror->topic(), mirror->every());
   const rs::agent::Vector no_torque = rs::agent::Vector::Zero(n);
 
@@ -138,8 +142,10 @@ int run(const Args& a) {
     if (rs::swarm::g_stop_requested) return 0;
     const TimeNs now = rs::agent::steady_now();
     health.beat(now);
+    clock.resync();
+    const TimeNs stamp = clock.now();
     hold.sequence += 1;
-    hold.source_time = now;
+    hold.source_time = stamp;
     hold.q = plant.state().q;
     hold.qd = plant.state().qd;
     hold.qdd = rs::agent::Vector::Zero(n);
@@ -154,7 +160,7 @@ int run(const Args& a) {
       hold.xdd = rs::agent::Vector::Zero(dim);
     }
     endpoint->publish_state(hold);
-    if (mirror) mirror->publish(now, hold.q, hold.qd, no_torque);
+    if (mirror) mirror->publish(stamp, hold.q, hold.qd, no_torque);
     // A peer that has never been heard from is not matched yet: "ready" means every peer's
     // samples reach us, so the coupling can start complete.
     std::uint32_t heard = 0;
@@ -172,7 +178,7 @@ int run(const Args& a) {
       endpoint = make_endpoint();
       endpoint_since = now;
     }
-    status.time = now;
+    status.time = stamp;
     status.phase = heard == peer_ids.size() ? rs::transport::AgentPhase::Ready : rs::transport::AgentPhase::Waiting;
     status.coordinator_alive = endpoint->coordinator_alive();
     endpoint->publish_status(status);
@@ -210,10 +216,14 @@ int run(const Args& a) {
 
   const TimeNs period = rs::transport::from_seconds(spec.control_period_s);
   const long last = std::lround(duration_s / spec.control_period_s);
+  // The start is a swarm instant; this host's loop sleeps to it on its own monotonic clock.
+  const TimeNs start_mono = clock.to_monotonic(cmd.start_time);
   const TimeNs now0 = rs::agent::steady_now();
-  const long first = now0 > cmd.start_time ? static_cast<long>((now0 - cmd.start_time + period - 1) / period) : 0;
+  const long first = now0 > start_mono ? static_cast<long>((now0 - start_mono + period - 1) / period) : 0;
   if (first > last) {
-    spdlog::error("{}: run {} already ended", tag, cmd.run_id);
+    spdlog::error("{}: run {} already ended (it started {:.3f} s ago in swarm time; if this host's clock is off, "
+                  "synchronize it: docs/hosts.md)",
+                  tag, cmd.run_id, rs::transport::to_seconds(clock.now() - cmd.start_time));
     return 4;
   }
   if (first > 0) spdlog::info("{}: joining run {} under way at step {} (t = {:.3f} s)", tag, cmd.run_id, first, static_cast<double>(first) * spec.control_period_s);
@@ -234,6 +244,7 @@ int run(const Args& a) {
   std::vector<bool> duplicate_reported(peer_ids.size(), false);
   rs::agent::Vector u = rs::agent::Vector::Zero(n);
   rs::agent::Vector tau = rs::agent::Vector::Zero(n);
+  rs::agent::Vector qdd_logged = rs::agent::Vector::Zero(n);  // a row's q̈: under the row's command
   const long status_every = std::max(1L, std::lround(spec.runtime.status_period_s / spec.control_period_s));
   status.run_id = cmd.run_id;
   status.run_start_time = cmd.start_time;
@@ -246,7 +257,7 @@ int run(const Args& a) {
   const double cpu_run_begin = rs::swarm::process_cpu_s();
   const TimeNs run_begin = rs::agent::steady_now();
   for (; k <= last && !rs::swarm::g_stop_requested; ++k) {
-    const TimeNs deadline = cmd.start_time + k * period;
+    const TimeNs deadline = start_mono + k * period;
     rs::agent::sleep_until(deadline, &rs::swarm::g_stop_requested);
     const TimeNs wake = rs::agent::steady_now();
     // The simulated arm lives in real time, as a physical one would: it moves under the held
@@ -275,14 +286,15 @@ int run(const Args& a) {
       }
       if ((qj != nullptr) != in_use[j]) {
         in_use[j] = qj != nullptr;
-        const double t = rs::transport::to_seconds(wake - cmd.start_time);
+        const double t = rs::transport::to_seconds(wake - start_mono);
         peer_events.push_back({{"peer", peer_ids[j]}, {"event", in_use[j] ? "joined" : "left"}, {"t", t}});
         if (k > first) spdlog::info("{}: peer {} {} the coupling at t = {:.3f} s", tag, peer_ids[j], in_use[j] ? "joined" : "left", t);
       }
     }
     const double tracking = (rec.position - rec.desired_q).norm();
     if ((k - first) % spec.log_every == 0 || k == last) {
-      csv.row(rs::transport::to_seconds(wake - cmd.start_time), s.q, s.qd, plant.acceleration(), rec.desired_q,
+      plant.acceleration_under(u, qdd_logged);
+      csv.row(rs::transport::to_seconds(wake - start_mono), s.q, s.qd, qdd_logged, rec.desired_q,
               rec.reference_q, tau, rec.position, sync, tracking, k);
     }
     if (agent.safe_stop().tripped() && !stop_reported) {
@@ -320,7 +332,8 @@ int run(const Args& a) {
         }
       }
       health.beat(wake);
-      status.time = wake;
+      clock.resync();  // slews, never steps: the step's clock stays monotonic
+      status.time = clock.from_monotonic(wake);
       status.steps = agent.counters().steps;
       status.overruns = overruns;
       status.peers_used = static_cast<std::uint32_t>(rec.peers_used);
@@ -366,7 +379,12 @@ int run(const Args& a) {
       {"pid", ::getpid()},
       {"incarnation", fmt::format("{:016x}", incarnation)},
       {"run_id", cmd.run_id},
-      {"start_time_ns", cmd.start_time},
+      // This host's CLOCK_MONOTONIC at the start (what local tools compare with), and the start
+      // as the swarm has it (swarm time, the stamps' base).
+      {"start_time_ns", start_mono},
+      {"start_swarm_time_ns", cmd.start_time},
+      {"clock", {{"swarm_minus_monotonic_ns", clock.offset()},
+                 {"injected_offset_s", a.inject_clock_offset_s}}},
       {"first_step", first},
       {"steps", c.steps},
       {"completed", k > last},
@@ -438,6 +456,8 @@ int main(int argc, char** argv) {
   app.add_option("--middleware", a.middleware, "override the swarm file's DDS implementation")
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   app.add_option("--wait-timeout", a.wait_timeout_s, "give up waiting for the start command after [s]")->capture_default_str();
+  // Tests of clock errors only: refused unless ROBOSYNC_TESTING=1 (rs::swarm::injected_clock_offset).
+  app.add_option("--inject-clock-offset", a.inject_clock_offset_s)->group("");
   CLI11_PARSE(app, argc, argv);
 
   return rs::swarm::guarded_main("agent " + a.robot, [&] { return run(a); });

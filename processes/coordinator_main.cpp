@@ -15,6 +15,7 @@
 #include <set>
 
 #include "robosync/agent/realtime.hpp"
+#include "robosync/agent/swarm_clock.hpp"
 #include "robosync/swarm/dds_config.hpp"
 #include "robosync/swarm/health_file.hpp"
 #include "robosync/swarm/process_main.hpp"
@@ -38,6 +39,7 @@ struct Args {
   std::optional<std::string> out;  // writes coordinator.json (the readiness timeline) there
   bool resume = false;  // take over the run in progress
   bool stop = false;    // stop the run in progress
+  double inject_clock_offset_s = 0.0;
 };
 
 /// The run the agents report being in (a restarted coordinator learns it from them).
@@ -81,7 +83,11 @@ int run(const Args& a) {
   const auto middleware = rs::swarm::middleware_for(spec, -1, a.middleware);
   auto channel = rs::transport::make_dds_coordinator(middleware, rs::swarm::dds_config(spec, rs::swarm::kCoordinatorParticipant));
   // ros2.desired_trajectory: a JointTrajectory from ROS 2 replaces the swarm file's trajectory.
-  const auto ros2_input = rs::ros2::Ros2TrajectoryInput::create(spec, middleware, rs::swarm::dds_config(spec, rs::swarm::kCoordinatorParticipant));
+  // Swarm time (docs/hosts.md): the start instant, the desired stream's stamps, the agents'
+  // statuses are in it; the loop sleeps on CLOCK_MONOTONIC.
+  rs::agent::SwarmClock clock(rs::swarm::injected_clock_offset(a.inject_clock_offset_s, "coordinator"));
+  const auto ros2_input = rs::ros2::Ros2TrajectoryInput::create(spec, middleware, rs::swarm::dds_config(spec, rs::swarm::kCoordinatorParticipant),
+                                                                clock);
   if (ros2_input) spdlog::info("coordinator: takes trajectory_msgs/msg/JointTrajectory on {}", ros2_input->topic());
   spdlog::info("coordinator: pid {}, swarm '{}' ({} robots) on {} DDS domain {}", ::getpid(), spec.name,
                spec.robots.size(), rs::transport::to_string(middleware), spec.dds.domain);
@@ -111,7 +117,7 @@ int run(const Args& a) {
     }
     channel->publish_command(cmd);
     spdlog::info("coordinator: resuming run {:016x} at t = {:.3f} s", cmd.run_id,
-                 rs::transport::to_seconds(rs::agent::steady_now() - cmd.start_time));
+                 rs::transport::to_seconds(clock.now() - cmd.start_time));
   } else {
     // 1. Every agent up and hearing all its peers.
     const TimeNs t0 = rs::agent::steady_now();
@@ -154,7 +160,8 @@ int run(const Args& a) {
     // 2. The start command: a common start time and the trajectory's definition.
     std::random_device rd;
     cmd.run_id = (static_cast<std::uint64_t>(rd()) << 32U) | rd();
-    cmd.start_time = rs::agent::steady_now() + rs::transport::from_seconds(spec.runtime.start_delay_s);
+    clock.resync();
+    cmd.start_time = clock.now() + rs::transport::from_seconds(spec.runtime.start_delay_s);
     channel->publish_command(cmd);
     spdlog::info("coordinator: run {:016x} starts in {} s for {} s", cmd.run_id, spec.runtime.start_delay_s, spec.duration_s);
   }
@@ -165,8 +172,9 @@ int run(const Args& a) {
   rs::transport::DesiredMessage d;
   const TimeNs period = rs::transport::from_seconds(spec.control_period_s);
   const long last = std::lround(cmd.duration_s / spec.control_period_s);
+  const TimeNs start_mono = clock.to_monotonic(cmd.start_time);
   const TimeNs now0 = rs::agent::steady_now();
-  const long first = now0 > cmd.start_time ? static_cast<long>((now0 - cmd.start_time) / period) + 1 : 0;
+  const long first = now0 > start_mono ? static_cast<long>((now0 - start_mono) / period) + 1 : 0;
   const long report_every = std::max(1L, std::lround(1.0 / spec.control_period_s));
   // An agent is lost when its status stops for longer than the lease (and a few status periods):
   // reported at once, and again when it comes back or restarts (a new incarnation).
@@ -202,7 +210,7 @@ int run(const Args& a) {
   };
   for (long k = first; k <= last && !rs::swarm::g_stop_requested; ++k) {
     const TimeNs at = cmd.start_time + k * period;
-    rs::agent::sleep_until(at, &rs::swarm::g_stop_requested);
+    rs::agent::sleep_until(start_mono + k * period, &rs::swarm::g_stop_requested);
     if (ros2_input) {
       ros2_input->evaluate(at, *trajectory, static_cast<double>(k) * spec.control_period_s, sample);
     } else {
@@ -214,7 +222,8 @@ int run(const Args& a) {
     d.qd = sample.vel;
     d.qdd = sample.acc;
     channel->publish_desired(d);
-    if (k % watch_every == 0) watch(rs::agent::steady_now(), k % report_every == 0 && k > 0,
+    if (k % watch_every == 0) clock.resync();
+    if (k % watch_every == 0) watch(clock.now(), k % report_every == 0 && k > 0,
                                     static_cast<double>(k) * spec.control_period_s);
   }
 
@@ -257,6 +266,8 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   auto* resume = app.add_flag("--resume", a.resume, "take over the run the agents are in (after a coordinator was lost)");
   app.add_flag("--stop", a.stop, "stop the run the agents are in, then exit")->excludes(resume);
+  // Tests of clock errors only: refused unless ROBOSYNC_TESTING=1 (rs::swarm::injected_clock_offset).
+  app.add_option("--inject-clock-offset", a.inject_clock_offset_s)->group("");
   CLI11_PARSE(app, argc, argv);
 
   return rs::swarm::guarded_main("coordinator", [&] { return run(a); });

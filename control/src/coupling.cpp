@@ -18,13 +18,22 @@ void require_gain(const Vector& gain, int dof, const char* where) {
     os << where << ": the gain has " << gain.size() << " entries, expected dof = " << dof;
     fail(os.str());
   }
+  bool coupled = false;
   for (Eigen::Index k = 0; k < gain.size(); ++k) {
-    if (!(std::isfinite(gain[k]) && gain[k] > 0.0)) {
+    if (!(std::isfinite(gain[k]) && gain[k] >= 0.0)) {
       std::ostringstream os;
       os << where << ": gain[" << k << "] = " << gain[k]
-         << " must be finite and > 0 (K_ij must be a positive-definite diagonal matrix, seed A)";
+         << " must be finite and >= 0 (K_ij must be a positive semi-definite diagonal matrix, seed A)";
       fail(os.str());
     }
+    coupled = coupled || gain[k] > 0.0;
+  }
+  // A zero entry leaves that joint uncoupled (seed A allows it); an edge with no coupled joint
+  // would be an edge in name only, and the graph's topology (who waits for whom) would lie.
+  if (!coupled) {
+    std::ostringstream os;
+    os << where << ": every gain entry is 0: an edge needs at least one coupled joint (leave the edge out instead)";
+    fail(os.str());
   }
 }
 

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace robosync::control {
 namespace {
@@ -72,7 +74,14 @@ void validate(const SlidingModeOptions& o) {
   require(o.input_gain, Rule::Positive, "input_gain", "k of model (3)");
 }
 
-SlidingModeController::SlidingModeController(SlidingModeOptions options) : options_(options) { validate(options_); }
+SlidingModeController::SlidingModeController(SlidingModeOptions options, std::unique_ptr<plants::RigidBodyModel> arm)
+    : options_(options), arm_(std::move(arm)) {
+  validate(options_);
+  if (arm_ && arm_->dof() != 2) {
+    throw std::invalid_argument("sliding mode: the arm's model has " + std::to_string(arm_->dof()) +
+                                " joints (seed B's controller is for 2)");
+  }
+}
 
 std::string SlidingModeController::describe() const {
   const auto& o = options_;
@@ -164,8 +173,9 @@ ControlStatus SlidingModeController::update(const ControlInput& in, Vector& u, V
       js.u = -o.hierarchy_kp * js.e;
     }
     u[i] = js.u;
-    qdd_expected[i] = (o.input_gain[i] * js.u - o.friction[i] * qd[i]) / o.inertia[i];
+    if (!arm_) qdd_expected[i] = (o.input_gain[i] * js.u - o.friction[i] * qd[i]) / o.inertia[i];
   }
+  if (arm_) plants::forward_dynamics(*arm_, q, qd, u, qdd_expected, ws_);
 
   if (!u.allFinite() || !qdd_expected.allFinite()) {
     u.setZero();

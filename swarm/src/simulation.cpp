@@ -30,6 +30,7 @@ struct RobotRuntime {
   std::unique_ptr<StateCsv> log;
   Vector u;
   Vector tau;
+  Vector qdd_logged;  // the row's q̈: under the command just computed, like the row's tau
 };
 
 }  // namespace
@@ -68,6 +69,7 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     const int n = spec.dof();  // a task-space swarm may mix joint counts
     r.u = Vector::Zero(n);
     r.tau = Vector::Zero(n);
+    r.qdd_logged = Vector::Zero(n);
     if (!options.out_dir.empty()) {
       r.log = std::make_unique<StateCsv>(options.out_dir / (spec.id + ".csv"), n, swarm.task_space() ? dim : 0);
     }
@@ -122,7 +124,8 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
         if (r.log) {
           const auto& st = r.plant->state();
           const auto& rec = r.agent->last_step();
-          r.log->row(t, st.q, st.qd, r.plant->acceleration(), rec.desired_q, rec.reference_q, r.tau, rec.position,
+          r.plant->acceleration_under(r.u, r.qdd_logged);
+          r.log->row(t, st.q, st.qd, r.qdd_logged, rec.desired_q, rec.reference_q, r.tau, rec.position,
                      metrics.last_sync(i), metrics.last_tracking(i), k);
         }
         auto& es = series[static_cast<std::size_t>(i)];

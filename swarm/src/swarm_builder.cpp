@@ -14,12 +14,13 @@ std::unique_ptr<control::JointController> make_controller(const RobotSpec& robot
     throw std::invalid_argument("optimal_torque tracks the end-effector: it runs only in a task-space swarm");
   }
   if (robot.controller.type == "sliding_mode") {
-    // Seed B's controller knows only its per-joint model (3), never the plant's full model.
+    // Seed B's law knows only its per-joint model (3); the arm's model (an exact copy of the
+    // simulated plant, as for pdplus) serves only the acceleration it publishes to its peers.
     if (robot.plant.links.size() != 2) {
       throw std::invalid_argument("sliding_mode is seed B's 2-DOF controller; this plant has " +
                                   std::to_string(robot.plant.links.size()) + " joints");
     }
-    return std::make_unique<control::SlidingModeController>(robot.controller.sliding);
+    return std::make_unique<control::SlidingModeController>(robot.controller.sliding, make_plant(robot.plant));
   }
   if (robot.controller.type != "pdplus") throw std::invalid_argument("unknown controller type '" + robot.controller.type + "'");
   // The controller gets its own copy of the model: an exact model of the simulated plant.

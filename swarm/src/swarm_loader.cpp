@@ -541,11 +541,16 @@ void read_coupling(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   c.topology = r.choice(r.required(n, key, "topology"), key + ".topology", {"all-to-all", "ring", "star", "explicit", "none"});
   auto check_gain = [&](const YAML::Node& g, const std::string& gk) {
     Vector v = r.vector(g, gk, dof, true, per);
+    // Seed A: K_ij positive semi-definite; a 0 leaves that joint (coordinate) uncoupled.
     for (int j = 0; j < dof; ++j) {
-      if (v[j] <= 0.0) {
-        r.fail(g, gk, "coupling gains K_ij must be positive definite: " + std::string(per) + " " + std::to_string(j + 1) + " has " +
-                          fmt_double(v[j]) + " (need > 0; leave the edge out for no coupling)");
+      if (v[j] < 0.0) {
+        r.fail(g, gk, "coupling gains K_ij must be positive semi-definite: " + std::string(per) + " " + std::to_string(j + 1) +
+                          " has " + fmt_double(v[j]) + " (need >= 0; 0 leaves it uncoupled)");
       }
+    }
+    if ((v.array() == 0.0).all()) {
+      r.fail(g, gk, "every coupling gain is 0: an edge needs at least one coupled " + std::string(per) +
+                        " (leave the edge out, or use topology none, for no coupling)");
     }
     return v;
   };
@@ -797,7 +802,8 @@ void read_ros2(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
     if (n["period"].IsDefined()) {
       o.period_s = r.number(n["period"], key + ".period", s.control_period_s, 3600.0);
     }
-    if (n["stamp"].IsDefined()) o.realtime_stamp = r.choice(n["stamp"], key + ".stamp", {"monotonic", "realtime"}) == "realtime";
+    // swarm and realtime are one: swarm time is the hosts' synchronized wall clock (docs/hosts.md).
+    if (n["stamp"].IsDefined()) o.realtime_stamp = r.choice(n["stamp"], key + ".stamp", {"swarm", "realtime", "monotonic"}) != "monotonic";
     if (n["desired_trajectory"].IsDefined()) {
       o.desired_trajectory = r.boolean(n["desired_trajectory"], key + ".desired_trajectory");
       if (o.desired_trajectory && s.task_space()) {

@@ -23,6 +23,21 @@ if(ROBOSYNC_WITH_FASTDDS)
     PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
 endif()
 
+# Hosts whose clocks differ (docs/hosts.md): agents in time namespaces of their own (unshare
+# --time), real processes on loopback, one at a time with the other process tests.
+if(ROBOSYNC_WITH_FASTDDS)
+  add_executable(hosts_test hosts_test.cpp)
+  target_link_libraries(hosts_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
+  target_include_directories(hosts_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(hosts_test PRIVATE
+    ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>"
+    ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
+  add_dependencies(hosts_test robosync-agent robosync-coordinator)
+  gtest_discover_tests(hosts_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
+endif()
+
 # Discovery servers, unicast peers, a namespace without multicast, vendor configuration from the
 # environment: real launches, one at a time with the other process tests.
 if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)

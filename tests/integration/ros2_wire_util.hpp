@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "support/state_csv.hpp"
 #include "process_util.hpp"
 
 namespace robosync::testing {
@@ -49,22 +50,7 @@ struct JointStateSample {
   std::vector<double> position, velocity, effort;
 };
 
-/// Rows of a robosync state CSV: column name -> values, every row.
-inline std::map<std::string, std::vector<double>> read_csv(const fs::path& f) {
-  std::ifstream in(f);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  std::stringstream hs(line);
-  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
-  std::map<std::string, std::vector<double>> cols;
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::size_t i = 0;
-    for (std::string c; std::getline(ls, c, ',') && i < names.size(); ++i) cols[names[i]].push_back(std::stod(c));
-  }
-  return cols;
-}
+using test_support::read_csv;
 
 inline bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 
@@ -75,7 +61,8 @@ inline bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(
 inline void expect_mirror_is_the_log(const std::vector<JointStateSample>& got, const fs::path& out, const std::string& robot,
                                      const std::string& ros_topic, const std::vector<std::string>& names) {
   const auto report = read_json(out / (robot + ".json"));
-  const auto start = report["start_time_ns"].get<std::int64_t>();
+  // header.stamp is swarm time (the default ros2.stamp): the run began at the start in swarm time.
+  const auto start = report["start_swarm_time_ns"].get<std::int64_t>();
   const auto published = report["ros2_mirror"]["publish_us"]["count"].get<std::size_t>();
   EXPECT_EQ(report["ros2_mirror"]["topic"], ros_topic);
   EXPECT_EQ(report["ros2_mirror"]["every"], 5);

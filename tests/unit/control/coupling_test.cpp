@@ -97,13 +97,24 @@ TEST(CouplingGraph, AddEdgeRefusesSelfEdgesBadIndicesSizesAndGains) {
   EXPECT_TRUE(contains(message_of([&] { sut.add_edge(-1, 0, Vector::Ones(2)); }), "[0, 2]"));
   EXPECT_TRUE(contains(message_of([&] { sut.add_edge(0, 1, Vector::Ones(3)); }), "dof = 2"));
   const std::string neg = message_of([&] { sut.add_edge(0, 1, Vector::Constant(2, -1.0)); });
-  EXPECT_TRUE(contains(neg, "positive-definite")) << neg;
+  EXPECT_TRUE(contains(neg, "positive semi-definite")) << neg;
   EXPECT_TRUE(contains(neg, "add_edge(0, 1)")) << neg;
   EXPECT_THROW(sut.add_edge(0, 1, Vector::Zero(2)), std::invalid_argument);
   EXPECT_THROW(sut.add_edge(0, 1, Vector::Constant(2, INFINITY)), std::invalid_argument);
   EXPECT_TRUE(sut.edges().empty());
   EXPECT_THROW(CouplingGraph(0, 2), std::invalid_argument);
   EXPECT_THROW(CouplingGraph(2, 0), std::invalid_argument);
+}
+
+TEST(CouplingGraph, AZeroGainLeavesAJointUncoupledButAnEdgeNeedsOneCoupledJoint) {
+  CouplingGraph sut(2, 2);
+  sut.add_edge(0, 1, (Vector(2) << 1.5, 0.0).finished());
+  ASSERT_NE(sut.gain(0, 1), nullptr);
+  EXPECT_EQ((*sut.gain(0, 1))[1], 0.0);
+  const std::string none = message_of([&] { sut.add_edge(1, 0, Vector::Zero(2)); });
+  EXPECT_TRUE(contains(none, "at least one coupled joint")) << none;
+  // M_c stays nonsingular with an uncoupled joint: joint 2 is I on its block.
+  EXPECT_TRUE(std::isfinite(sut.condition_number()));
 }
 
 TEST(CouplingGraph, AddEdgeReplacesAnExistingEdge) {

@@ -125,10 +125,11 @@ INSTANTIATE_TEST_SUITE_P(Plants, OptimalTorqueAllocation,
 
 TEST(SlidingModeStepAllocation, UpdateAllocatesNothingThroughHandOverAndDeadBand) {
   // Arrange: a wide dead-band and an arm starting off the line, so the loop passes the
-  // proportional phase, the hand-over and both sides of the dead-band.
+  // proportional phase, the hand-over and both sides of the dead-band; with the arm's model, as
+  // a swarm's agents build it (the reported acceleration is its forward dynamics).
   SlidingModeOptions o;
   o.dead_band_width = Vector2::Constant(0.05);
-  SlidingModeController sut(o);
+  SlidingModeController sut(o, std::make_unique<plants::PlanarArm>(plants::make_seed_b_scara()));
   CoupledReferenceBuilder builder(2, {Vector::Constant(2, 0.2)}, MissingPeerPolicy::Drop);
   CoupledReference ref(2);
   const QuinticTrajectory move(Vector::Zero(2), Vector::Ones(2), 1.0);

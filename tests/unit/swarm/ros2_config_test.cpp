@@ -53,14 +53,14 @@ TEST(Ros2Config, TheSwarmsSettingsHoldWhereARobotSaysNothingElse) {
   EXPECT_EQ(s.ros2_joint_names(0), (std::vector<std::string>{"shoulder", "elbow"}));
   EXPECT_EQ(s.ros2_joint_names(1), (std::vector<std::string>{"r_shoulder", "r_elbow"}));
   EXPECT_EQ(s.ros2_mirror_every(), 5);  // 0.01 s at 0.002 s
-  EXPECT_FALSE(s.ros2.realtime_stamp);
+  EXPECT_TRUE(s.ros2.realtime_stamp);  // header.stamp in swarm time (ROS time) by default
 
   const SwarmSpec off = load_swarm_text(edited("    initial: {q: [0.1, 0.2]}\n", "    initial: {q: [0.1, 0.2]}\n    ros2: {mirror: false}\n") +
-                                            "  stamp: realtime\n  desired_trajectory: true\n",
+                                            "  stamp: monotonic\n  desired_trajectory: true\n",
                                         "valid.yaml");
   EXPECT_FALSE(off.ros2_mirror(0));
   EXPECT_TRUE(off.ros2_mirror(1));
-  EXPECT_TRUE(off.ros2.realtime_stamp);
+  EXPECT_FALSE(off.ros2.realtime_stamp);
   EXPECT_TRUE(off.ros2.desired_trajectory);
 }
 
@@ -82,7 +82,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "duplicate joint name"},
         BadCase{"EmptyName", "[shoulder, elbow]", "[shoulder, '']", 17, "ros2.joint_names[1]", "1 to 255 characters"},
         BadCase{"PeriodBelowControlPeriod", "period: 0.01", "period: 0.001", 18, "ros2.period", "out of range"},
-        BadCase{"BadStamp", "  period: 0.01\n", "  stamp: ros\n", 18, "ros2.stamp", "monotonic, realtime"},
+        BadCase{"BadStamp", "  period: 0.01\n", "  stamp: ros\n", 18, "ros2.stamp", "swarm, realtime, monotonic"},
         BadCase{"MirrorNotBoolean", "mirror: true", "mirror: yes please", 16, "ros2.mirror", "true or false"},
         BadCase{"SwarmNameNotARos2Name", "name: two-arms", "name: two--arms", 1, "name", "'two__arms' as a ROS 2 name, which contains a repeated '_'"},
         BadCase{"RobotIdNotARos2Name", "  - id: left\n", "  - id: left-\n", 8, "robots[0].id", "ends with '_'"},

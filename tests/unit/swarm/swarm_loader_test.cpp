@@ -132,7 +132,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"InitialWrongLength", "{q: [0.0, 0.0]}", "{q: [0.0, 0.0, 0.0]}", 16, "robots[1].initial.q",
                 "expected 2 numbers"},
         BadCase{"NegativeCouplingGain", "  gain: 1.0", "  gain: -1.0", 19, "coupling.gain",
-                "coupling gains K_ij must be positive definite"},
+                "coupling gains K_ij must be positive semi-definite"},
         BadCase{"UnknownTopology", "topology: all-to-all", "topology: mesh", 18, "coupling.topology",
                 "'mesh' is not one of"},
         BadCase{"StarWithoutCenter", "topology: all-to-all", "topology: star", 18, "coupling.center",

@@ -193,6 +193,11 @@ class Agent {
     const Peer& p = peers_.at(slot);
     return p.in_use ? &p.yd : nullptr;
   }
+  /// Its predicted acceleration (q̈_j or ẍ_j) used in the last step: what enters q̈_r.
+  [[nodiscard]] const Vector* peer_acceleration(std::size_t slot) const {
+    const Peer& p = peers_.at(slot);
+    return p.in_use ? &p.ydd : nullptr;
+  }
 
  private:
   struct Peer {

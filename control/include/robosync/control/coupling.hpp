@@ -10,7 +10,8 @@ using Vector = Eigen::VectorXd;
 using Matrix = Eigen::MatrixXd;
 
 /// One directed coupling: robot `robot` uses the state of robot `peer` with the diagonal gain
-/// K_ij = diag(gain) (seed A: K_ij is n×n, positive-definite, diagonal).
+/// K_ij = diag(gain) (seed A: K_ij is n×n, positive semi-definite, diagonal: a zero entry leaves
+/// that joint uncoupled; an edge has at least one entry > 0).
 struct CouplingEdge {
   int robot = 0;
   int peer = 0;
@@ -33,7 +34,8 @@ class CouplingGraph {
   [[nodiscard]] static CouplingGraph from_matrix(const Matrix& gains, int dof);
 
   /// Throws std::invalid_argument naming the edge when i == j, an index is out of range, the
-  /// gain has the wrong size, or any gain entry is not finite and > 0. Replaces an existing edge.
+  /// gain has the wrong size, an entry is not finite and >= 0, or every entry is 0. Replaces an
+  /// existing edge.
   void add_edge(int robot, int peer, const Vector& gain);
 
   [[nodiscard]] int robots() const noexcept { return robots_; }

@@ -1,9 +1,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 
 #include "robosync/control/controller.hpp"
+#include "robosync/plants/rigid_body_model.hpp"
 
 namespace robosync::control {
 
@@ -34,8 +36,9 @@ struct SlidingModeOptions {
   double epsilon = 0.05;              ///< ε on |s_1| [rad/s]; not given by the seed (docs)
   double hierarchy_kp = 5.5;          ///< K_h, the seed's "Kp = 5.5" of the lower layer
   bool latch_handover = true;         ///< once handed over, link 2 stays in sliding mode
-  // The per-joint model (3) J θ̈ + B θ̇ + F = k u the controller knows (Table 1): used only for
-  // the acceleration it expects (F taken as 0), never inside the law.
+  // The per-joint model (3) J θ̈ + B θ̇ + F = k u the controller knows (Table 1): never inside the
+  // law; only for the acceleration it publishes (F taken as 0) when it is not given the arm's
+  // model (a controller on its own; a swarm's agents always get the model).
   Vector2 inertia{0.208, 0.076};
   Vector2 friction{8.83, 2.77};
   Vector2 input_gain{5.0, 2.0};
@@ -66,6 +69,12 @@ struct SlidingModeJointState {
 /// input; AccelerationSource::Previous of PD+), and ë uses the same measurement. The output u is
 /// the servo input; the plant applies τ = k u.
 ///
+/// The acceleration it reports (`qdd_expected`, what the agent publishes as q̈_i and a PD+ peer
+/// feeds into its M q̈_r) is the arm's: the forward dynamics of the arm's model under u, as PD+
+/// and the optimal-torque controller report theirs. Model (3) with F = 0 would be 3.5-5× off
+/// on link 1 (J₁ = 0.208 against the arm's H11 of 0.72-1.04) and jump by ~170 rad/s² at every
+/// switch of u. The model is never used in the law: the controller stays seed B's.
+///
 /// Hierarchy: until |s_1| < ε, link 2 gets u_2 = −K_h e_2; from then on (6). With
 /// `latch_handover` the hand-over is permanent; without it link 2 falls back to proportional
 /// control whenever |s_1| ≥ ε again.
@@ -73,13 +82,15 @@ class SlidingModeController final : public JointController {
  public:
   /// Throws std::invalid_argument naming the parameter, link and valid range when an option is
   /// out of range (see the .cpp for each rule).
-  explicit SlidingModeController(SlidingModeOptions options = {});
+  /// `arm`: the arm's model, for the acceleration the controller reports (must have 2 joints);
+  /// without it the report is model (3)'s (F = 0), the best the law's own model can say.
+  explicit SlidingModeController(SlidingModeOptions options = {}, std::unique_ptr<plants::RigidBodyModel> arm = nullptr);
 
   [[nodiscard]] int dof() const noexcept override { return 2; }
   [[nodiscard]] std::string describe() const override;
   /// Returns NonFiniteOutput with u and qdd_expected zeroed when q, qd, qdd_measured or the
-  /// reference is null, a vector is not of size 2, or u is not finite. qdd_expected is the
-  /// acceleration model (3) predicts under u with F = 0.
+  /// reference is null, a vector is not of size 2, or u is not finite. qdd_expected is the arm's
+  /// acceleration under u (see the class comment).
   ControlStatus update(const ControlInput& in, Vector& u, Vector& qdd_expected) noexcept override;
   void reset() noexcept override;
 
@@ -101,6 +112,8 @@ class SlidingModeController final : public JointController {
 
  private:
   SlidingModeOptions options_;
+  std::unique_ptr<plants::RigidBodyModel> arm_;
+  plants::DynamicsWorkspace ws_{2};
   bool handed_over_ = false;
   Vector2 integral_{0.0, 0.0};
   double last_t_ = 0.0;

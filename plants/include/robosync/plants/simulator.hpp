@@ -28,6 +28,10 @@ class PlantSimulator {
   /// q̈ at the current state under the input last applied (zero before the first advance()):
   /// what an accelerometer/differentiator would report at the sample instant.
   [[nodiscard]] const Vector& acceleration() const noexcept { return qdd_; }
+  /// q̈ at the current state under input `u` (M⁻¹(K u − C q̇ − g − B q̇)): the acceleration the
+  /// arm has from the instant `u` is applied, so a log row's q, q̇, q̈ and u belong together. No
+  /// allocation (qdd preallocated to dof).
+  void acceleration_under(const Vector& u, Vector& qdd) noexcept { derivative(state_.q, state_.qd, u, qdd); }
   [[nodiscard]] const RigidBodyModel& model() const noexcept { return *model_; }
   [[nodiscard]] int substeps() const noexcept { return substeps_; }
   /// Kinetic plus potential energy at the current state.

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "robosync/agent/swarm_clock.hpp"
 #include "robosync/swarm/swarm_spec.hpp"
 #include "robosync/transport/ros2.hpp"
 #include "robosync/transport/dds_factory.hpp"
@@ -22,19 +23,21 @@ class Ros2Mirror {
   /// The mirror of robots[robot] on middleware `m`, or nullptr when that robot does not mirror.
   /// `dds` is the swarm's DDS configuration (its partition is not used: ROS 2 has none).
   /// `expected_samples` sizes the publish-time record once, so step() never allocates.
+  /// `clock`: the process's swarm clock, whose time the source times passed to step() are in.
   static std::unique_ptr<Ros2Mirror> create(const swarm::SwarmSpec& spec, int robot, transport::Middleware m,
-                                            const transport::DdsConfig& dds, std::size_t expected_samples) {
+                                            const transport::DdsConfig& dds, std::size_t expected_samples,
+                                            const agent::SwarmClock& clock) {
     if (!spec.ros2_mirror(robot)) return nullptr;
     const auto& r = spec.robots[static_cast<std::size_t>(robot)];
     const std::string topic = transport::ros2::joint_states_topic(spec.name, r.id);
     return std::unique_ptr<Ros2Mirror>(new Ros2Mirror(
         transport::ros2::make_joint_state_writer(m, dds, "robosync-ros2-" + r.id, transport::ros2::dds_topic(topic),
                                                  spec.ros2_joint_names(robot)),
-        topic, spec.ros2_mirror_every(), spec.ros2.realtime_stamp, expected_samples));
+        topic, spec.ros2_mirror_every(), spec.ros2.realtime_stamp ? 0 : -clock.offset(), expected_samples));
   }
 
   /// Called at every control step k (counted from the agent's first): publishes every `every`-th.
-  /// `source_time` is the state's stamp on the swarm clock (CLOCK_MONOTONIC), `tau` the applied
+  /// `source_time` is the state's stamp in swarm time (docs/hosts.md), `tau` the applied
   /// torque. Real-time safe: no allocation here (the writer reuses its sample).
   void step(long k, transport::TimeNs source_time, const swarm::Vector& q, const swarm::Vector& qd, const swarm::Vector& tau) noexcept {
     if (k % every_ != 0) return;
@@ -59,12 +62,12 @@ class Ros2Mirror {
   static transport::TimeNs monotonic_ns() noexcept { return clock_ns(CLOCK_MONOTONIC); }
 
  private:
-  Ros2Mirror(std::unique_ptr<transport::ros2::JointStateWriter> w, std::string topic, long every, bool realtime,
-             std::size_t expected_samples)
-      : writer_(std::move(w)), topic_(std::move(topic)), every_(every) {
-    // ROS 2 tools compare stamps with their system clock: `stamp: realtime` shifts the monotonic
-    // source time by the offset between the two clocks, read once (an NTP step later is not followed).
-    if (realtime) stamp_offset_ = clock_ns(CLOCK_REALTIME) - clock_ns(CLOCK_MONOTONIC);
+  Ros2Mirror(std::unique_ptr<transport::ros2::JointStateWriter> w, std::string topic, long every,
+             transport::TimeNs stamp_offset, std::size_t expected_samples)
+      : writer_(std::move(w)), topic_(std::move(topic)), every_(every), stamp_offset_(stamp_offset) {
+    // header.stamp is swarm time by default: ROS time, the hosts' synchronized wall clock, what
+    // tf, message_filters and PlotJuggler compare with. `ros2.stamp: monotonic` takes the swarm
+    // clock's offset off (read once: the old, single-host stamps).
     publish_ns_.reserve(expected_samples / static_cast<std::size_t>(every_) + 2);
   }
 

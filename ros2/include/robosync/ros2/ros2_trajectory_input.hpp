@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "robosync/agent/swarm_clock.hpp"
 #include "robosync/ros2/ros2_trajectory.hpp"
 #include "robosync/swarm/swarm_spec.hpp"
 #include "robosync/transport/ros2.hpp"
@@ -21,14 +22,14 @@ namespace robosync::ros2 {
 
 class Ros2TrajectoryInput {
  public:
-  /// nullptr when the swarm file does not ask for it.
+  /// nullptr when the swarm file does not ask for it. `clock`: the coordinator's swarm clock.
   static std::unique_ptr<Ros2TrajectoryInput> create(const swarm::SwarmSpec& spec, transport::Middleware m,
-                                                     const transport::DdsConfig& dds) {
+                                                     const transport::DdsConfig& dds, const agent::SwarmClock& clock) {
     if (!spec.ros2.desired_trajectory) return nullptr;
     const std::string topic = transport::ros2::desired_trajectory_topic(spec.name);
     return std::unique_ptr<Ros2TrajectoryInput>(new Ros2TrajectoryInput(
         transport::ros2::make_joint_trajectory_reader(m, dds, "robosync-ros2-coordinator", transport::ros2::dds_topic(topic)),
-        topic, swarm_joint_names(spec)));
+        topic, swarm_joint_names(spec), clock));
   }
 
   /// The desired sample at swarm instant `now` (`t` seconds into the run): the swarm file's
@@ -70,12 +71,12 @@ class Ros2TrajectoryInput {
 
  private:
   Ros2TrajectoryInput(std::unique_ptr<transport::ros2::JointTrajectoryReader> r, std::string topic,
-                      std::vector<std::string> joint_names)
+                      std::vector<std::string> joint_names, const agent::SwarmClock& clock)
       : reader_(std::move(r)), topic_(std::move(topic)), joint_names_(std::move(joint_names)) {
-    timespec rt{}, mono{};
+    // Swarm time is the wall clock (ROS time) up to the clock's slew and a test's injection.
+    timespec rt{};
     clock_gettime(CLOCK_REALTIME, &rt);
-    clock_gettime(CLOCK_MONOTONIC, &mono);
-    realtime_offset_ = (static_cast<transport::TimeNs>(rt.tv_sec) - mono.tv_sec) * 1'000'000'000 + (rt.tv_nsec - mono.tv_nsec);
+    realtime_offset_ = static_cast<transport::TimeNs>(rt.tv_sec) * 1'000'000'000 + rt.tv_nsec - clock.now();
   }
 
   /// The names the swarm's desired trajectory goes by: ros2.joint_names, else joint1..n (not a
@@ -96,7 +97,7 @@ class Ros2TrajectoryInput {
   std::unique_ptr<transport::ros2::JointTrajectoryReader> reader_;
   std::string topic_;
   std::vector<std::string> joint_names_;
-  transport::TimeNs realtime_offset_ = 0;  // CLOCK_REALTIME − CLOCK_MONOTONIC, read once
+  transport::TimeNs realtime_offset_ = 0;  // CLOCK_REALTIME − swarm time, read once
   std::optional<transport::ros2::JointTrajectoryMessage> pending_;
   std::optional<Ros2TrajectoryPlan> active_;
   std::size_t received_ = 0, accepted_ = 0, refused_ = 0;

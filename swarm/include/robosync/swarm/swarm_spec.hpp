@@ -159,7 +159,9 @@ struct Ros2Spec {
   bool mirror = false;  ///< every agent (unless robots[i].ros2.mirror) publishes sensor_msgs/JointState
   std::vector<std::string> joint_names;  ///< empty: joint1..n (robots[i].ros2.joint_names wins)
   double period_s = 0.0;  ///< mirror period; 0: every control period. A multiple of control_period.
-  bool realtime_stamp = false;  ///< stamp: realtime (CLOCK_REALTIME) instead of monotonic (the source time)
+  /// stamp: swarm | realtime (the default: header.stamp in swarm time, ROS time) or monotonic (the
+  /// sending host's CLOCK_MONOTONIC, the stamps before swarm time).
+  bool realtime_stamp = true;
   /// The coordinator takes its desired trajectory from trajectory_msgs/JointTrajectory.
   bool desired_trajectory = false;
 };
