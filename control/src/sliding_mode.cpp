@@ -55,8 +55,25 @@ void validate(const SlidingModeOptions& o) {
   constexpr const char* restoring = "seed B's sign convention, e = theta - theta_d: a positive gain would push the state away from the line";
   require(o.c, Rule::Positive, "c", "the slope of the switching line s = c e + de; c > 0 makes the line attractive");
   require(o.alpha, Rule::NonPositive, "alpha", restoring);
-  require(o.beta, Rule::Finite, "beta");
-  require(o.gamma, Rule::Finite, "gamma");
+  switch (o.feed_forward_switch) {
+    case FeedForwardSwitch::ErrorRate:
+      require(o.beta, Rule::Finite, "beta");
+      require(o.gamma, Rule::Finite, "gamma");
+      break;
+    case FeedForwardSwitch::Reference: {
+      // β sgn(s θ̇_d) θ̇_d adds β |s θ̇_d| to s k u: only a negative β works against the −s B θ̇_d of (7).
+      constexpr const char* why = "feed_forward_switch reference: beta sgn(s thd_d) must oppose the -s (B thd_d + J thdd_d) of (7)";
+      require(o.beta, Rule::NonPositive, "beta", why);
+      require(o.gamma, Rule::NonPositive, "gamma", why);
+      break;
+    }
+    case FeedForwardSwitch::Constant: {
+      constexpr const char* why = "feed_forward_switch constant: beta thd_d + gamma thdd_d supplies (B thd_d + J thdd_d)/k";
+      require(o.beta, Rule::NonNegative, "beta", why);
+      require(o.gamma, Rule::NonNegative, "gamma", why);
+      break;
+    }
+  }
   require(o.m1_toward, Rule::NonPositive, "m1_toward (M1s)", restoring);
   require(o.m1_away, Rule::NonPositive, "m1_away (M1u)", restoring);
   require(o.m21, Rule::NonPositive, "m21", restoring);
@@ -70,6 +87,15 @@ void validate(const SlidingModeOptions& o) {
   require(o.inertia, Rule::Positive, "inertia", "J of model (3)");
   require(o.friction, Rule::NonNegative, "friction", "B of model (3)");
   require(o.input_gain, Rule::Positive, "input_gain", "k of model (3)");
+}
+
+const char* to_string(FeedForwardSwitch s) noexcept {
+  switch (s) {
+    case FeedForwardSwitch::ErrorRate: return "error_rate";
+    case FeedForwardSwitch::Reference: return "reference";
+    case FeedForwardSwitch::Constant: return "constant";
+  }
+  return "";
 }
 
 SlidingModeController::SlidingModeController(SlidingModeOptions options) : options_(options) { validate(options_); }
@@ -109,8 +135,19 @@ double SlidingModeController::switching_law(const SlidingModeOptions& o, int lin
   const int i = link == 0 ? 0 : 1;
   const double s = o.c[i] * e + ed;
   const double psi_d = o.alpha[i] * sgn(s * e);
-  const double psi_thd = o.beta[i] * sgn(s * ed);
-  const double psi_thdd = o.gamma[i] * sgn(s * edd);
+  double psi_thd = o.beta[i];
+  double psi_thdd = o.gamma[i];
+  switch (o.feed_forward_switch) {
+    case FeedForwardSwitch::ErrorRate:
+      psi_thd *= sgn(s * ed);
+      psi_thdd *= sgn(s * edd);
+      break;
+    case FeedForwardSwitch::Reference:
+      psi_thd *= sgn(s * thd_d);
+      psi_thdd *= sgn(s * thdd_d);
+      break;
+    case FeedForwardSwitch::Constant: break;
+  }
   // The seed's M1s for a state heading toward the line (s e < 0) and M1u on the side away from
   // the origin; at s e = 0 the larger gain is the safe one, and it is the default's M1u.
   double m11 = s * e < 0.0 ? o.m1_toward[i] : o.m1_away[i];

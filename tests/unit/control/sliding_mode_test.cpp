@@ -52,6 +52,34 @@ TEST(SlidingModeLaw, PsiThetaDDotDIsGammaBySignOfSTimesEddot) {
   EXPECT_DOUBLE_EQ(SlidingModeController::switching_law(o, 1, 0.1, -1.0, -4.0, 0, thdd_d), 0.08 * thdd_d);  // both < 0
 }
 
+TEST(SlidingModeLaw, SwitchedOnTheReferenceANegativeBetaAndGammaAlwaysPushSTowardTheLine) {
+  // (7) carries −s (B θ̇_d + J θ̈_d)/J: with ψ = β sgn(s θ̇_d) and β < 0 the term is −|β θ̇_d| sgn(s),
+  // against s whatever the sign of θ̇_d (and likewise γ with θ̈_d); ė and ë play no part.
+  SlidingModeOptions o = only(0, -1.766, -0.082, 0, 0, 0);
+  o.feed_forward_switch = FeedForwardSwitch::Reference;
+  const double e = 0.1;
+
+  for (const double thd_d : {2.0, -2.0}) {
+    for (const double ed : {0.1, -0.2}) {  // s = 0.65 and 0.35 > 0, ė of either sign
+      EXPECT_DOUBLE_EQ(SlidingModeController::switching_law(o, 0, e, ed, 0, thd_d, 0), -1.766 * 2.0) << thd_d << " " << ed;
+    }
+    EXPECT_DOUBLE_EQ(SlidingModeController::switching_law(o, 0, e, -1.0, 0, thd_d, 0), 1.766 * 2.0) << thd_d;  // s < 0
+  }
+  for (const double thdd_d : {3.0, -3.0}) {
+    EXPECT_DOUBLE_EQ(SlidingModeController::switching_law(o, 0, e, 0.1, 4.0, 0, thdd_d), -0.082 * 3.0) << thdd_d;
+    EXPECT_DOUBLE_EQ(SlidingModeController::switching_law(o, 0, e, -1.0, -4.0, 0, thdd_d), 0.082 * 3.0) << thdd_d;
+  }
+}
+
+TEST(SlidingModeLaw, AConstantFeedForwardIsBetaThetaDotDPlusGammaThetaDDotDOnBothSidesOfTheLine) {
+  SlidingModeOptions o = only(0, 1.766, 0.0416, 0, 0, 0);  // B/k, J/k of link 1
+  o.feed_forward_switch = FeedForwardSwitch::Constant;
+
+  for (const double ed : {0.1, -1.0, -0.55}) {  // s > 0, s < 0, s = 0
+    EXPECT_DOUBLE_EQ(SlidingModeController::switching_law(o, 0, 0.1, ed, 0.3, 2.0, -3.0), 1.766 * 2.0 - 0.0416 * 3.0) << ed;
+  }
+}
+
 TEST(SlidingModeLaw, PsiFUsesM1uAwayFromTheLineAndM1sTowardItWithTheSignOfS) {
   const SlidingModeOptions o = only(0, 0, 0, -2.5, -3.5, -0.2);
   const double e = 0.1;
@@ -261,6 +289,18 @@ INSTANTIATE_TEST_SUITE_P(
         BadOption{"PositiveAlpha", [](SlidingModeOptions& o) { o.alpha[0] = 9.5; }, "alpha[0] (link 1) = 9.5 must be finite and <= 0"},
         BadOption{"PositiveM1s", [](SlidingModeOptions& o) { o.m1_toward[0] = 1.0; }, "m1_toward (M1s)[0] (link 1) = 1 must be finite and <= 0"},
         BadOption{"NaNBeta", [](SlidingModeOptions& o) { o.beta[1] = std::nan(""); }, "beta[1] (link 2) = nan must be finite"},
+        BadOption{"PositiveBetaSwitchedOnTheReference",
+                  [](SlidingModeOptions& o) {
+                    o.feed_forward_switch = FeedForwardSwitch::Reference;
+                    o.beta[0] = 1.766;
+                  },
+                  "beta[0] (link 1) = 1.766 must be finite and <= 0 (feed_forward_switch reference"},
+        BadOption{"NegativeConstantGamma",
+                  [](SlidingModeOptions& o) {
+                    o.feed_forward_switch = FeedForwardSwitch::Constant;
+                    o.gamma[1] = -0.038;
+                  },
+                  "gamma[1] (link 2) = -0.038 must be finite and >= 0 (feed_forward_switch constant"},
         BadOption{"NegativeWidth", [](SlidingModeOptions& o) { o.dead_band_width[0] = -1e-3; }, "dead_band_width[0] (link 1) = -0.001 must be finite and >= 0"},
         BadOption{"PositiveMd", [](SlidingModeOptions& o) { o.dead_band_gain[1] = 0.5; }, "dead_band_gain (M_d)[1] (link 2) = 0.5 must be finite and <= 0"},
         BadOption{"ZeroEpsilon", [](SlidingModeOptions& o) { o.epsilon = 0.0; }, "epsilon = 0 must be finite and > 0"},

@@ -9,6 +9,16 @@ namespace robosync::control {
 
 using Vector2 = Eigen::Vector2d;
 
+/// What the terms ψ_θ̇d θ̇_d and ψ_θ̈d θ̈_d of law (6) switch on. The seed states their purpose (to
+/// remove the departure from the existence condition (7) that θ̇_d and θ̈_d cause during trajectory
+/// control) but its printed switching signal, sgn(s ė) and sgn(s ë), does not follow from (7);
+/// docs/scara-sliding-mode.md §2 derives the other two.
+enum class FeedForwardSwitch {
+  ErrorRate,  ///< ψ_θ̇d = β sgn(s ė), ψ_θ̈d = γ sgn(s ë): (6) as printed; β, γ any sign
+  Reference,  ///< ψ_θ̇d = β sgn(s θ̇_d), ψ_θ̈d = γ sgn(s θ̈_d): what (7) needs; β, γ ≤ 0 (|β| ≥ B/k, |γ| ≥ J/k)
+  Constant,   ///< ψ_θ̇d = β, ψ_θ̈d = γ, unswitched: the model feed-forward (B θ̇_d + J θ̈_d)/k; β, γ ≥ 0
+};
+
 /// Parameters of seed B's sliding-mode controller (Jin, Lee & Lee), per link (index 0 = link 1).
 /// Defaults are the seed's values (Tables 1 and 3, text); where the seed leaves a choice open the
 /// default is the interpretation argued in docs/scara-sliding-mode.md. Gains follow the seed's
@@ -20,6 +30,9 @@ struct SlidingModeOptions {
   Vector2 alpha{-9.5, -6.0};  ///< α: ψ_d = ±α by sign(s e); Table 3's ψ_n
   Vector2 beta{0.0, 0.0};     ///< β: ψ_θ̇d = ±β by sign(s ė); not in Table 3 (docs)
   Vector2 gamma{0.0, 0.0};    ///< γ: ψ_θ̈d = ±γ by sign(s ë); not in Table 3 (docs)
+  /// The signal β and γ switch on. The default is (6) as printed, so β, γ of existing swarm files
+  /// keep their meaning.
+  FeedForwardSwitch feed_forward_switch = FeedForwardSwitch::ErrorRate;
   Vector2 m1_toward{-2.5, -0.6};  ///< M1s, used when s e < 0; Table 3's M12
   Vector2 m1_away{-3.5, -1.5};    ///< M1u, used when s e ≥ 0; Table 3's M11
   Vector2 m21{-0.2, -0.2};        ///< M21 (ψ_f = ±(M11 + M21 |e|) by sign(s)); Table 3's M2
@@ -56,7 +69,7 @@ struct SlidingModeJointState {
 /// disturbance F_i, and the law (6) is
 ///
 ///   u_i = ψ_d e_i + ψ_f + ψ_θ̇d θ̇_d + ψ_θ̈d θ̈_d        (+ the PID term of Table 3, see options)
-///   ψ_d   = α sgn(s e),  ψ_θ̇d = β sgn(s ė),  ψ_θ̈d = γ sgn(s ë)
+///   ψ_d   = α sgn(s e),  ψ_θ̇d = β sgn(s ė),  ψ_θ̈d = γ sgn(s ë)   (see FeedForwardSwitch)
 ///   ψ_f   = sgn(s) (M11 + M21 |e|),   M11 = M1s if s e < 0, M1u otherwise, M_d if D < DBW
 ///
 /// with sgn(0) = 0 (exactly on a switching surface a term that switches on it contributes
@@ -110,5 +123,8 @@ class SlidingModeController final : public JointController {
 
 /// Throws std::invalid_argument naming the first option out of range.
 void validate(const SlidingModeOptions& options);
+
+/// "error_rate", "reference", "constant".
+[[nodiscard]] const char* to_string(FeedForwardSwitch s) noexcept;
 
 }  // namespace robosync::control
