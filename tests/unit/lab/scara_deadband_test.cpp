@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -35,8 +36,8 @@ TEST(ScaraDeadband, TheClosedLoopReachesTheTargetWithinTwoPercentOnBothLinks) {
 }
 
 TEST(ScaraDeadband, ADeadBandLowersTheChatteringOfTheSameRun) {
-  // Same move, same everything, only DBW differs. 2e-3 is inside the range where our chattering
-  // lives (docs/scara-sliding-mode.md: wider bands let the state wander and J1 rises again).
+  // Same run, same everything, only DBW differs. 2e-3 is inside the range of our chattering on
+  // both readings, the step and the quintic (docs/scara-sliding-mode.md).
   const ScaraDeadbandOptions o;
 
   const ScaraRun without = run_scara_move(o, 0.0);
@@ -94,6 +95,166 @@ TEST(ScaraDeadband, JOneAndJTwoFollowTheSeedsDefinitions) {
     EXPECT_TRUE(at == 0.0 || (at > 0.0) != (before > 0.0)) << "link " << i + 1;
     EXPECT_GE(m.j1, 0.0);
   }
+}
+
+double max_error_during_move(const ScaraRun& run, int link, double move_time) {
+  double m = 0.0;
+  for (std::size_t k = 0; k < run.t.size() && run.t[k] <= move_time; ++k) m = std::max(m, std::abs(run.e[link][k]));
+  return m;
+}
+
+TEST(ScaraDeadband, TheStepRunHasAReachingPhaseBeforeItsFirstCrossingAndTheHandOver) {
+  const ScaraDeadbandOptions o;  // the seed's reading: a set point from rest
+  ASSERT_EQ(o.reference, ScaraReference::Step);
+
+  const ScaraRun run = run_scara_move(o, 5e-4);
+
+  ASSERT_FALSE(run.diverged);
+  for (int i = 0; i < 2; ++i) {
+    // Off the line at t = 0: e(0) = θ_0 − θ_f, ė(0) = 0.
+    EXPECT_DOUBLE_EQ(run.e[i][0], o.start[i] - o.target[i]) << "link " << i + 1;
+    EXPECT_GT(run.link[i].first_crossing, 0.0) << "link " << i + 1;
+    EXPECT_LT(run.link[i].n1, static_cast<long>(run.t.size()) - 1) << "link " << i + 1;
+  }
+  // Link 2 stays on proportional control until |s_1| < ε, which takes the reaching phase.
+  EXPECT_GT(run.handover_time, 0.0);
+  const auto k = static_cast<std::size_t>(std::lround(run.handover_time / o.control_period));
+  ASSERT_LT(k, run.t.size());
+  EXPECT_LT(std::abs(o.controller.c[0] * run.e[0][k] + run.ed[0][k]), o.controller.epsilon);
+  EXPECT_GE(std::abs(o.controller.c[0] * run.e[0][k - 1] + run.ed[0][k - 1]), o.controller.epsilon);
+}
+
+TEST(ScaraDeadband, TheQuinticStartsOnItsLineUnlessTheArmStartsOffIt) {
+  ScaraDeadbandOptions o;
+  o.reference = ScaraReference::Quintic;
+
+  const ScaraRun on = run_scara_move(o, 5e-4);
+  o.start_offset = {-0.1, -0.05};
+  const ScaraRun off = run_scara_move(o, 5e-4);
+
+  EXPECT_EQ(on.handover_time, 0.0);  // s_1(0) = 0: the hierarchy never acts
+  EXPECT_GT(off.handover_time, 0.0);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(on.e[i][0], 0.0) << "link " << i + 1;
+    EXPECT_DOUBLE_EQ(off.e[i][0], o.start_offset[i]) << "link " << i + 1;
+    EXPECT_GT(off.link[i].first_crossing, on.link[i].first_crossing) << "link " << i + 1;
+  }
+}
+
+TEST(ScaraDeadband, TheFeedForwardChoicesSetTheSignsAndSwitchesTheirDerivationNeeds) {
+  const control::SlidingModeOptions c;
+
+  const auto table2 = with_feed_forward(c, ScaraFeedForward::Table2);
+  const auto model = with_feed_forward(c, ScaraFeedForward::Model);
+  const auto none = with_feed_forward(table2, ScaraFeedForward::None);
+
+  EXPECT_EQ(table2.feed_forward_switch, control::FeedForwardSwitch::Reference);
+  EXPECT_EQ(model.feed_forward_switch, control::FeedForwardSwitch::Constant);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_LT(table2.beta[i], 0.0);
+    EXPECT_LT(table2.gamma[i], 0.0);
+    EXPECT_DOUBLE_EQ(model.beta[i], c.friction[i] / c.input_gain[i]);
+    EXPECT_DOUBLE_EQ(model.gamma[i], c.inertia[i] / c.input_gain[i]);
+    EXPECT_EQ(none.beta[i], 0.0);
+    EXPECT_EQ(none.gamma[i], 0.0);
+  }
+  EXPECT_NO_THROW(control::validate(table2));
+  EXPECT_NO_THROW(control::validate(model));
+}
+
+TEST(ScaraDeadband, TheModelFeedForwardLowersTheTrackingErrorOfTheQuinticMove) {
+  ScaraDeadbandOptions o;
+  o.reference = ScaraReference::Quintic;
+  o.feed_forward = ScaraFeedForward::None;
+  const ScaraRun without = run_scara_move(o, 5e-4);
+  o.feed_forward = ScaraFeedForward::Model;
+  const ScaraRun with = run_scara_move(o, 5e-4);
+
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_LT(max_error_during_move(with, i, o.move_time), max_error_during_move(without, i, o.move_time)) << "link " << i + 1;
+  }
+}
+
+TEST(ScaraDeadband, FeedForwardChangesNothingOnAStepWhoseReferenceDoesNotMove) {
+  ScaraDeadbandOptions o;  // step: θ̇_d = θ̈_d = 0
+  o.feed_forward = ScaraFeedForward::None;
+  const ScaraRun without = run_scara_move(o, 5e-2);
+  o.feed_forward = ScaraFeedForward::Model;
+  const ScaraRun with = run_scara_move(o, 5e-2);
+
+  for (int i = 0; i < 2; ++i) EXPECT_EQ(with.e[i], without.e[i]) << "link " << i + 1;
+}
+
+TEST(ScaraDeadband, ReadingDbwAsTheFullWidthHalvesTheBandTheControllerCompares) {
+  ScaraDeadbandOptions o;
+  const ScaraRun half = run_scara_move(o, 5e-3);
+  o.dbw_is_full_width = true;
+  const ScaraRun full = run_scara_move(o, 1e-2);
+  const ScaraRun full_same_number = run_scara_move(o, 5e-3);
+
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(full.e[i], half.e[i]) << "link " << i + 1;
+    EXPECT_NE(full_same_number.e[i], half.e[i]) << "link " << i + 1;
+  }
+}
+
+TEST(ScaraDeadband, TheSensitivityTableHasOneRowPerReadingWithRPerLinkAndTheJTwoTrend) {
+  ScaraDeadbandOptions o;
+  o.widths = {5e-4, 5e-3, 5e-2};
+
+  const ScaraDeadbandResult r = run_scara_deadband(o);
+
+  std::set<std::string> names;
+  for (const auto& row : r.sensitivity) names.insert(row.name);
+  EXPECT_EQ(names, (std::set<std::string>{"step", "quintic", "quintic_offset_start", "quintic_feed_forward_table2",
+                                          "quintic_feed_forward_model", "step_swap_m1", "step_epsilon_low",
+                                          "step_epsilon_high", "step_dbw_full_width"}));
+  ASSERT_FALSE(r.sensitivity.empty());
+  const SensitivityRow& step = r.sensitivity.front();
+  ASSERT_EQ(step.name, "step");
+  for (int i = 0; i < 2; ++i) {
+    // The default options are the seed's reading, so its row repeats the headline figures.
+    EXPECT_EQ(step.chattering_reduction[i], r.chattering_reduction[i]) << "link " << i + 1;
+    EXPECT_EQ(step.j2_ratio[i], r.j2_ratio[i]) << "link " << i + 1;
+    // The trend is Spearman's ρ of J2 over the three widths: 1 − 6 Σd² / (n (n² − 1)).
+    std::vector<double> j2;
+    for (const auto& run : r.runs) j2.push_back(run.link[i].j2);
+    double d2 = 0.0;
+    for (std::size_t a = 0; a < 3; ++a) {
+      int rank = 0;
+      for (std::size_t b = 0; b < 3; ++b) rank += j2[b] < j2[a] ? 1 : 0;
+      d2 += (rank - static_cast<double>(a)) * (rank - static_cast<double>(a));
+    }
+    EXPECT_DOUBLE_EQ(step.j2_trend[i], 1.0 - 6.0 * d2 / 24.0) << "link " << i + 1;
+  }
+  for (const auto& row : r.sensitivity) {
+    EXPECT_FALSE(row.diverged) << row.name;
+    for (int i = 0; i < 2; ++i) EXPECT_TRUE(std::isfinite(row.chattering_reduction[i])) << row.name << " link " << i + 1;
+  }
+
+  const auto dir = std::filesystem::temp_directory_path() / ("robosync-scara-sens-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  write_scara_deadband(r, dir, false);
+  std::ifstream in(dir / "summary.json");
+  const auto s = nlohmann::json::parse(in);
+  ASSERT_EQ(s["sensitivity"].size(), r.sensitivity.size());
+  for (const auto& row : s["sensitivity"]) {
+    for (const char* link : {"link1", "link2"}) {
+      for (const char* key : {"chattering_reduction", "j2_ratio", "j2_trend", "first_crossing"}) {
+        EXPECT_TRUE(row["links"][link].contains(key)) << row["name"] << " " << link << " " << key;
+      }
+    }
+    EXPECT_TRUE(row.contains("reference"));
+    EXPECT_TRUE(row.contains("feed_forward"));
+  }
+  EXPECT_EQ(s["move"]["type"], "step");
+  EXPECT_TRUE(s["chattering_reduction"]["link1"].is_number());
+  std::ifstream csv(dir / "sensitivity.csv");
+  std::string line;
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, static_cast<int>(r.sensitivity.size()) + 1);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(ScaraDeadband, BadOptionsAreRefusedWithWhatIsWrong) {
