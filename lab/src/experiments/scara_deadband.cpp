@@ -401,31 +401,31 @@ void write_scara_deadband(const ScaraDeadbandResult& r, const std::filesystem::p
   // The options the runs used: β, γ and their switch as the feed-forward choice sets them.
   const control::SlidingModeOptions c = with_feed_forward(o.controller, o.feed_forward);
   auto pair = [](const control::Vector2& v) { return json::array({v[0], v[1]}); };
+  // Each figure as {"link1", "link2"}, like the top-level keys; the row's options in "options"
+  // (robosync report flattens one level, so its table shows the figures and the scalar options).
   json sensitivity = json::array();
+  auto per_link = [&num](const double (&v)[2]) { return json{{"link1", num(v[0])}, {"link2", num(v[1])}}; };
   for (const auto& row : r.sensitivity) {
-    json links = json::object();
-    for (int i = 0; i < 2; ++i) {
-      links[fmt::format("link{}", i + 1)] = {{"chattering_reduction", num(row.chattering_reduction[i])},
-                                             {"j2_ratio", num(row.j2_ratio[i])},
-                                             {"j2_trend", num(row.j2_trend[i])},
-                                             {"first_crossing", num(row.first_crossing[i])}};
-    }
     const auto rc = with_feed_forward(row.options.controller, row.options.feed_forward);
     sensitivity.push_back({{"name", row.name},
                            {"description", row.description},
-                           {"reference", to_string(row.options.reference)},
-                           {"start_offset", pair(row.options.start_offset)},
-                           {"feed_forward", to_string(row.options.feed_forward)},
-                           {"beta", pair(rc.beta)},
-                           {"gamma", pair(rc.gamma)},
-                           {"feed_forward_switch", control::to_string(rc.feed_forward_switch)},
-                           {"m1_toward", pair(rc.m1_toward)},
-                           {"m1_away", pair(rc.m1_away)},
-                           {"epsilon", rc.epsilon},
-                           {"dbw_is_full_width", row.options.dbw_is_full_width},
+                           {"chattering_reduction", per_link(row.chattering_reduction)},
+                           {"j2_ratio", per_link(row.j2_ratio)},
+                           {"j2_trend", per_link(row.j2_trend)},
+                           {"first_crossing", per_link(row.first_crossing)},
                            {"handover_time", row.handover_time},
                            {"diverged", row.diverged},
-                           {"links", links}});
+                           {"options",
+                            {{"reference", to_string(row.options.reference)},
+                             {"start_offset", pair(row.options.start_offset)},
+                             {"feed_forward", to_string(row.options.feed_forward)},
+                             {"feed_forward_switch", control::to_string(rc.feed_forward_switch)},
+                             {"beta", pair(rc.beta)},
+                             {"gamma", pair(rc.gamma)},
+                             {"m1_toward", pair(rc.m1_toward)},
+                             {"m1_away", pair(rc.m1_away)},
+                             {"epsilon", rc.epsilon},
+                             {"dbw_is_full_width", row.options.dbw_is_full_width}}}});
   }
   const json summary = {
       {"experiment", "scara-deadband"},

@@ -239,13 +239,14 @@ TEST(ScaraDeadband, TheSensitivityTableHasOneRowPerReadingWithRPerLinkAndTheJTwo
   const auto s = nlohmann::json::parse(in);
   ASSERT_EQ(s["sensitivity"].size(), r.sensitivity.size());
   for (const auto& row : s["sensitivity"]) {
-    for (const char* link : {"link1", "link2"}) {
-      for (const char* key : {"chattering_reduction", "j2_ratio", "j2_trend", "first_crossing"}) {
-        EXPECT_TRUE(row["links"][link].contains(key)) << row["name"] << " " << link << " " << key;
+    for (const char* key : {"chattering_reduction", "j2_ratio", "j2_trend", "first_crossing"}) {
+      for (const char* link : {"link1", "link2"}) {
+        EXPECT_TRUE(row[key].contains(link)) << row["name"] << " " << key << " " << link;
       }
     }
-    EXPECT_TRUE(row.contains("reference"));
-    EXPECT_TRUE(row.contains("feed_forward"));
+    EXPECT_TRUE(row["chattering_reduction"]["link1"].is_number()) << row["name"];
+    EXPECT_TRUE(row["options"].contains("reference"));
+    EXPECT_TRUE(row["options"].contains("feed_forward"));
   }
   EXPECT_EQ(s["move"]["type"], "step");
   EXPECT_TRUE(s["chattering_reduction"]["link1"].is_number());
