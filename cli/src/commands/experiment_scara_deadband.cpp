@@ -25,6 +25,7 @@ struct ScaraDeadbandArgs {
   std::string feed_forward = "options";
   std::string feed_forward_switch;
   bool no_sensitivity = false;
+  std::vector<CLI::Option*> manual_feed_forward;  ///< --beta, --beta2, --gamma, --gamma2, --feed-forward-switch
   bool swap_m1 = false;
   bool no_pid = false;
   bool no_latch = false;
@@ -43,6 +44,14 @@ int run(ScaraDeadbandArgs& a) {
   pair(a.start, "--start", o.start);
   pair(a.start_offset, "--start-offset", o.start_offset);
   o.reference = a.reference == "quintic" ? experiments::ScaraReference::Quintic : experiments::ScaraReference::Step;
+  if (a.feed_forward != "options") {
+    for (const CLI::Option* opt : a.manual_feed_forward) {
+      if (opt->count() > 0) {
+        throw std::invalid_argument("--feed-forward " + a.feed_forward + " sets beta, gamma and their switch itself: drop " +
+                                    opt->get_name() + " (or use --feed-forward options)");
+      }
+    }
+  }
   if (a.feed_forward == "none") o.feed_forward = experiments::ScaraFeedForward::None;
   if (a.feed_forward == "table2") o.feed_forward = experiments::ScaraFeedForward::Table2;
   if (a.feed_forward == "model") o.feed_forward = experiments::ScaraFeedForward::Model;
@@ -89,7 +98,7 @@ void add_experiment_scara_deadband(CLI::App& app, Result& result) {
   auto a = std::make_shared<ScaraDeadbandArgs>();
   auto* cmd = experiment_group(app).add_subcommand(
       "scara-deadband", "seed B: sliding mode with a dead-band on the SCARA, J1 (chattering) and J2 (steady-state error) against DBW");
-  cmd->add_option("--out", a->out, "output directory (table.csv, summary.json, PNG figures)")->required();
+  cmd->add_option("--out", a->out, "output directory (table.csv, summary.json, sensitivity.csv, PNG figures)")->required();
   cmd->add_option("--widths", a->options.widths, "dead-band widths to sweep (default 0 and 1e-4 ... 1e-1, 1-2-5)")
       ->delimiter(',')
       ->check(CLI::NonNegativeNumber);
@@ -106,10 +115,11 @@ void add_experiment_scara_deadband(CLI::App& app, Result& result) {
                   "beta, gamma: options (--beta/--gamma as given, default), none, table2 (-Table 2 bounds, switched on "
                   "sgn(s thd_d)), model (B/k, J/k of model (3), unswitched)")
       ->check(CLI::IsMember({"options", "none", "table2", "model"}));
-  cmd->add_option("--feed-forward-switch", a->feed_forward_switch,
-                  "what --beta/--gamma switch on: error-rate (sgn(s de), as printed; default), reference (sgn(s thd_d)), "
-                  "constant (unswitched)")
-      ->check(CLI::IsMember({"error-rate", "reference", "constant"}));
+  a->manual_feed_forward.push_back(
+      cmd->add_option("--feed-forward-switch", a->feed_forward_switch,
+                      "what --beta/--gamma switch on: error-rate (sgn(s de), as printed; default), reference (sgn(s thd_d), "
+                      "beta, gamma <= 0), constant (unswitched, >= 0)")
+          ->check(CLI::IsMember({"error-rate", "reference", "constant"})));
   cmd->add_flag("--dbw-full-width", a->options.dbw_is_full_width,
                 "read DBW as the band's full width: compare D < DBW/2 (default: half-width, D < DBW)");
   cmd->add_flag("--no-sensitivity", a->no_sensitivity, "skip the sensitivity rows (sensitivity.csv, summary.json)");
@@ -119,10 +129,12 @@ void add_experiment_scara_deadband(CLI::App& app, Result& result) {
   cmd->add_option("--dead-band-gain", a->options.controller.dead_band_gain[0], "M_d of link 1 (link 2: --dead-band-gain2)");
   cmd->add_option("--dead-band-gain2", a->options.controller.dead_band_gain[1], "M_d of link 2");
   cmd->add_option("--epsilon", a->options.controller.epsilon, "hand-over threshold on |s_1|")->check(CLI::PositiveNumber);
-  cmd->add_option("--beta", a->options.controller.beta[0], "beta of link 1 (link 2: --beta2)");
-  cmd->add_option("--beta2", a->options.controller.beta[1], "beta of link 2");
-  cmd->add_option("--gamma", a->options.controller.gamma[0], "gamma of link 1 (link 2: --gamma2)");
-  cmd->add_option("--gamma2", a->options.controller.gamma[1], "gamma of link 2");
+  for (CLI::Option* opt : {cmd->add_option("--beta", a->options.controller.beta[0], "beta of link 1 (link 2: --beta2)"),
+                           cmd->add_option("--beta2", a->options.controller.beta[1], "beta of link 2"),
+                           cmd->add_option("--gamma", a->options.controller.gamma[0], "gamma of link 1 (link 2: --gamma2)"),
+                           cmd->add_option("--gamma2", a->options.controller.gamma[1], "gamma of link 2")}) {
+    a->manual_feed_forward.push_back(opt);
+  }
   cmd->add_flag("--swap-m1", a->swap_m1, "read Table 3's M11 as M1s and M12 as M1u (the other mapping)");
   cmd->add_flag("--no-pid", a->no_pid, "drop Table 3's Kp, Kv, Ki term");
   cmd->add_flag("--no-latch", a->no_latch, "link 2 falls back to proportional control whenever |s_1| >= epsilon");
