@@ -61,7 +61,7 @@ void validate(const SlidingModeOptions& o) {
       require(o.gamma, Rule::Finite, "gamma");
       break;
     case FeedForwardSwitch::Reference: {
-      // β sgn(s θ̇_d) θ̇_d adds β |s θ̇_d| to s k u: only a negative β works against the −s B θ̇_d of (7).
+      // β sgn(s θ̇_d) θ̇_d puts k β |s θ̇_d| into s k u: only a negative β works against the −s B θ̇_d of (7).
       constexpr const char* why = "feed_forward_switch reference: beta sgn(s thd_d) must oppose the -s (B thd_d + J thdd_d) of (7)";
       require(o.beta, Rule::NonPositive, "beta", why);
       require(o.gamma, Rule::NonPositive, "gamma", why);

@@ -28,8 +28,8 @@ struct SlidingModeOptions {
   Vector2 c{5.5, 5.5};
   // Law (6): u = ψ_d e + ψ_f + ψ_θ̇d θ̇_d + ψ_θ̈d θ̈_d.
   Vector2 alpha{-9.5, -6.0};  ///< α: ψ_d = ±α by sign(s e); Table 3's ψ_n
-  Vector2 beta{0.0, 0.0};     ///< β: ψ_θ̇d = ±β by sign(s ė); not in Table 3 (docs)
-  Vector2 gamma{0.0, 0.0};    ///< γ: ψ_θ̈d = ±γ by sign(s ë); not in Table 3 (docs)
+  Vector2 beta{0.0, 0.0};     ///< β: ψ_θ̇d = ±β by feed_forward_switch; not in Table 3 (docs)
+  Vector2 gamma{0.0, 0.0};    ///< γ: ψ_θ̈d = ±γ by feed_forward_switch; not in Table 3 (docs)
   /// The signal β and γ switch on. The default is (6) as printed, so β, γ of existing swarm files
   /// keep their meaning.
   FeedForwardSwitch feed_forward_switch = FeedForwardSwitch::ErrorRate;
