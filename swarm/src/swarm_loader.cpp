@@ -265,7 +265,7 @@ void read_sliding_mode(const Reader& r, const YAML::Node& n, const std::string& 
       {"friction", &SlidingModeOptions::friction},
       {"input_gain", &SlidingModeOptions::input_gain},
   };
-  std::vector<std::string> allowed{"type", "epsilon", "hierarchy_kp", "latch_handover"};
+  std::vector<std::string> allowed{"type", "epsilon", "hierarchy_kp", "latch_handover", "feed_forward_switch"};
   for (const auto& [name, _] : per_link) allowed.emplace_back(name);
   r.only_keys(n, key, allowed);
   SlidingModeOptions& o = c.sliding;
@@ -289,6 +289,15 @@ void read_sliding_mode(const Reader& r, const YAML::Node& n, const std::string& 
     checked(v, key + "." + name, [&, member = member](SlidingModeOptions& t) { t.*member = x; });
   }
   if (n["latch_handover"].IsDefined()) o.latch_handover = r.boolean(n["latch_handover"], key + ".latch_handover");
+  // What beta and gamma switch on (docs/scara-sliding-mode.md, 2.1); their allowed signs depend
+  // on it, so the combination is checked once all keys are read.
+  if (const YAML::Node v = n["feed_forward_switch"]; v.IsDefined()) {
+    const auto sw = r.choice(v, key + ".feed_forward_switch", {"error_rate", "reference", "constant"});
+    o.feed_forward_switch = sw == "reference"  ? control::FeedForwardSwitch::Reference
+                            : sw == "constant" ? control::FeedForwardSwitch::Constant
+                                               : control::FeedForwardSwitch::ErrorRate;
+    r.check(v, key + ".feed_forward_switch", [&] { control::validate(o); });
+  }
 }
 
 /// Seed C's optimal torque controller (task space). Every key but the type optional; each value

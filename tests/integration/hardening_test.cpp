@@ -63,7 +63,7 @@ class HostilePeer {
     m.q = m.qd = m.qdd = Eigen::VectorXd::Zero(2);
     int kind = 0;
     while (!stop_) {
-      const auto now = monotonic_ns();
+      const auto now = swarm_time_ns();
       if (ep_->latest_desired(desired) && desired.q.size() == 2) {
         m.q = desired.q;
         m.qd = desired.qd;
@@ -95,7 +95,7 @@ class HostilePeer {
       ++bad_sent;
       std::this_thread::sleep_for(std::chrono::milliseconds(25));  // several agent periods
       m.sequence += 1;
-      m.source_time = monotonic_ns();
+      m.source_time = swarm_time_ns();
       ep_->publish_state(m);  // a good one again, so the peer stays in the coupling
       std::this_thread::sleep_for(std::chrono::milliseconds(15));
     }
@@ -162,7 +162,7 @@ TEST(Hardening, ASecondWriterClaimingARunningRobotsIdIsReportedAndNotAveraged) {
   const auto from = monotonic_ns();
   while (monotonic_ns() - from < 2'000'000'000) {
     m.sequence += 1;
-    m.source_time = monotonic_ns();
+    m.source_time = swarm_time_ns();
     twin->publish_state(m);
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }

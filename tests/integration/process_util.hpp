@@ -32,6 +32,14 @@ inline std::int64_t monotonic_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
+/// Swarm time as a robosync process reads it on a host with no clock injection: the wall clock
+/// (docs/hosts.md). What a hand-made peer must stamp its samples and statuses with.
+inline std::int64_t swarm_time_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
 /// A child process with its output in a log file. Killed (SIGKILL) when destroyed if still running,
 /// so a failing test never leaves processes behind.
 class Process {

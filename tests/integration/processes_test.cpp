@@ -263,7 +263,7 @@ TEST(Processes, AMalformedSampleFromAnotherParticipantIsDroppedAndCounted) {
   m.incarnation = 7;
   for (int k = 1; k <= 100; ++k) {
     m.sequence = static_cast<std::uint64_t>(k);
-    m.source_time = monotonic_ns();
+    m.source_time = swarm_time_ns();
     const int kind = k % 3;
     m.robot_id = kind == 2 ? "ghost" : "arm2";
     m.q = Eigen::VectorXd::Constant(kind == 1 ? 3 : 2, kind == 0 ? std::nan("") : 0.1);

@@ -76,7 +76,7 @@ std::uint64_t inject(transport::AgentEndpoint& intruder, const std::string& clai
   m.incarnation = 99;
   for (int k = 1; k <= 100; ++k) {
     m.sequence = static_cast<std::uint64_t>(k);
-    m.source_time = monotonic_ns();
+    m.source_time = swarm_time_ns();
     m.q = Eigen::VectorXd::Constant(2, k % 2 == 0 ? std::nan("") : 3.0);
     m.qd = Eigen::VectorXd::Zero(2);
     m.qdd = Eigen::VectorXd::Zero(2);

@@ -151,6 +151,12 @@ INSTANTIATE_TEST_SUITE_P(
                 11, "defaults.controller.dbw", "unknown key"},
         BadCase{"SlidingModeWithPdPlusGains", "{type: pdplus, kp: [100, 100], kd: 20}", "{type: sliding_mode, kd: 20}",
                 11, "defaults.controller.kd", "unknown key"},
+        BadCase{"SlidingModeFeedForwardOfTheWrongSignForItsSwitch", "{type: pdplus, kp: [100, 100], kd: 20}",
+                "{type: sliding_mode, beta: 1.0, feed_forward_switch: reference}", 11,
+                "defaults.controller.feed_forward_switch", "feed_forward_switch reference"},
+        BadCase{"SlidingModeUnknownFeedForwardSwitch", "{type: pdplus, kp: [100, 100], kd: 20}",
+                "{type: sliding_mode, feed_forward_switch: sometimes}", 11, "defaults.controller.feed_forward_switch",
+                "'sometimes' is not one of"},
         BadCase{"NegativeFrequency", "frequency: 0.25", "frequency: -0.25", 23, "trajectory.frequency",
                 "must be >= 0"}),
     [](const auto& param_info) { return param_info.param.name; });
@@ -190,6 +196,16 @@ TEST(SwarmLoader, ASlidingModeControllerTakesTheSeedsDefaultsAndWhatItIsGiven) {
   EXPECT_FALSE(c.sliding.latch_handover);
   EXPECT_EQ(c.sliding.m1_away, control::SlidingModeOptions{}.m1_away);
   EXPECT_NE(make_controller(s.robots[0])->describe().find("sliding mode"), std::string::npos);
+}
+
+TEST(SwarmLoader, ASlidingModeControllerTakesTheFeedForwardSwitch) {
+  const std::string text = edit("{type: pdplus, kp: [100, 100], kd: 20}",
+                                "{type: sliding_mode, beta: [-1.766, -0.554], feed_forward_switch: reference}");
+
+  const SwarmSpec s = load_swarm_text(text, "smc.yaml");
+
+  EXPECT_EQ(s.robots[0].controller.sliding.feed_forward_switch, control::FeedForwardSwitch::Reference);
+  EXPECT_EQ(s.robots[0].controller.sliding.beta, control::Vector2(-1.766, -0.554));
 }
 
 TEST(SwarmLoader, ASlidingModeControllerNeedsTwoJoints) {
