@@ -3,7 +3,12 @@
 
 #include <thread>
 
+#include <time.h>
+
+#include <cmath>
+
 #include "robosync/agent/realtime.hpp"
+#include "robosync/agent/swarm_clock.hpp"
 
 namespace {
 
@@ -47,6 +52,58 @@ TEST(Realtime, SleepUntilNeverWakesEarly) {
       EXPECT_GE(robosync::agent::steady_now(), t);
     }
   });
+}
+
+using robosync::agent::SwarmClock;
+using robosync::transport::TimeNs;
+
+TimeNs wall_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<TimeNs>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+TEST(SwarmClock, ReadsTheWallClockPlusTheInjectedOffset) {
+  const SwarmClock sut(2'000'000'000);
+  const TimeNs before = wall_ns();
+  const TimeNs t = sut.now();
+  const TimeNs after = wall_ns();
+  // A millisecond of slack: the offset was read at construction, a few µs ago.
+  EXPECT_GE(t, before + 2'000'000'000 - 1'000'000);
+  EXPECT_LE(t, after + 2'000'000'000 + 1'000'000);
+  EXPECT_EQ(sut.to_monotonic(sut.from_monotonic(12345)), 12345);
+}
+
+TEST(SwarmClock, AWallClockStepIsSlewedAtMostFiveHundredPpmAndTimeNeverRunsBackwards) {
+  // Arrange: the wall clock "steps" back by 1 s (a test injection is exactly a wall clock that is off).
+  SwarmClock sut;
+  const TimeNs offset0 = sut.offset();
+  sut.set_injected_offset(-1'000'000'000);
+  TimeNs last = sut.now();
+  TimeNs moved = 0;
+
+  // Act: resync every 10 ms for 0.2 s, as the agent does every status period.
+  for (int i = 0; i < 20; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    const TimeNs left = sut.resync();
+    const TimeNs t = sut.now();
+    // Assert: swarm time keeps running forward, and what is left is the step less the slew so far.
+    EXPECT_GT(t, last) << i;
+    last = t;
+    moved = offset0 - sut.offset();
+    EXPECT_NEAR(static_cast<double>(left), -1e9 + static_cast<double>(moved), 2e5) << i;
+  }
+  // 0.2 s at 500 ppm: 100 µs of the 1 s step (a sleep may run long, so up to 200 µs; never more
+  // than the bound allows for the time that passed, never the step at once).
+  EXPECT_GT(moved, 90'000);
+  EXPECT_LT(moved, 400'000);
+}
+
+TEST(SwarmClock, AStepWithinTheSlewOfTheTimeSinceTheLastResyncIsTakenWhole) {
+  SwarmClock sut;
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // 500 ppm of 0.1 s = 50 µs
+  sut.set_injected_offset(20'000);                                // a 20 µs step
+  EXPECT_NEAR(static_cast<double>(sut.resync()), 0.0, 5e3);
 }
 
 }  // namespace

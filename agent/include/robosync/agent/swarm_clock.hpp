@@ -39,6 +39,9 @@ class SwarmClock final : public transport::Clock {
   /// clock minus swarm time) [ns]. Cheap (two clock_gettime): call it at a low rate from the loop.
   transport::TimeNs resync() noexcept;
 
+  /// Changes the injected offset: to resync() that is a step of this host's wall clock (tests).
+  void set_injected_offset(transport::TimeNs injected_offset_ns) noexcept { injected_ = injected_offset_ns; }
+
   /// Offset for a target reading: the wall clock − CLOCK_MONOTONIC now, plus the injection.
   [[nodiscard]] transport::TimeNs target_offset() const noexcept;
 
