@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "robosync/plot/plot.hpp"
+#include "robosync/swarm/measure.hpp"
 #include "robosync/swarm/run_outputs.hpp"
 #include "robosync/plants/simulator.hpp"
 #include <spdlog/spdlog.h>
@@ -23,7 +24,39 @@ namespace {
 
 using transport::TimeNs;
 
+/// A robot's clock under `clocks:` (docs/hosts.md): true time t read as t + offset + drift·t.
+class SkewedClock final : public transport::Clock {
+ public:
+  SkewedClock(const transport::Clock& truth, const ClockSpec& c)
+      : truth_(truth), offset_(transport::from_seconds(c.offset_s)), drift_(c.drift_ppm * 1e-6) {}
+  [[nodiscard]] TimeNs now() const noexcept override {
+    const TimeNs t = truth_.now();
+    return t + offset_ + static_cast<TimeNs>(std::llround(drift_ * static_cast<double>(t)));
+  }
+
+ private:
+  const transport::Clock& truth_;
+  TimeNs offset_;
+  double drift_;
+};
+
+/// The ages of the peer samples a robot's steps used: min, mean, max without storing them.
+struct AgeStats {
+  TimeNs min = std::numeric_limits<TimeNs>::max();
+  TimeNs max = std::numeric_limits<TimeNs>::min();
+  double sum = 0.0;
+  std::uint64_t count = 0;
+  void add(TimeNs age) noexcept {
+    min = std::min(min, age);
+    max = std::max(max, age);
+    sum += static_cast<double>(age);
+    ++count;
+  }
+};
+
 struct RobotRuntime {
+  std::unique_ptr<SkewedClock> clock;
+  AgeStats ages;
   std::unique_ptr<transport::Transport> endpoint;
   std::unique_ptr<plants::PlantSimulator> plant;
   std::unique_ptr<agent::Agent> agent;
@@ -64,7 +97,10 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
                                                        swarm.integration_substeps);
     agent::AgentOptions agent_options = swarm.agent;
     agent_options.limits = spec.limits;
-    r.agent = std::make_unique<agent::Agent>(clock, *r.endpoint, make_tracker(spec, swarm.coupling.space), gains,
+    // Each robot reads its own clock (clocks:, exact when none is given); the network and the
+    // coordinator run on true time.
+    r.clock = std::make_unique<SkewedClock>(clock, spec.clock);
+    r.agent = std::make_unique<agent::Agent>(*r.clock, *r.endpoint, make_tracker(spec, swarm.coupling.space), gains,
                                              agent_options, trajectory->clone(), 0);
     const int n = spec.dof();  // a task-space swarm may mix joint counts
     r.u = Vector::Zero(n);
@@ -112,6 +148,9 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
       const auto& s = r.plant->state();
       const agent::Measurement m{&s.q, &s.qd, &r.plant->acceleration()};
       r.agent->step(m, r.u);
+      for (std::size_t j = 0; j < r.agent->peer_count(); ++j) {
+        if (r.agent->peer_position(j) != nullptr) r.ages.add(r.agent->peer_age(j));
+      }
       r.tau = r.plant->model().input_gain().cwiseProduct(r.u);
       y[static_cast<std::size_t>(i)] = r.agent->last_step().position;
       desired[static_cast<std::size_t>(i)] = truth.pos;
@@ -163,6 +202,12 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     rr.tracking = metrics.tracking(i);
     rr.counters = rt[static_cast<std::size_t>(i)].agent->counters();
     rr.safe_stop = rt[static_cast<std::size_t>(i)].agent->safe_stop();
+    if (const AgeStats& a = rt[static_cast<std::size_t>(i)].ages; a.count > 0) {
+      rr.peer_age_min_s = transport::to_seconds(a.min);
+      rr.peer_age_max_s = transport::to_seconds(a.max);
+      rr.peer_age_mean_s = a.sum / static_cast<double>(a.count) * 1e-9;
+      rr.peer_age_count = a.count;
+    }
     if (rr.safe_stop.tripped()) spdlog::error("sim: {}: {}", rr.id, describe(rr.safe_stop, 0));
     for (const int j : graph.peers_of(i)) {
       const auto st = net.stats(swarm.robots[static_cast<std::size_t>(j)].id, spec.id);
@@ -210,6 +255,9 @@ void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::f
         {"samples_received", c.samples_accepted},
         {"samples_lost", r.samples_lost},
         {"samples_sent_by_peers", r.samples_sent},
+        // Measured by the receiving robot's own clock: clock errors (clocks:) show here.
+        {"peer_age_us", {{"min", finite_or_null(1e6 * r.peer_age_min_s)}, {"mean", finite_or_null(1e6 * r.peer_age_mean_s)},
+                         {"max", finite_or_null(1e6 * r.peer_age_max_s)}, {"count", r.peer_age_count}}},
     };
     robots[r.id].update(agent_counters_json(c));
     robots[r.id]["safe_stop"] = safe_stop_json(r.safe_stop, 0);

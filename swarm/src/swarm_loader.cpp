@@ -872,6 +872,30 @@ transport::LinkImpairment read_link(const Reader& r, const YAML::Node& n, const 
   return base;
 }
 
+/// `clocks:` (robosync sim): per robot id, or `default` for every robot, {offset, drift_ppm}.
+void read_clocks(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  const YAML::Node n = root["clocks"];
+  if (!n.IsDefined()) return;
+  const std::string key = "clocks";
+  std::vector<std::string> allowed{"default"};
+  for (const auto& rb : s.robots) allowed.push_back(rb.id);
+  r.only_keys(n, key, allowed);  // names the unknown robot id, with its line
+  auto read = [&](const YAML::Node& c, const std::string& ck) {
+    r.only_keys(c, ck, {"offset", "drift_ppm"});
+    ClockSpec cs;
+    cs.offset_s = r.number_or(c, ck, "offset", 0.0, -60.0, 60.0);
+    cs.drift_ppm = r.number_or(c, ck, "drift_ppm", 0.0, -1e4, 1e4);
+    return cs;
+  };
+  if (n["default"].IsDefined()) {
+    const ClockSpec d = read(n["default"], key + ".default");
+    for (auto& rb : s.robots) rb.clock = d;
+  }
+  for (auto& rb : s.robots) {
+    if (n[rb.id].IsDefined()) rb.clock = read(n[rb.id], key + "." + rb.id);
+  }
+}
+
 void read_network(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node n = root["network"];
   if (!n.IsDefined()) return;
@@ -951,8 +975,8 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   const Reader r(source_name);
   if (!root.IsDefined() || root.IsNull()) throw SwarmFileError(source_name, 0, 0, "", "the file is empty");
   r.only_keys(root, "", {"name", "control_period", "duration", "integration_substeps", "seed", "log_every", "defaults",
-                         "robots", "coupling", "trajectory", "agent", "network", "dds", "realtime", "runtime", "transport",
-                         "ros2"});
+                         "robots", "coupling", "trajectory", "agent", "network", "clocks", "dds", "realtime", "runtime",
+                         "transport", "ros2"});
   SwarmSpec s;
   s.source = source_name;
   const YAML::Node name = r.required(root, "", "name");
@@ -973,6 +997,7 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   read_trajectory(r, root, s);
   read_agent(r, root, s);
   read_network(r, root, s);
+  read_clocks(r, root, s);
   read_swarm_middleware(r, root, s);
   read_dds(r, root, s, source_name);
   read_realtime(r, root, s);

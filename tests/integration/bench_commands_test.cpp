@@ -252,6 +252,30 @@ TEST(SweepCommand, ComparesDelayAwareCouplingOnAndOffInTheSimulation) {
   EXPECT_TRUE(s["sim_vs_real"].empty());  // no real leg
 }
 
+TEST(SweepCommand, SweepsAClockOffsetInTheSimulationAndRefusesItOverDds) {
+  const fs::path dir = fresh_dir("sweep-clock");
+  const std::string file = std::string(ROBOSYNC_SOURCE_DIR) + "/config/three-arms-impaired.yaml";
+  // Without --legs a clock offset runs the sim leg only: clocks: is a simulation of clock errors.
+  const Outcome r = robosync("sweep " + file + " --param clock_offset --values -0.002,0,0.003 --duration 1 --no-plots --out " +
+                             dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json s = read_json(dir / "summary.json");
+  expect_sweep_points(s, 3U);
+  for (const auto& p : s["points"]) EXPECT_EQ(p["leg"], "sim") << p.dump();
+  // The point's swarm file puts the offset on the first robot's clock, and the sim honours it:
+  // its peers see its samples older (a clock behind) or younger (ahead) by the offset.
+  const auto point = dir / "clock_offset_0.003";
+  const json sim = read_json(point / "sim" / "summary.json");
+  const double ahead = sim["robots"]["arm2"]["peer_age_us"]["min"].get<double>();
+  const json exact = read_json(dir / "clock_offset_0" / "sim" / "summary.json");
+  EXPECT_NEAR(exact["robots"]["arm2"]["peer_age_us"]["min"].get<double>() - ahead, 3000.0, 50.0) << sim.dump(2);
+
+  const Outcome dds = robosync("sweep " + file + " --param clock_offset --values 0.001 --legs sim,dds --out " +
+                               (dir / "dds").string());
+  EXPECT_NE(dds.exit_code, 0);
+  EXPECT_NE(dds.output.find("clock_offset runs the sim leg only"), std::string::npos) << dds.output;
+}
+
 TEST(SweepCommand, RefusesALossAboveOne) {
   const fs::path dir = fresh_dir("sweep-bad");
   const Outcome r = robosync("sweep " + std::string(ROBOSYNC_SOURCE_DIR) + "/config/three-arms-impaired.yaml --param loss "

@@ -21,11 +21,13 @@ void add_sweep(CLI::App& app, Result& result, int argc, char** argv) {
                                           "in the simulation and over real DDS with the same per-link impairment");
   cmd->add_option("swarm", o->swarm, "swarm YAML file every point starts from")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "output directory")->required();
-  cmd->add_option("--param", o->param, "the swept parameter, on network.default and every network.links entry")
-      ->check(CLI::IsMember({"delay", "jitter", "loss"}))
+  cmd->add_option("--param", o->param,
+                  "the swept parameter: delay, jitter, loss on network.default and every network.links entry; clock_offset: "
+                  "the first robot's clock ahead of the others' (clocks:, sim leg only)")
+      ->check(CLI::IsMember({"delay", "jitter", "loss", "clock_offset"}))
       ->capture_default_str();
   cmd->add_option("--values", o->values, "its values (seconds; loss: a probability)")->delimiter(',')->capture_default_str();
-  cmd->add_option("--legs", o->legs, "sim (robosync sim), dds (robosync launch, network.apply_to_dds), netem (kernel netem)")
+  auto* legs = cmd->add_option("--legs", o->legs, "sim (robosync sim), dds (robosync launch, network.apply_to_dds), netem (kernel netem)")
       ->delimiter(',')
       ->check(CLI::IsMember({"sim", "dds", "netem"}))
       ->capture_default_str();
@@ -42,7 +44,9 @@ void add_sweep(CLI::App& app, Result& result, int argc, char** argv) {
       ->capture_default_str();
   cmd->add_flag("--no-plots", *no_plots, "no PNG figure");
   cmd->add_flag("--report", *report, "also write DIR/report.html and DIR/report.md (robosync report)");
-  cmd->callback([o, compare, no_plots, report, &result, argc, argv] {
+  cmd->callback([o, compare, no_plots, report, legs, &result, argc, argv] {
+    // A clock error exists in the simulation only (distributed runs use their hosts' clocks).
+    if (o->param == "clock_offset" && legs->count() == 0) o->legs = {"sim"};
     if (*compare == "predict") {
       if (!o->predictions.empty()) throw CLI::ValidationError("--compare predict", "sets --predictions none,kinematic: give one of them");
       o->predictions = {"none", "kinematic"};

@@ -195,5 +195,73 @@ trajectory: {type: sinusoid, amplitude: [0.5, 0.3], frequency: 0.25}
   fs::remove_all(out);
 }
 
+TEST(SimClocks, AnOffsetAndADriftChangeSampleAgesExactlyAsConfigured) {
+  // Arrange: b's clock runs 2 ms ahead and 100 ppm fast; a's is exact; an ideal network, so a
+  // sample sent at step k - 1 is used at step k.
+  const std::string text = R"(name: clocks
+control_period: 0.001
+duration: 1.0
+defaults:
+  plant: {type: planar, plane: vertical, links: [{length: 0.5, mass: 2.0}, {length: 0.4, mass: 1.5}]}
+  controller: {type: pdplus, kp: 100, kd: 20}
+robots:
+  - {id: a, initial: {q: [0.1, -0.1]}}
+  - {id: b, initial: {q: [-0.1, 0.1]}}
+coupling: {topology: all-to-all, gain: 1.0}
+trajectory: {type: sinusoid, amplitude: [0.5, 0.3], frequency: 0.25}
+clocks: {b: {offset: 0.002, drift_ppm: 100}}
+)";
+  const SwarmSpec spec = load_swarm_text(text, "clocks.yaml");
+  ASSERT_EQ(spec.robots[1].clock.offset_s, 0.002);
+
+  // Act
+  const SimResult r = run_simulation(spec, {});
+
+  // Assert, with P = 1 ms and steps k = 1 .. 1000:
+  //   a ages b's samples by k P - ((k - 1) P + 2 ms + 1e-4 (k - 1) P) = P - 2 ms - 1e-4 (k - 1) P,
+  //   b ages a's by k P + 2 ms + 1e-4 k P - (k - 1) P = P + 2 ms + 1e-4 k P.
+  ASSERT_FALSE(r.diverged);
+  const auto& a = r.robots[0];
+  const auto& b = r.robots[1];
+  EXPECT_EQ(a.peer_age_count, 1000u);
+  EXPECT_NEAR(a.peer_age_max_s, 0.001 - 0.002, 1e-8);
+  EXPECT_NEAR(a.peer_age_min_s, 0.001 - 0.002 - 1e-4 * 0.999, 1e-8);
+  EXPECT_NEAR(b.peer_age_min_s, 0.001 + 0.002 + 1e-4 * 0.001, 1e-8);
+  EXPECT_NEAR(b.peer_age_max_s, 0.001 + 0.002 + 1e-4 * 1.0, 1e-8);
+  EXPECT_EQ(a.counters.dropped_future, 0u) << "1.1 ms ahead is inside agent.future_tolerance (5 ms)";
+
+  // Without clocks: every age is the one period the network takes, on both robots.
+  SwarmSpec exact = spec;
+  for (auto& robot : exact.robots) robot.clock = {};
+  const SimResult e = run_simulation(exact, {});
+  for (const auto& robot : e.robots) {
+    EXPECT_NEAR(robot.peer_age_min_s, 0.001, 1e-12) << robot.id;
+    EXPECT_NEAR(robot.peer_age_max_s, 0.001, 1e-12) << robot.id;
+  }
+}
+
+TEST(SimClocks, AClockOfAnUnknownRobotIsRefusedWithItsLine) {
+  const std::string text = R"(name: clocks
+control_period: 0.001
+duration: 1.0
+defaults:
+  plant: {type: planar, plane: vertical, links: [{length: 0.5, mass: 2.0}, {length: 0.4, mass: 1.5}]}
+  controller: {type: pdplus, kp: 100, kd: 20}
+robots:
+  - {id: a, initial: {q: [0.1, -0.1]}}
+coupling: {topology: none}
+trajectory: {type: sinusoid, amplitude: [0.5, 0.3], frequency: 0.25}
+clocks:
+  c: {offset: 0.002}
+)";
+  try {
+    (void)load_swarm_text(text, "clocks.yaml");
+    FAIL() << "accepted";
+  } catch (const SwarmFileError& err) {
+    EXPECT_EQ(err.line(), 12) << err.what();
+    EXPECT_NE(std::string(err.what()).find("clocks"), std::string::npos) << err.what();
+  }
+}
+
 }  // namespace
 }  // namespace robosync::swarm

@@ -14,7 +14,9 @@ namespace robosync::lab {
 struct SweepOptions {
   std::filesystem::path swarm;  ///< the swarm file every point starts from
   std::filesystem::path out;
-  std::string param = "delay";  ///< delay | jitter | loss: set on network.default and every network.links entry
+  /// delay | jitter | loss: set on network.default and every network.links entry; clock_offset: the
+  /// first robot's clock (clocks:), sim leg only.
+  std::string param = "delay";
   std::vector<double> values{0.0, 0.005, 0.01, 0.02, 0.05};
   /// sim: `robosync sim` (in this process); dds: `robosync launch` with network.apply_to_dds;
   /// netem: `robosync launch` in a network namespace whose loopback has a netem qdisc (skipped

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -20,6 +21,10 @@ struct RobotResult {
   std::uint64_t samples_sent = 0;       ///< samples this robot's peers sent it (all links in)
   std::uint64_t samples_delivered = 0;  ///< of which arrived
   std::uint64_t samples_lost = 0;       ///< lost to link loss or an offline end
+  /// Ages (the robot's clock at the step − the sample's stamp) of the peer samples its steps
+  /// used, over all peers and steps [s]; NaN when it used none.
+  double peer_age_min_s = NAN, peer_age_mean_s = NAN, peer_age_max_s = NAN;
+  std::uint64_t peer_age_count = 0;
 };
 
 struct SimResult {

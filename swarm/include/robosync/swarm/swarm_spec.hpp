@@ -57,6 +57,14 @@ struct ControllerSpec {
   control::OptimalTorqueParams optimal;  ///< optimal_torque (seed C; task space, any n >= 2)
 };
 
+/// `clocks.<robot>`: the error of a robot's clock, for `robosync sim` (docs/hosts.md): the robot
+/// reads true time t as t + offset + drift_ppm·1e-6·t, stamps what it sends with that reading and
+/// measures ages against it. Distributed runs use their hosts' clocks instead.
+struct ClockSpec {
+  double offset_s = 0.0;
+  double drift_ppm = 0.0;
+};
+
 struct RobotSpec {
   std::string id;
   PlantSpec plant;
@@ -72,6 +80,7 @@ struct RobotSpec {
   /// `robots[i].ros2`: overrides the swarm's `ros2.mirror` / `ros2.joint_names` for this robot.
   std::optional<bool> ros2_mirror;
   std::vector<std::string> ros2_joint_names;
+  ClockSpec clock;  ///< `clocks:`, robosync sim only
 
   [[nodiscard]] int dof() const { return static_cast<int>(q0.size()); }
 };
