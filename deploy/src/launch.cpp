@@ -90,8 +90,32 @@ bool supervise(std::vector<Child>& children, const fs::path& out, double timeout
 
 }  // namespace
 
-int launch(const LaunchOptions& a) {
+LaunchSet launch_set(const SwarmSpec& spec, const LaunchOptions& a) {
+  LaunchSet set;
+  if (a.robots.empty()) {
+    for (const auto& r : spec.robots) set.robots.push_back(r.id);
+    set.coordinator = a.coordinator.value_or(true);
+  } else {
+    if (!a.coordinator) {
+      throw std::invalid_argument("launch: with --robots, say whether this host runs the coordinator: --coordinator on "
+                                  "exactly one host, --no-coordinator on the others");
+    }
+    for (const auto& id : a.robots) {
+      if (spec.index_of(id) < 0) throw std::invalid_argument("launch: --robots: no robot '" + id + "' in " + spec.source.string());
+      if (std::find(set.robots.begin(), set.robots.end(), id) != set.robots.end()) {
+        throw std::invalid_argument("launch: --robots names '" + id + "' twice");
+      }
+      set.robots.push_back(id);
+    }
+    set.coordinator = *a.coordinator;
+  }
+  set.whole_swarm = set.coordinator && set.robots.size() == spec.robots.size();
+  return set;
+}
+
+LaunchResult launch(const LaunchOptions& a) {
   SwarmSpec spec = load_swarm_file(a.file);
+  const LaunchSet here = launch_set(spec, a);
   if (a.domain) spec.dds.domain = *a.domain;
   if (a.middleware == std::string("cyclonedds") && spec.dds.discovery.mode == transport::DiscoveryMode::Server) {
     throw std::invalid_argument("launch: --middleware cyclonedds with dds.discovery mode server: Cyclone DDS cannot be a "
@@ -105,11 +129,11 @@ int launch(const LaunchOptions& a) {
   }
   const fs::path out = fs::absolute(a.out);
   fs::create_directories(out);
-  for (const auto& r : spec.robots) {
-    fs::remove(out / (r.id + ".csv"));
-    fs::remove(out / (r.id + ".json"));
+  for (const auto& id : here.robots) {
+    fs::remove(out / (id + ".csv"));
+    fs::remove(out / (id + ".json"));
   }
-  fs::remove(out / "coordinator.json");
+  if (here.coordinator) fs::remove(out / "coordinator.json");
   const fs::path bin = own_dir();
   const fs::path agent_exe = bin / "robosync-agent";
   const fs::path coordinator_exe = bin / "robosync-coordinator";
@@ -132,16 +156,19 @@ int launch(const LaunchOptions& a) {
   sigaction(SIGTERM, &sa, nullptr);
 
   std::vector<Child> children;
-  for (const auto& r : spec.robots) {
+  for (const auto& id : here.robots) {
     auto args = common;
-    args.insert(args.end(), {"--robot", r.id, "--out", out.string()});
-    children.push_back({r.id, spawn(agent_exe, args, out / (r.id + ".log")), true, 0});
+    args.insert(args.end(), {"--robot", id, "--out", out.string()});
+    children.push_back({id, spawn(agent_exe, args, out / (id + ".log")), true, 0});
   }
-  auto coordinator_args = common;
-  coordinator_args.insert(coordinator_args.end(), {"--out", out.string()});
-  children.push_back({"coordinator", spawn(coordinator_exe, coordinator_args, std::nullopt), true, 0});
-  spdlog::info("launch: swarm '{}': coordinator and {} agents started on DDS domain {} (logs in {})", spec.name,
-               spec.robots.size(), spec.dds.domain, out.string());
+  if (here.coordinator) {
+    auto coordinator_args = common;
+    coordinator_args.insert(coordinator_args.end(), {"--out", out.string()});
+    children.push_back({"coordinator", spawn(coordinator_exe, coordinator_args, std::nullopt), true, 0});
+  }
+  spdlog::info("launch: swarm '{}': {}{} of its {} agents started on DDS domain {} (logs in {})", spec.name,
+               here.coordinator ? "coordinator and " : "", here.robots.size(), spec.robots.size(), spec.dds.domain,
+               out.string());
 
   const double timeout = spec.runtime.ready_timeout_s + spec.runtime.start_delay_s + spec.duration_s + 30.0;
   const bool ok = supervise(children, out, timeout);
@@ -149,7 +176,14 @@ int launch(const LaunchOptions& a) {
   servers.reset();
   if (!ok) {
     spdlog::error("launch: the run failed{}", g_interrupted ? " (interrupted)" : "");
-    return g_interrupted ? 130 : 1;
+    return {g_interrupted ? 130 : 1, false};
+  }
+  if (!here.whole_swarm) {
+    // The other hosts' robots (or the coordinator) ran elsewhere: their files are there.
+    spdlog::info("launch: this host's part of the run is done; once every host's folder is collected: "
+                 "robosync summarize {} <the other hosts' folders>",
+                 out.string());
+    return {0, false};
   }
   RunSummaryOptions summary_options;
   summary_options.mode = "launch";
@@ -157,7 +191,7 @@ int launch(const LaunchOptions& a) {
   summary_options.started_at = launch_start;
   for (const auto& c : children) summary_options.per_robot[c.name] = {{"pid", c.pid}};
   log_run_summary(spec, write_run_summary(spec, out, summary_options), "launch");
-  return 0;
+  return {0, true};
 }
 
 }  // namespace robosync::deploy

@@ -48,6 +48,39 @@ double number(const json& j, const char* key) {
 
 }  // namespace
 
+std::vector<std::string> merge_run_folders(const SwarmSpec& spec, const std::vector<fs::path>& dirs, const fs::path& out) {
+  std::vector<std::string> copied;
+  fs::create_directories(out);
+  const auto same = [&](const fs::path& a) { return fs::exists(out) && fs::equivalent(a, out); };
+  auto bring = [&](const fs::path& from_dir, const std::string& name) {
+    const fs::path from = from_dir / name;
+    if (!fs::exists(from) || same(from_dir)) return;
+    fs::copy_file(from, out / name, fs::copy_options::overwrite_existing);
+    copied.push_back(from.string() + " -> " + (out / name).string());
+  };
+  for (const auto& r : spec.robots) {
+    std::vector<fs::path> with;
+    for (const auto& d : dirs) {
+      if (fs::exists(d / (r.id + ".csv"))) with.push_back(d);
+    }
+    if (with.size() != 1) {
+      std::string where;
+      for (const auto& d : (with.empty() ? dirs : with)) where += (where.empty() ? "" : ", ") + d.string();
+      throw std::runtime_error("summarize: " + r.id + ".csv is " + (with.empty() ? "in none of " : "in more than one of ") +
+                               where + (with.empty() ? " (did agent " + r.id + " run on a host whose folder is missing?)"
+                                                     : ": give each robot's folder once"));
+    }
+    for (const char* ext : {".csv", ".json", ".log"}) bring(with.front(), r.id + ext);
+  }
+  for (const auto& d : dirs) {
+    if (fs::exists(d / "coordinator.json")) {
+      bring(d, "coordinator.json");
+      break;
+    }
+  }
+  return copied;
+}
+
 json write_run_summary(const SwarmSpec& spec, const fs::path& dir, const RunSummaryOptions& options) {
   const int dim = spec.dim();
   const std::size_t p = spec.robots.size();

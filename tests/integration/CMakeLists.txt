@@ -31,9 +31,10 @@ if(ROBOSYNC_WITH_FASTDDS)
   target_include_directories(hosts_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(hosts_test PRIVATE
     ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ROBOSYNC_BIN="$<TARGET_FILE:robosync>"
     ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>"
     ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
-  add_dependencies(hosts_test robosync-agent robosync-coordinator)
+  add_dependencies(hosts_test robosync robosync-agent robosync-coordinator)
   gtest_discover_tests(hosts_test DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
 endif()

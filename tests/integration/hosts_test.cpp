@@ -70,5 +70,60 @@ TEST(Hosts, AgentsWhoseMonotonicClocksDifferByTensOfSecondsStartTogetherAndConve
   EXPECT_LT(max_q_difference(out / "arm1.csv", out / "arm3.csv", 2, 3.0, 4.1), 1e-3);
 }
 
+TEST(Hosts, ALaunchPerHostRunsItsPartAndSummarizeMergesTheHostsFolders) {
+  // Arrange: "host A" runs arm1 and the coordinator, "host B" arm2 and arm3, from the same swarm
+  // file, each into its own folder (on one machine, so on loopback: the launch per host is what is
+  // tested here, not the network between hosts).
+  const auto out = fresh_dir("launch-per-host");
+  const auto file = test_swarm(out, "launch-per-host", 94, 3.0);
+  const auto host_a = out / "host-a";
+  const auto host_b = out / "host-b";
+  Process b(ROBOSYNC_BIN, {"launch", file.string(), "--robots", "arm2,arm3", "--no-coordinator", "--out", host_b.string()},
+            out / "host-b.log");
+  Process a(ROBOSYNC_BIN, {"launch", file.string(), "--robots", "arm1", "--coordinator", "--out", host_a.string()},
+            out / "host-a.log");
+
+  // Act
+  ASSERT_EQ(a.wait(90), 0) << a.output();
+  ASSERT_EQ(b.wait(90), 0) << b.output();
+  const auto merged = out / "merged";
+  const auto summarize = run_command(std::string(ROBOSYNC_BIN) + " summarize " + host_a.string() + " " + host_b.string() +
+                                     " --swarm " + file.string() + " --out " + merged.string() + " --no-plots");
+
+  // Assert: each host ran only its own processes, and the merged summary is the whole swarm's.
+  ASSERT_EQ(summarize.exit_code, 0) << summarize.output;
+  EXPECT_TRUE(fs::exists(host_a / "arm1.csv"));
+  EXPECT_TRUE(fs::exists(host_a / "coordinator.json"));
+  EXPECT_FALSE(fs::exists(host_a / "arm2.csv"));
+  EXPECT_FALSE(fs::exists(host_b / "arm1.csv"));
+  EXPECT_FALSE(fs::exists(host_b / "coordinator.json"));
+  EXPECT_FALSE(fs::exists(host_a / "summary.json")) << "a part of the swarm writes no summary of the whole";
+  EXPECT_NE(a.output().find("robosync summarize"), std::string::npos) << a.output();
+  const auto s = read_json(merged / "summary.json");
+  for (const char* id : {"arm1", "arm2", "arm3"}) {
+    EXPECT_TRUE(s["robots"][id]["completed"].get<bool>()) << id;
+    EXPECT_EQ(s["robots"][id]["first_step"].get<long>(), 0) << id;
+  }
+  EXPECT_LT(s["max_final_sync_error"].get<double>(), 1e-3) << summarize.output;
+
+  // A robot given by two hosts' folders is refused, naming it.
+  const auto twice = run_command(std::string(ROBOSYNC_BIN) + " summarize " + host_a.string() + " " + merged.string() +
+                                 " --swarm " + file.string() + " --out " + (out / "twice").string());
+  EXPECT_NE(twice.exit_code, 0);
+  EXPECT_NE(twice.output.find("arm1.csv is in more than one of"), std::string::npos) << twice.output;
+}
+
+TEST(Hosts, ALaunchOfSomeRobotsMustSayWhetherItRunsTheCoordinator) {
+  const auto out = fresh_dir("launch-which");
+  const auto file = test_swarm(out, "launch-which", 95, 1.0);
+  const auto r = run_command(std::string(ROBOSYNC_BIN) + " launch " + file.string() + " --robots arm1 --out " +
+                             (out / "run").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--coordinator on exactly one host"), std::string::npos) << r.output;
+  const auto bad = run_command(std::string(ROBOSYNC_BIN) + " launch " + file.string() +
+                               " --robots arm9 --no-coordinator --out " + (out / "run").string());
+  EXPECT_NE(bad.output.find("no robot 'arm9'"), std::string::npos) << bad.output;
+}
+
 }  // namespace
 }  // namespace robosync::testing

@@ -32,7 +32,8 @@ void add_sweep(CLI::App& app, Result& result, int argc, char** argv);
 void add_report(CLI::App& app, Result& result);
 /// `robosync compose SWARM --out DIR [--run]` (docs/docker.md).
 void add_compose(CLI::App& app, Result& result);
-/// `robosync summarize DIR`: summary.json of a run whose processes something else started.
+/// `robosync summarize DIR [DIR2 ...]`: summary.json of a run whose processes something else
+/// started, merged from one folder per host when given several.
 void add_summarize(CLI::App& app, Result& result);
 /// `robosync security init` (docs/security.md).
 void add_security(CLI::App& app, Result& result);

@@ -1,5 +1,4 @@
-// robosync compose and robosync summarize: the swarm as docker-compose services (deploy/,
-// docs/docker.md) and the summary of a run whose processes something else started.
+// robosync compose: the swarm as docker-compose services (deploy/, docs/docker.md).
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
@@ -8,8 +7,6 @@
 
 #include "commands.hpp"
 #include "robosync/deploy/compose.hpp"
-#include "robosync/swarm/run_summary.hpp"
-#include "robosync/swarm/swarm_spec.hpp"
 
 namespace robosync::cli::commands {
 
@@ -50,33 +47,6 @@ void add_compose(CLI::App& app, Result& result) {
     } else if (r.exit_code == 0) {
       std::cout << "results: " << r.out.string() << " (summary.json, errors.png, and per robot <id>.csv, <id>.json, <id>.log)\n";
     }
-  });
-}
-
-void add_summarize(CLI::App& app, Result& result) {
-  struct Args {
-    std::string dir;
-    std::string swarm;
-    std::string mode = "compose";
-    bool no_plots = false;
-  };
-  auto a = std::make_shared<Args>();
-  auto* cmd = app.add_subcommand("summarize",
-                                 "merge the files a distributed run left in DIR (containers, agents started by hand) into "
-                                 "DIR/summary.json and DIR/errors.png, as robosync launch does");
-  cmd->add_option("dir", a->dir, "the run's folder (<id>.csv, <id>.json, coordinator.json)")->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("--swarm", a->swarm, "the swarm file the processes ran (default: DIR/swarm.yaml)");
-  cmd->add_option("--mode", a->mode, "summary.json's \"mode\"")->capture_default_str();
-  cmd->add_flag("--no-plots", a->no_plots, "do not render DIR/errors.png");
-  cmd->callback([a, &result] {
-    const fs::path dir = fs::absolute(a->dir);
-    const swarm::SwarmSpec spec = swarm::load_swarm_file(a->swarm.empty() ? (dir / "swarm.yaml").string() : a->swarm);
-    swarm::RunSummaryOptions options;
-    options.mode = a->mode;
-    options.plots = !a->no_plots;
-    swarm::log_run_summary(spec, swarm::write_run_summary(spec, dir, options), "summarize");
-    std::cout << "summary: " << (dir / "summary.json").string() << "\n";
-    result.exit_code = 0;
   });
 }
 

@@ -5,6 +5,9 @@
 
 #include <optional>
 #include <string>
+#include <vector>
+
+#include "robosync/swarm/swarm_spec.hpp"
 
 namespace robosync::deploy {
 
@@ -14,12 +17,31 @@ struct LaunchOptions {
   std::optional<int> domain;
   std::optional<std::string> middleware;  ///< every process on this DDS implementation
   bool no_plots = false;
+  /// A launch per host (docs/hosts.md): only these robots' agents here (empty: every robot).
+  std::vector<std::string> robots;
+  /// Whether this host runs the coordinator; must be given with `robots` (exactly one host
+  /// runs it); without `robots` the coordinator runs unless it is false.
+  std::optional<bool> coordinator;
 };
 
-/// Starts the coordinator and one robosync-agent per robot (the executables next to this one),
-/// supervises them (Ctrl-C is forwarded; the first failure stops the rest) and writes the run
-/// summary into `out`. Returns the exit status: 0 when the run completed, 1 when a process failed,
-/// 130 when interrupted.
-int launch(const LaunchOptions& options);
+/// The robots and whether the coordinator of `options` run on this host. Throws
+/// std::invalid_argument for a robot that is not in `spec`, a robot named twice, or `robots`
+/// without a word on the coordinator.
+struct LaunchSet {
+  std::vector<std::string> robots;
+  bool coordinator = true;
+  bool whole_swarm = true;  ///< every robot and the coordinator: the summary can be written here
+};
+[[nodiscard]] LaunchSet launch_set(const swarm::SwarmSpec& spec, const LaunchOptions& options);
+
+/// Starts the coordinator and one robosync-agent per robot of launch_set() (the executables next
+/// to this one), supervises them (Ctrl-C is forwarded; the first failure stops the rest) and, when
+/// the whole swarm ran here, writes the run summary into `out` (else `robosync summarize` merges
+/// the hosts' folders).
+struct LaunchResult {
+  int exit_code = 0;        ///< 0: the run completed; 1: a process failed; 130: interrupted
+  bool summarized = false;  ///< DIR/summary.json written (the whole swarm ran here)
+};
+LaunchResult launch(const LaunchOptions& options);
 
 }  // namespace robosync::deploy

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "robosync/swarm/swarm_spec.hpp"
 #include "robosync/transport/messages.hpp"
@@ -31,6 +32,14 @@ struct RunSummaryOptions {
 /// per-process ones) and DIR/errors.png. Throws std::runtime_error when a robot has no CSV or
 /// the logs share no instant.
 nlohmann::json write_run_summary(const SwarmSpec& spec, const std::filesystem::path& dir, const RunSummaryOptions& options);
+
+/// Gathers into `out` the files one run left in several folders (a launch per host,
+/// docs/hosts.md): each robot's <id>.csv, <id>.json and <id>.log from the one folder that has
+/// its CSV, and coordinator.json from the one that has it. Throws std::runtime_error naming the
+/// robot and the folders when a robot's CSV is in none or in two of them. Returns one line per
+/// file copied (a folder that is `out` itself is left as it is).
+std::vector<std::string> merge_run_folders(const SwarmSpec& spec, const std::vector<std::filesystem::path>& dirs,
+                                           const std::filesystem::path& out);
 
 /// One line per robot and the swarm's figures, on the log (what `robosync launch` prints).
 void log_run_summary(const SwarmSpec& spec, const nlohmann::json& summary, const std::string& who);
