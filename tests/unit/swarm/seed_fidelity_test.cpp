@@ -195,10 +195,8 @@ trajectory: {type: sinusoid, amplitude: [0.5, 0.3], frequency: 0.25}
   fs::remove_all(out);
 }
 
-TEST(SimClocks, AnOffsetAndADriftChangeSampleAgesExactlyAsConfigured) {
-  // Arrange: b's clock runs 2 ms ahead and 100 ppm fast; a's is exact; an ideal network, so a
-  // sample sent at step k - 1 is used at step k.
-  const std::string text = R"(name: clocks
+// Two arms; b's clock runs 2 ms ahead and 100 ppm fast, a's is exact.
+const std::string kClocks = R"(name: clocks
 control_period: 0.001
 duration: 1.0
 defaults:
@@ -211,7 +209,10 @@ coupling: {topology: all-to-all, gain: 1.0}
 trajectory: {type: sinusoid, amplitude: [0.5, 0.3], frequency: 0.25}
 clocks: {b: {offset: 0.002, drift_ppm: 100}}
 )";
-  const SwarmSpec spec = load_swarm_text(text, "clocks.yaml");
+
+TEST(SimClocks, AnOffsetAndADriftChangeSampleAgesExactlyAsConfigured) {
+  // Arrange: an ideal network, so a sample sent at step k - 1 is used at step k.
+  const SwarmSpec spec = load_swarm_text(kClocks, "clocks.yaml");
   ASSERT_EQ(spec.robots[1].clock.offset_s, 0.002);
 
   // Act
@@ -241,19 +242,8 @@ clocks: {b: {offset: 0.002, drift_ppm: 100}}
 }
 
 TEST(SimClocks, AClockOfAnUnknownRobotIsRefusedWithItsLine) {
-  const std::string text = R"(name: clocks
-control_period: 0.001
-duration: 1.0
-defaults:
-  plant: {type: planar, plane: vertical, links: [{length: 0.5, mass: 2.0}, {length: 0.4, mass: 1.5}]}
-  controller: {type: pdplus, kp: 100, kd: 20}
-robots:
-  - {id: a, initial: {q: [0.1, -0.1]}}
-coupling: {topology: none}
-trajectory: {type: sinusoid, amplitude: [0.5, 0.3], frequency: 0.25}
-clocks:
-  c: {offset: 0.002}
-)";
+  std::string text = kClocks;
+  text.replace(text.find("clocks: {b:"), 11, "clocks: {c:");
   try {
     (void)load_swarm_text(text, "clocks.yaml");
     FAIL() << "accepted";
