@@ -115,7 +115,8 @@ std::string SlidingModeController::describe() const {
   os << "sliding mode with dead-band (seed B): c [" << o.c[0] << ", " << o.c[1] << "], alpha [" << o.alpha[0] << ", "
      << o.alpha[1] << "], M1s [" << o.m1_toward[0] << ", " << o.m1_toward[1] << "], M1u [" << o.m1_away[0] << ", "
      << o.m1_away[1] << "], DBW [" << o.dead_band_width[0] << ", " << o.dead_band_width[1] << "], M_d ["
-     << o.dead_band_gain[0] << ", " << o.dead_band_gain[1] << "], epsilon " << o.epsilon
+     << o.dead_band_gain[0] << ", " << o.dead_band_gain[1] << "], beta [" << o.beta[0] << ", " << o.beta[1] << "], gamma ["
+     << o.gamma[0] << ", " << o.gamma[1] << "] switched by " << to_string(o.feed_forward_switch) << ", epsilon " << o.epsilon
      << (o.latch_handover ? " (latched)" : " (not latched)");
   return os.str();
 }

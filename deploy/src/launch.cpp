@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -116,6 +117,10 @@ LaunchSet launch_set(const SwarmSpec& spec, const LaunchOptions& a) {
 LaunchResult launch(const LaunchOptions& a) {
   SwarmSpec spec = load_swarm_file(a.file);
   const LaunchSet here = launch_set(spec, a);
+  if (std::any_of(spec.robots.begin(), spec.robots.end(),
+                  [](const RobotSpec& r) { return r.clock.offset_s != 0.0 || r.clock.drift_ppm != 0.0; })) {
+    spdlog::warn("launch: the swarm file's clocks: is for robosync sim; these processes use their hosts' clocks (docs/hosts.md)");
+  }
   if (a.domain) spec.dds.domain = *a.domain;
   if (a.middleware == std::string("cyclonedds") && spec.dds.discovery.mode == transport::DiscoveryMode::Server) {
     throw std::invalid_argument("launch: --middleware cyclonedds with dds.discovery mode server: Cyclone DDS cannot be a "
