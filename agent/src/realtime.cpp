@@ -11,13 +11,17 @@
 
 namespace robosync::agent {
 
-transport::TimeNs steady_now() noexcept {
+namespace {
+transport::TimeNs clock_ns(clockid_t id) noexcept {
   timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
+  clock_gettime(id, &ts);
   return static_cast<transport::TimeNs>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
+}  // namespace
 
-transport::TimeNs SteadyClock::now() const noexcept { return steady_now(); }
+transport::TimeNs steady_now() noexcept { return clock_ns(CLOCK_MONOTONIC); }
+
+transport::TimeNs wall_now() noexcept { return clock_ns(CLOCK_REALTIME); }
 
 void sleep_until(transport::TimeNs t, const volatile bool* interrupted) noexcept {
   timespec ts{};

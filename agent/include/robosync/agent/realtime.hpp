@@ -9,13 +9,10 @@
 
 namespace robosync::agent {
 
-/// CLOCK_MONOTONIC: one time base for every process on a host (and every container on it).
-class SteadyClock final : public transport::Clock {
- public:
-  [[nodiscard]] transport::TimeNs now() const noexcept override;
-};
-
+/// CLOCK_MONOTONIC [ns]: the local loop's clock (every process and container of a host shares it).
 [[nodiscard]] transport::TimeNs steady_now() noexcept;
+/// CLOCK_REALTIME [ns since the Unix epoch]: the wall clock swarm time follows (swarm_clock.hpp).
+[[nodiscard]] transport::TimeNs wall_now() noexcept;
 
 /// Sleeps until the absolute instant `t` on CLOCK_MONOTONIC (resumes after signals unless
 /// `interrupted` turns true).

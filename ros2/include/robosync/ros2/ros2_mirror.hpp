@@ -4,13 +4,12 @@
 // /<swarm>/<robot>/joint_states, from the control loop (docs/ros2.md). Header-only: only the
 // executables that link robosync_transport_dds include it.
 
-#include <time.h>
-
 #include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "robosync/agent/realtime.hpp"
 #include "robosync/agent/swarm_clock.hpp"
 #include "robosync/swarm/swarm_spec.hpp"
 #include "robosync/transport/ros2.hpp"
@@ -41,9 +40,9 @@ class Ros2Mirror {
   /// torque. Real-time safe: no allocation here (the writer reuses its sample).
   void step(long k, transport::TimeNs source_time, const swarm::Vector& q, const swarm::Vector& qd, const swarm::Vector& tau) noexcept {
     if (k % every_ != 0) return;
-    const transport::TimeNs t0 = monotonic_ns();
+    const transport::TimeNs t0 = agent::steady_now();
     writer_->publish(source_time + stamp_offset_, q, qd, tau);
-    if (publish_ns_.size() < publish_ns_.capacity()) publish_ns_.push_back(static_cast<double>(monotonic_ns() - t0));
+    if (publish_ns_.size() < publish_ns_.capacity()) publish_ns_.push_back(static_cast<double>(agent::steady_now() - t0));
   }
 
   /// Outside the run (the agent at rest, waiting for the start): not timed.
@@ -59,8 +58,6 @@ class Ros2Mirror {
   /// How long each timed publish took in the control loop [ns] (for the agent's JSON).
   [[nodiscard]] std::vector<double>& publish_ns() noexcept { return publish_ns_; }
 
-  static transport::TimeNs monotonic_ns() noexcept { return clock_ns(CLOCK_MONOTONIC); }
-
  private:
   Ros2Mirror(std::unique_ptr<transport::ros2::JointStateWriter> w, std::string topic, long every,
              transport::TimeNs stamp_offset, std::size_t expected_samples)
@@ -69,12 +66,6 @@ class Ros2Mirror {
     // tf, message_filters and PlotJuggler compare with. `ros2.stamp: monotonic` takes the swarm
     // clock's offset off (read once: the old, single-host stamps).
     publish_ns_.reserve(expected_samples / static_cast<std::size_t>(every_) + 2);
-  }
-
-  static transport::TimeNs clock_ns(clockid_t id) noexcept {
-    timespec ts{};
-    clock_gettime(id, &ts);
-    return static_cast<transport::TimeNs>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
   }
 
   std::unique_ptr<transport::ros2::JointStateWriter> writer_;

@@ -5,13 +5,13 @@
 // (docs/ros2.md). Header-only: only the executables that link robosync_transport_dds include it.
 
 #include <spdlog/spdlog.h>
-#include <time.h>
 
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "robosync/agent/realtime.hpp"
 #include "robosync/agent/swarm_clock.hpp"
 #include "robosync/ros2/ros2_trajectory.hpp"
 #include "robosync/swarm/swarm_spec.hpp"
@@ -74,9 +74,7 @@ class Ros2TrajectoryInput {
                       std::vector<std::string> joint_names, const agent::SwarmClock& clock)
       : reader_(std::move(r)), topic_(std::move(topic)), joint_names_(std::move(joint_names)) {
     // Swarm time is the wall clock (ROS time) up to the clock's slew and a test's injection.
-    timespec rt{};
-    clock_gettime(CLOCK_REALTIME, &rt);
-    realtime_offset_ = static_cast<transport::TimeNs>(rt.tv_sec) * 1'000'000'000 + rt.tv_nsec - clock.now();
+    realtime_offset_ = agent::wall_now() - clock.now();
   }
 
   /// The names the swarm's desired trajectory goes by: ros2.joint_names, else joint1..n (not a
