@@ -97,10 +97,13 @@ int run(const Args& a) {
   // impairment layer's. The loop itself sleeps on CLOCK_MONOTONIC.
   rs::agent::SwarmClock clock(rs::swarm::injected_clock_offset(a.inject_clock_offset_s, tag));
   rs::transport::ImpairedEndpoint* impaired = nullptr;
+  const std::uint64_t incarnation = random_incarnation();
   // A participant, wrapped in the impairment layer when the swarm file asks (network.apply_to_dds).
-  // Called again when a secured agent starts its handshakes over with a new participant.
+  // Called again when a secured agent starts its handshakes over with a new participant. It
+  // answers the coordinator's clock probes from the start, on the swarm clock.
   auto make_endpoint = [&]() -> std::unique_ptr<rs::transport::AgentEndpoint> {
     auto dds = rs::transport::make_dds_agent(middleware, rs::swarm::dds_config(spec, robot.id), robot.id, peer_ids);
+    dds->answer_clock_probes(clock, incarnation);
     if (!spec.network.apply_to_dds) return dds;
     auto wrapped = std::make_unique<rs::transport::ImpairedEndpoint>(std::move(dds), clock,
                                                                      rs::swarm::inbound_impairment(spec, me, peer_ids));
@@ -113,7 +116,6 @@ int run(const Args& a) {
     spdlog::info("{}: network.apply_to_dds: inbound samples impaired (default link: delay {} s, jitter {} s, loss {}{})",
                  tag, d.delay_s, d.jitter_s, d.loss, spec.network.links.empty() ? "" : ", with per-link overrides");
   }
-  const std::uint64_t incarnation = random_incarnation();
   spdlog::info("{}: pid {} on {} DDS domain {} partition '{}', {} peers, incarnation {:016x}", tag, ::getpid(),
                rs::transport::to_string(middleware), spec.dds.domain, spec.name, peer_ids.size(), incarnation);
 

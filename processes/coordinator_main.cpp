@@ -3,6 +3,7 @@
 // period, watches the agents' status and ends the run at its duration.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -16,6 +17,7 @@
 
 #include "robosync/agent/realtime.hpp"
 #include "robosync/agent/swarm_clock.hpp"
+#include "robosync/swarm/clock_check.hpp"
 #include "robosync/swarm/dds_config.hpp"
 #include "robosync/swarm/health_file.hpp"
 #include "robosync/swarm/process_main.hpp"
@@ -29,6 +31,16 @@ namespace {
 using robosync::transport::TimeNs;
 namespace rs = robosync;
 
+
+// The clock check's pace (docs/hosts.md, "Clock check"): every wait step before the start (a
+// trusted estimate within a few probes), twice a second during the run (what a drifting clock
+// needs, at a cost no agent notices).
+constexpr TimeNs kProbePeriodReady = 20'000'000;
+constexpr double kProbePeriodRun_s = 0.5;
+/// How long after all agents are ready the coordinator waits for their clock estimates.
+constexpr double kClockCheckTimeout_s = 5.0;
+/// The exit status of a coordinator that refused to start because of the clocks.
+constexpr int kClockRefused = 5;
 
 struct Args {
   std::string swarm;
@@ -73,6 +85,51 @@ std::string missing(const rs::swarm::SwarmSpec& spec, const std::vector<rs::tran
   return out;
 }
 
+/// The coordinator's side of the clock check: probes out, exchanges into the ClockCheck.
+class ClockProbes {
+ public:
+  ClockProbes(rs::transport::CoordinatorChannel& channel, const rs::agent::SwarmClock& clock, const rs::swarm::SwarmSpec& spec)
+      : channel_(channel), clock_(clock), check_(spec) {
+    // A random start: answers to another coordinator's probes (same numbers) do not match ours.
+    std::random_device rd;
+    seq_ = (static_cast<std::uint64_t>(rd()) << 32U) | rd();
+  }
+  /// Files what arrived, then sends the next probe.
+  void step() {
+    collect();
+    const TimeNs t1 = channel_.send_clock_probe(++seq_);
+    check_.probe_sent(seq_, t1);
+  }
+  void collect() {
+    exchanges_.clear();
+    channel_.take_clock_exchanges(exchanges_);
+    check_.add(exchanges_, clock_.now());
+  }
+  rs::swarm::ClockCheck& check() { return check_; }
+
+ private:
+  rs::transport::CoordinatorChannel& channel_;
+  const rs::agent::SwarmClock& clock_;
+  rs::swarm::ClockCheck check_;
+  std::uint64_t seq_ = 0;
+  std::vector<rs::transport::ClockExchange> exchanges_;
+};
+
+/// coordinator.json (DIR/coordinator.json): the readiness timeline and the clock check. Read and
+/// updated, not replaced: a coordinator resumed with --resume keeps the first one's timeline.
+void write_coordinator_json(const std::optional<std::string>& out, const nlohmann::json& timeline,
+                            const rs::swarm::SwarmSpec& spec, const rs::swarm::ClockCheck& check) {
+  if (!out) return;
+  const auto path = std::filesystem::path(*out) / "coordinator.json";
+  nlohmann::json j = nlohmann::json::object();
+  if (std::ifstream in(path); in) j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) j = nlohmann::json::object();
+  j.update(timeline, true);
+  j["clock"] = check.swarm_json();
+  for (const auto& r : spec.robots) j["agents"][r.id]["clock"] = check.robot_json(r.id);
+  std::ofstream(path) << j.dump(2) << '\n';
+}
+
 int run(const Args& a) {
   rs::swarm::SwarmSpec spec = rs::swarm::load_swarm_file(a.swarm);
   if (a.domain) spec.dds.domain = *a.domain;
@@ -81,11 +138,14 @@ int run(const Args& a) {
   const auto graph = rs::swarm::make_coupling_graph(spec);
   const int n = spec.dim();  // q_d, or x_d in a task-space swarm
   const auto middleware = rs::swarm::middleware_for(spec, -1, a.middleware);
-  auto channel = rs::transport::make_dds_coordinator(middleware, rs::swarm::dds_config(spec, rs::swarm::kCoordinatorParticipant));
-  // ros2.desired_trajectory: a JointTrajectory from ROS 2 replaces the swarm file's trajectory.
   // Swarm time (docs/hosts.md): the start instant, the desired stream's stamps, the agents'
-  // statuses are in it; the loop sleeps on CLOCK_MONOTONIC.
+  // statuses and the clock check are in it; the loop sleeps on CLOCK_MONOTONIC. Before the
+  // channel: the channel's threads stamp the clock exchange with it until the channel is gone.
   rs::agent::SwarmClock clock(rs::swarm::injected_clock_offset(a.inject_clock_offset_s, "coordinator"));
+  auto channel = rs::transport::make_dds_coordinator(middleware, rs::swarm::dds_config(spec, rs::swarm::kCoordinatorParticipant));
+  channel->use_clock(clock);
+  ClockProbes probes(*channel, clock, spec);
+  // ros2.desired_trajectory: a JointTrajectory from ROS 2 replaces the swarm file's trajectory.
   const auto ros2_input = rs::ros2::Ros2TrajectoryInput::create(spec, middleware, rs::swarm::dds_config(spec, rs::swarm::kCoordinatorParticipant),
                                                                 clock);
   if (ros2_input) spdlog::info("coordinator: takes trajectory_msgs/msg/JointTrajectory on {}", ros2_input->topic());
@@ -93,6 +153,7 @@ int run(const Args& a) {
                spec.robots.size(), rs::transport::to_string(middleware), spec.dds.domain);
 
   rs::swarm::HealthFile health;
+  nlohmann::json timeline = nlohmann::json::object();  // coordinator.json's readiness part
   rs::transport::RunCommand cmd;
   cmd.kind = rs::transport::CommandKind::Start;
   cmd.duration_s = spec.duration_s;
@@ -127,6 +188,7 @@ int run(const Args& a) {
     std::map<std::string, TimeNs> seen, ready;
     while (true) {
       if (rs::swarm::g_stop_requested) return 130;
+      probes.step();
       const auto statuses = channel->statuses();
       const TimeNs seen_at = rs::agent::steady_now();
       health.beat(seen_at);
@@ -145,19 +207,40 @@ int run(const Args& a) {
         spdlog::info("coordinator: waiting for {}", waiting);
         last_report = now;
       }
-      rs::agent::sleep_until(now + 20'000'000, &rs::swarm::g_stop_requested);
+      rs::agent::sleep_until(now + kProbePeriodReady, &rs::swarm::g_stop_requested);
     }
     const TimeNs all_ready = rs::agent::steady_now();
     spdlog::info("coordinator: all {} agents ready after {:.3f} s", spec.robots.size(), rs::transport::to_seconds(all_ready - t0));
-    if (a.out) {
-      nlohmann::json j = {{"coordinator_start_steady_ns", t0}, {"all_ready_steady_ns", all_ready},
-                          {"discovery_mode", rs::transport::to_string(spec.dds.discovery.mode)}};
-      for (const auto& [id, at] : seen) j["agents"][id]["first_seen_steady_ns"] = at;
-      for (const auto& [id, at] : ready) j["agents"][id]["ready_steady_ns"] = at;
-      std::ofstream(std::filesystem::path(*a.out) / "coordinator.json") << j.dump(2) << '\n';
-    }
+    timeline = {{"coordinator_start_steady_ns", t0}, {"all_ready_steady_ns", all_ready},
+                {"discovery_mode", rs::transport::to_string(spec.dds.discovery.mode)}};
+    for (const auto& [id, at] : seen) timeline["agents"][id]["first_seen_steady_ns"] = at;
+    for (const auto& [id, at] : ready) timeline["agents"][id]["ready_steady_ns"] = at;
 
-    // 2. The start command: a common start time and the trajectory's definition.
+    // 2. The clocks (docs/hosts.md, "Clock check"): a trusted estimate of every agent's offset,
+    // each within clock.tolerance, or no run.
+    const TimeNs clock_deadline = rs::agent::steady_now() + rs::transport::from_seconds(kClockCheckTimeout_s);
+    while (!probes.check().untrusted().empty() && rs::agent::steady_now() < clock_deadline && !rs::swarm::g_stop_requested) {
+      rs::agent::sleep_until(rs::agent::steady_now() + kProbePeriodReady, &rs::swarm::g_stop_requested);
+      probes.step();
+    }
+    probes.collect();
+    if (rs::swarm::g_stop_requested) return 130;
+    const auto untrusted = probes.check().untrusted();
+    const auto refusals = probes.check().refusals();
+    write_coordinator_json(a.out, timeline, spec, probes.check());
+    if (!untrusted.empty()) {
+      spdlog::error("coordinator: refusing to start: no clock estimate of {} after {} s (its answers to the clock probe "
+                    "did not arrive: an agent of an older robosync, or a network that drops them)",
+                    fmt::join(untrusted, ", "), kClockCheckTimeout_s);
+      return kClockRefused;
+    }
+    for (const auto& line : refusals) spdlog::error("coordinator: refusing to start: {}", line);
+    if (!refusals.empty()) return kClockRefused;
+    const auto c = probes.check().swarm_json();
+    spdlog::info("coordinator: clocks checked: largest offset {:.0f} us, within clock.tolerance {:.0f} us",
+                 c["max_clock_offset_us"].get<double>(), c["tolerance_us"].get<double>());
+
+    // 3. The start command: a common start time and the trajectory's definition.
     std::random_device rd;
     cmd.run_id = (static_cast<std::uint64_t>(rd()) << 32U) | rd();
     clock.resync();
@@ -166,7 +249,7 @@ int run(const Args& a) {
     spdlog::info("coordinator: run {:016x} starts in {} s for {} s", cmd.run_id, spec.runtime.start_delay_s, spec.duration_s);
   }
 
-  // 3. Stream q_d and watch the swarm.
+  // 4. Stream q_d and watch the swarm (and its clocks, at a low rate).
   const auto trajectory = rs::swarm::make_trajectory(spec.trajectory, n);
   auto sample = trajectory->make_sample();
   rs::transport::DesiredMessage d;
@@ -180,6 +263,7 @@ int run(const Args& a) {
   // reported at once, and again when it comes back or restarts (a new incarnation).
   const double lost_after = std::max(spec.dds.lease_s, 3.0 * spec.runtime.status_period_s) + 0.05;
   const long watch_every = std::max(1L, std::lround(spec.runtime.status_period_s / spec.control_period_s));
+  const long probe_every = std::max(1L, std::lround(kProbePeriodRun_s / spec.control_period_s));
   std::set<std::string> lost;
   std::map<std::string, std::uint64_t> incarnations;
   auto watch = [&](TimeNs now, bool report, double t) {
@@ -223,11 +307,17 @@ int run(const Args& a) {
     d.qdd = sample.acc;
     channel->publish_desired(d);
     if (k % watch_every == 0) clock.resync();
+    if (k % probe_every == 0) {
+      probes.step();
+      for (const auto& line : probes.check().news(static_cast<double>(k) * spec.control_period_s)) {
+        spdlog::warn("coordinator: {}", line);
+      }
+    }
     if (k % watch_every == 0) watch(clock.now(), k % report_every == 0 && k > 0,
                                     static_cast<double>(k) * spec.control_period_s);
   }
 
-  // 4. The end: wait briefly for the agents to finish, then say stop (for any that did not).
+  // 5. The end: wait briefly for the agents to finish, then say stop (for any that did not).
   const TimeNs end_wait = rs::agent::steady_now() + 3'000'000'000;
   while (!rs::swarm::g_stop_requested && rs::agent::steady_now() < end_wait) {
     const auto statuses = channel->statuses();
@@ -241,6 +331,8 @@ int run(const Args& a) {
   }
   cmd.kind = rs::transport::CommandKind::Stop;
   channel->publish_command(cmd);
+  probes.collect();
+  write_coordinator_json(a.out, timeline, spec, probes.check());
   spdlog::info("coordinator: run {:016x} {}", cmd.run_id, rs::swarm::g_stop_requested ? "interrupted: stop sent" : "complete");
   if (ros2_input) {
     spdlog::info("coordinator: ROS 2 trajectories: {} received, {} followed, {} refused", ros2_input->received(),

@@ -123,6 +123,13 @@ std::string container_swarm_yaml(const std::filesystem::path& source, const Comp
   // mounted with DIR): relative, the same path serves the host's summary and every container.
   if (dds["security"].IsDefined() && dds["security"].IsMap()) dds["security"]["dir"] = "security";
   root["dds"] = dds;
+  // A file that places its processes on hosts (robots[i].host): here the hosts are the containers.
+  if (root["coordinator"].IsDefined() && root["coordinator"].IsMap()) root["coordinator"]["host"] = plan.hosts.front().address;
+  if (YAML::Node robots = root["robots"]; robots.IsSequence()) {
+    for (std::size_t i = 0; i < robots.size() && i + 1 < plan.hosts.size(); ++i) {
+      if (robots[i].IsMap() && robots[i]["host"].IsDefined()) robots[i]["host"] = plan.hosts[i + 1].address;
+    }
+  }
   YAML::Emitter out;
   out << root;
   return "# Written by `robosync compose` from " + source.string() + " for project " + plan.project +

@@ -3,8 +3,12 @@
 #include "robosync/deploy/launch.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netdb.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -44,6 +48,38 @@ struct Child {
 };
 
 fs::path own_dir() { return own_exe().parent_path(); }
+
+/// The IPv4 addresses of this machine's interfaces (what `robots[i].host` is compared with).
+std::vector<std::string> local_ipv4_addresses() {
+  std::vector<std::string> out;
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return out;
+  for (const ifaddrs* a = list; a != nullptr; a = a->ifa_next) {
+    if (a->ifa_addr == nullptr || a->ifa_addr->sa_family != AF_INET) continue;
+    char text[INET_ADDRSTRLEN] = {};
+    ::inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(a->ifa_addr)->sin_addr, text, sizeof text);
+    out.emplace_back(text);
+  }
+  ::freeifaddrs(list);
+  return out;
+}
+
+/// Whether `host` (an address or a name) is one of `local`'s; a name that does not resolve is not.
+bool is_local(const std::string& host, const std::vector<std::string>& local) {
+  addrinfo hints{};
+  hints.ai_family = AF_INET;
+  hints.ai_socktype = SOCK_DGRAM;
+  addrinfo* found = nullptr;
+  if (::getaddrinfo(host.c_str(), nullptr, &hints, &found) != 0 || found == nullptr) return false;
+  bool yes = false;
+  for (const addrinfo* f = found; f != nullptr && !yes; f = f->ai_next) {
+    char text[INET_ADDRSTRLEN] = {};
+    ::inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(f->ai_addr)->sin_addr, text, sizeof text);
+    yes = std::find(local.begin(), local.end(), text) != local.end();
+  }
+  ::freeaddrinfo(found);
+  return yes;
+}
 
 void signal_all(std::vector<Child>& children, int sig) {
   for (auto& c : children) {
@@ -93,7 +129,19 @@ bool supervise(std::vector<Child>& children, const fs::path& out, double timeout
 
 LaunchSet launch_set(const SwarmSpec& spec, const LaunchOptions& a) {
   LaunchSet set;
-  if (a.robots.empty()) {
+  if (a.robots.empty() && spec.on_hosts()) {
+    // The file places every process on a host: start the ones placed on this one.
+    const auto local = local_ipv4_addresses();
+    for (const auto& r : spec.robots) {
+      if (is_local(r.host, local)) set.robots.push_back(r.id);
+    }
+    set.coordinator = a.coordinator.value_or(is_local(spec.coordinator_host, local));
+    if (set.robots.empty() && !set.coordinator) {
+      throw std::invalid_argument(fmt::format(
+          "launch: {} places no process on this host (its addresses: {}): run it on the hosts the file names, or give --robots",
+          spec.source.string(), fmt::join(local, ", ")));
+    }
+  } else if (a.robots.empty()) {
     for (const auto& r : spec.robots) set.robots.push_back(r.id);
     set.coordinator = a.coordinator.value_or(true);
   } else {
@@ -149,7 +197,8 @@ LaunchResult launch(const LaunchOptions& a) {
   if (a.middleware) common.insert(common.end(), {"--middleware", *a.middleware});
   const transport::TimeNs launch_start = agent::steady_now();
   std::optional<DiscoveryServers> servers;
-  if (spec.dds.discovery.mode == transport::DiscoveryMode::Server && spec.dds.start_discovery_server) {
+  // The servers run where the coordinator does: with a launch per host, one place.
+  if (spec.dds.discovery.mode == transport::DiscoveryMode::Server && spec.dds.start_discovery_server && here.coordinator) {
     servers.emplace(spec.dds.discovery.servers, out);
     spdlog::info("launch: {} Fast DDS discovery server(s) running (logs in {})", spec.dds.discovery.servers.size(), out.string());
   }

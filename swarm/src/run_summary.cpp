@@ -8,6 +8,8 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <utility>
 
 #include "robosync/plot/plot.hpp"
 #include "robosync/swarm/run_outputs.hpp"
@@ -39,6 +41,24 @@ json discovery_summary(const SwarmSpec& spec, const fs::path& dir, std::optional
     if (a.contains("ready_steady_ns")) d["agents"][id]["ready_s"] = since(a["ready_steady_ns"]);
   }
   return d;
+}
+
+/// The coordinator's clock check (coordinator.json, docs/hosts.md "Clock check"): the swarm-wide
+/// figures, and per robot its estimate without the list of exchanges (that stays in
+/// coordinator.json). Empty objects when the coordinator wrote none.
+std::pair<json, std::map<std::string, json>> clock_summary(const fs::path& dir) {
+  std::ifstream in(dir / "coordinator.json");
+  if (!in) return {json::object(), {}};
+  const json c = json::parse(in);
+  std::map<std::string, json> per_robot;
+  const json agents = c.value("agents", json::object());
+  for (const auto& [id, a] : agents.items()) {
+    if (!a.contains("clock")) continue;
+    json r = a["clock"];
+    r.erase("exchanges");
+    per_robot[id] = r;
+  }
+  return {c.value("clock", json::object()), per_robot};
 }
 
 /// NaN is written as null (an agent that used no peer sample has no age percentiles).
@@ -137,10 +157,14 @@ json write_run_summary(const SwarmSpec& spec, const fs::path& dir, const RunSumm
 
   json robots = json::object();
   double max_sync = 0.0, max_track = 0.0;
+  const auto [swarm_clock, robot_clocks] = clock_summary(dir);
   for (std::size_t i = 0; i < p; ++i) {
     const auto& id = spec.robots[i].id;
     json r = reports[i];
     if (const auto extra = options.per_robot.find(id); extra != options.per_robot.end()) r.update(extra->second);
+    // The agent's own JSON has "clock" too (its swarm-minus-monotonic offset): the coordinator's
+    // measurement joins it.
+    if (const auto c = robot_clocks.find(id); c != robot_clocks.end()) r["clock"].update(c->second);
     r["final_sync_error"] = metrics.sync(static_cast<int>(i)).final;
     r["max_sync_error"] = metrics.sync(static_cast<int>(i)).max;
     r["rms_sync_error"] = metrics.sync(static_cast<int>(i)).rms();
@@ -193,6 +217,8 @@ json write_run_summary(const SwarmSpec& spec, const fs::path& dir, const RunSumm
                   {"safe_stops", safe_stops},
                   {"dropped", dropped},
                   {"discovery", discovery_summary(spec, dir, options.started_at)},
+                  {"max_clock_offset_us", swarm_clock.value("max_clock_offset_us", json(nullptr))},
+                  {"clock", swarm_clock},
                   {"robots", robots}};
   std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
   if (options.plots && gnuplot_available()) write_error_plot(series, dir / "errors.png", spec.units());
@@ -217,6 +243,10 @@ void log_run_summary(const SwarmSpec& spec, const json& s, const std::string& wh
   if (s["discovery"].contains("all_ready_s")) {
     spdlog::info("{}: discovery ({}): all agents ready {:.3f} s after {}", who, s["discovery"]["mode"].get<std::string>(),
                  s["discovery"]["all_ready_s"].get<double>(), who == "launch" ? "launch" : "the coordinator started");
+  }
+  if (s.contains("max_clock_offset_us") && s["max_clock_offset_us"].is_number()) {
+    spdlog::info("{}: clock check: largest offset {:.0f} us (tolerance {:.0f} us)", who, s["max_clock_offset_us"].get<double>(),
+                 number(s["clock"], "tolerance_us"));
   }
   spdlog::info("{}: max final sync error {:.3e} {}, max final tracking error {:.3e} {}", who, number(s, "max_final_sync_error"),
                spec.units(), number(s, "max_final_tracking_error"), spec.units());

@@ -5,15 +5,13 @@
 #include "robosync/swarm/security.hpp"
 
 #include "robosync/transport/ros2.hpp"
+#include "robosync/transport/topics.hpp"
 
 namespace robosync::swarm {
 
 namespace {
 
-constexpr const char* kStateTopic = "robosync_state";
-constexpr const char* kStatusTopic = "robosync_status";
-constexpr const char* kDesiredTopic = "robosync_desired";
-constexpr const char* kCommandTopic = "robosync_command";
+using namespace transport::topics;  // NOLINT: the topic names
 
 /// Every domain: `--domain` may move a swarm to another one, and a domain is no security boundary.
 /// 230, not robosync's 232: Cyclone's governance parser refuses a larger domain id.
@@ -107,8 +105,8 @@ std::string permissions_xml(const SwarmSpec& spec, const std::string& participan
   for (const auto& r : spec.robots) all_robots.push_back(transport::robot_partition(swarm, r.id));
   std::string rules;
   if (participant == kCoordinatorParticipant) {
-    rules += criterion("publish", {kDesiredTopic, kCommandTopic}, {swarm});
-    rules += criterion("subscribe", {kStatusTopic}, all_robots);
+    rules += criterion("publish", {kDesired, kCommand, kClockProbe}, {swarm});
+    rules += criterion("subscribe", {kStatus, kClockAnswer}, all_robots);
     rules += criterion("subscribe", {ros2_dds_topic(transport::ros2::desired_trajectory_topic(swarm))}, {});
   } else if (participant == kRos2Participant) {
     std::vector<std::string> mirrors;
@@ -126,9 +124,9 @@ std::string permissions_xml(const SwarmSpec& spec, const std::string& participan
     for (const auto& r : spec.robots) {
       if (r.id != participant) others.push_back(transport::robot_partition(swarm, r.id));
     }
-    rules += criterion("publish", {kStateTopic, kStatusTopic}, {transport::robot_partition(swarm, participant)});
-    if (!others.empty()) rules += criterion("subscribe", {kStateTopic}, others);
-    rules += criterion("subscribe", {kDesiredTopic, kCommandTopic}, {swarm});
+    rules += criterion("publish", {kState, kStatus, kClockAnswer}, {transport::robot_partition(swarm, participant)});
+    if (!others.empty()) rules += criterion("subscribe", {kState}, others);
+    rules += criterion("subscribe", {kDesired, kCommand, kClockProbe}, {swarm});
     rules += criterion("publish", {ros2_dds_topic(transport::ros2::joint_states_topic(swarm, participant))}, {});
   }
   std::string x =

@@ -489,7 +489,7 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const std::string key = "robots[" + std::to_string(i) + "]";
     const YAML::Node n = robots[i];
-    r.only_keys(n, key, {"id", "plant", "controller", "initial", "limits", "middleware", "transport", "ros2"});
+    r.only_keys(n, key, {"id", "plant", "controller", "initial", "limits", "middleware", "transport", "ros2", "host"});
     RobotSpec robot;
     const YAML::Node idn = r.required(n, key, "id");
     robot.id = r.text(idn, key + ".id");
@@ -713,6 +713,56 @@ void read_discovery(const Reader& r, const YAML::Node& n, const std::string& key
   }
 }
 
+/// `robots[i].host` and `coordinator.host` (docs/hosts.md, "One swarm file for every host"):
+/// all or none. With hosts the traffic leaves loopback, and unless the file says how, discovery
+/// is unicast to the hosts (mode peers: no multicast needed between them); a discovery server
+/// without an address is the coordinator's host.
+void read_hosts(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  const YAML::Node robots = root["robots"];
+  const YAML::Node coordinator = root["coordinator"];
+  if (coordinator.IsDefined()) {
+    r.only_keys(coordinator, "coordinator", {"host"});
+    s.coordinator_host = read_host(r, r.required(coordinator, "coordinator", "host"), "coordinator.host");
+  }
+  std::optional<std::size_t> with, without;
+  for (std::size_t i = 0; i < s.robots.size(); ++i) {
+    const YAML::Node h = robots[i]["host"];
+    if (h.IsDefined()) {
+      s.robots[i].host = read_host(r, h, "robots[" + std::to_string(i) + "].host");
+      with = with.value_or(i);
+    } else {
+      without = without.value_or(i);
+    }
+  }
+  if (!with && s.coordinator_host.empty()) return;
+  if (without) {
+    const std::string other = with ? "robots[" + std::to_string(*with) + "]" : std::string("the coordinator");
+    r.fail(robots[*without], "robots[" + std::to_string(*without) + "].host",
+           "missing, while " + other + " names its host: in a swarm on several hosts every robot names the host it runs on");
+  }
+  if (s.coordinator_host.empty()) {
+    r.fail(root, "coordinator.host", "missing: the robots name their hosts, so the coordinator must too (coordinator: {host: ADDRESS})");
+  }
+  const YAML::Node dds = root["dds"];
+  if (dds.IsDefined() && dds.IsMap() && dds["loopback_only"].IsDefined() && s.dds.loopback_only) {
+    r.fail(dds["loopback_only"], "dds.loopback_only", "true keeps every packet on this host, but the robots name their hosts: remove it");
+  }
+  s.dds.loopback_only = false;
+  auto& d = s.dds.discovery;
+  const bool discovery_given = dds.IsDefined() && dds.IsMap() && dds["discovery"].IsDefined();
+  if (!discovery_given) {
+    d.mode = transport::DiscoveryMode::Peers;
+    d.peers.clear();
+    auto add = [&](const std::string& h) {
+      if (std::find(d.peers.begin(), d.peers.end(), h) == d.peers.end()) d.peers.push_back(h);
+    };
+    add(s.coordinator_host);
+    for (const auto& rb : s.robots) add(rb.host);
+  } else if (d.mode == transport::DiscoveryMode::Server && !dds["discovery"]["servers"].IsDefined()) {
+    d.servers.front().address = s.coordinator_host;
+  }
+}
+
 /// Top-level `transport: fastdds | cyclonedds`: the swarm's middleware, as `dds.middleware`.
 void read_swarm_middleware(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node t = root["transport"];
@@ -896,6 +946,14 @@ void read_clocks(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   }
 }
 
+/// `clock:` (distributed runs): {tolerance}.
+void read_clock_check(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
+  const YAML::Node n = root["clock"];
+  if (!n.IsDefined()) return;
+  r.only_keys(n, "clock", {"tolerance"});
+  s.clock.tolerance_s = r.number_or(n, "clock", "tolerance", s.clock.tolerance_s, 0.0, 3600.0, true);
+}
+
 void read_network(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node n = root["network"];
   if (!n.IsDefined()) return;
@@ -975,8 +1033,8 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   const Reader r(source_name);
   if (!root.IsDefined() || root.IsNull()) throw SwarmFileError(source_name, 0, 0, "", "the file is empty");
   r.only_keys(root, "", {"name", "control_period", "duration", "integration_substeps", "seed", "log_every", "defaults",
-                         "robots", "coupling", "trajectory", "agent", "network", "clocks", "dds", "realtime", "runtime",
-                         "transport", "ros2"});
+                         "robots", "coupling", "trajectory", "agent", "network", "clocks", "clock", "dds", "realtime",
+                         "runtime", "transport", "ros2", "coordinator"});
   SwarmSpec s;
   s.source = source_name;
   const YAML::Node name = r.required(root, "", "name");
@@ -998,8 +1056,10 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   read_agent(r, root, s);
   read_network(r, root, s);
   read_clocks(r, root, s);
+  read_clock_check(r, root, s);
   read_swarm_middleware(r, root, s);
   read_dds(r, root, s, source_name);
+  read_hosts(r, root, s);
   read_realtime(r, root, s);
   read_runtime(r, root, s);
   read_ros2(r, root, s);

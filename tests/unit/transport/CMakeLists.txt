@@ -1,5 +1,6 @@
 robosync_test(transport_test
   SOURCES sim_transport_test.cpp ros2_names_test.cpp impaired_transport_test.cpp peer_slots_test.cpp
+    clock_exchange_test.cpp
   LIBS robosync::transport
   LABELS unit)
 

@@ -8,6 +8,7 @@
 //   desired  best effort, keep last 1, volatile.
 //   command  reliable, transient local, keep last 1, automatic liveliness with the lease.
 //   status   keyed; best effort, keep last 1.
+//   clock probe / answer   best effort, keep last 1 (answers keyed), answered in the listener.
 //
 // Samples are received in listeners, not in a reader thread: Cyclone calls a listener on the
 // thread that received the packet, so a peer's state is in its slot without a thread hand-over
@@ -31,6 +32,7 @@
 #include "cyclonedds_qos.hpp"
 #include "robosync/transport/cyclonedds.hpp"
 #include "robosync/transport/peer_slots.hpp"
+#include "robosync/transport/topics.hpp"
 
 namespace robosync::transport {
 
@@ -38,10 +40,7 @@ using namespace cyclonedds_detail;  // NOLINT: this backend's own helpers
 
 namespace {
 
-constexpr const char* kStateTopic = "robosync_state";
-constexpr const char* kDesiredTopic = "robosync_desired";
-constexpr const char* kCommandTopic = "robosync_command";
-constexpr const char* kStatusTopic = "robosync_status";
+using namespace topics;  // NOLINT: the topic names
 
 void to_eigen(const dds_sequence_double& in, Vector& out) {
   const auto n = static_cast<Eigen::Index>(in._length);
@@ -239,31 +238,73 @@ class StateReader {
   std::vector<std::unique_ptr<Bound>> bound_;
 };
 
+/// Answers the coordinator's clock probes on the thread that received them (Cyclone calls a
+/// listener on the receive thread): the agent's time between t2 and t3 is a listener's.
+class ClockProbeAnswerer {
+ public:
+  void answer_with(const Clock& clock, std::uint64_t incarnation) {
+    incarnation_.store(incarnation, std::memory_order_relaxed);
+    clock_.store(&clock, std::memory_order_release);
+  }
+  void set_writer(dds_entity_t w, const std::string& robot_id) {
+    writer_ = w;
+    copy_string(answer_.robot_id, robot_id);
+  }
+  dds_listener_t* listener() {
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_data_available(l, [](dds_entity_t rd, void* arg) {
+      auto* self = static_cast<ClockProbeAnswerer*>(arg);
+      take_all<robosync_wire_ClockProbe>(rd, [&](const robosync_wire_ClockProbe& p, const dds_sample_info_t& info) {
+        const Clock* clock = self->clock_.load(std::memory_order_acquire);
+        if (!info.valid_data || clock == nullptr || self->writer_ == 0) return;
+        self->answer_.t2_ns = clock->now();
+        self->answer_.incarnation = self->incarnation_.load(std::memory_order_relaxed);
+        self->answer_.seq = p.seq;
+        self->answer_.t1_ns = p.t1_ns;
+        self->answer_.t3_ns = clock->now();
+        dds_write(self->writer_, &self->answer_);
+      });
+    });
+    return l;
+  }
+
+ private:
+  std::atomic<const Clock*> clock_{nullptr};
+  std::atomic<std::uint64_t> incarnation_{0};
+  dds_entity_t writer_ = 0;
+  robosync_wire_ClockAnswer answer_{};
+};
+
 class CycloneAgent final : public AgentEndpoint {
  public:
   CycloneAgent(const DdsConfig& c, std::string id, std::vector<std::string> peers)
       : id_(std::move(id)), peers_(std::move(peers)), state_(id_, peers_, c.lease_s), dds_(c, "robosync-agent-" + id_) {
-    const dds_entity_t state = dds_.topic(robosync_wire_JointState_desc, kStateTopic);
-    const dds_entity_t desired = dds_.topic(robosync_wire_DesiredSample_desc, kDesiredTopic);
-    const dds_entity_t command = dds_.topic(robosync_wire_RunCommand_desc, kCommandTopic);
-    const dds_entity_t status = dds_.topic(robosync_wire_AgentStatus_desc, kStatusTopic);
+    const dds_entity_t state = dds_.topic(robosync_wire_JointState_desc, kState);
+    const dds_entity_t desired = dds_.topic(robosync_wire_DesiredSample_desc, kDesired);
+    const dds_entity_t command = dds_.topic(robosync_wire_RunCommand_desc, kCommand);
+    const dds_entity_t status = dds_.topic(robosync_wire_AgentStatus_desc, kStatus);
+    const dds_entity_t probe = dds_.topic(robosync_wire_ClockProbe_desc, kClockProbe);
+    const dds_entity_t answer = dds_.topic(robosync_wire_ClockAnswer_desc, kClockAnswer);
     Qos sq, pq, cq;
     stream_qos(sq.q, c, true);
     stream_qos(pq.q, c, false);
     command_qos(cq.q, c);
-    // Per-robot partitions: this robot's state and status in its own, a state reader per peer.
+    // Per-robot partitions: this robot's state, status and clock answers in its own, a state
+    // reader per peer.
     const dds_entity_t own = c.robot_partitions ? dds_.publisher({robot_partition(c.partition, id_)}) : 0;
-    state_writer_ = dds_.writer(state, sq.q, kStateTopic, own);
-    status_writer_ = dds_.writer(status, pq.q, kStatusTopic, own);
+    state_writer_ = dds_.writer(state, sq.q, kState, own);
+    status_writer_ = dds_.writer(status, pq.q, kStatus, own);
+    probe_.set_writer(dds_.writer(answer, pq.q, kClockAnswer, own), id_);
+    dds_.reader(probe, pq.q, probe_.listener(), kClockProbe);
     if (c.robot_partitions) {
       for (const auto& p : peers_) {
-        dds_.reader(state, sq.q, state_.bound_listener(p), kStateTopic, dds_.subscriber({robot_partition(c.partition, p)}));
+        dds_.reader(state, sq.q, state_.bound_listener(p), kState, dds_.subscriber({robot_partition(c.partition, p)}));
       }
     } else {
-      dds_.reader(state, sq.q, state_.listener(), kStateTopic);
+      dds_.reader(state, sq.q, state_.listener(), kState);
     }
-    dds_.reader(desired, pq.q, desired_.listener(), kDesiredTopic);
-    dds_.reader(command, cq.q, command_.listener(), kCommandTopic);
+    dds_.reader(desired, pq.q, desired_.listener(), kDesired);
+    dds_.reader(command, cq.q, command_.listener(), kCommand);
   }
 
   [[nodiscard]] const std::string& robot_id() const noexcept override { return id_; }
@@ -296,6 +337,7 @@ class CycloneAgent final : public AgentEndpoint {
     dds_write(status_writer_, &w);
   }
   [[nodiscard]] bool coordinator_alive() const override { return command_.matched() > 0; }
+  void answer_clock_probes(const Clock& clock, std::uint64_t incarnation) override { probe_.answer_with(clock, incarnation); }
   [[nodiscard]] std::uint64_t dropped_unknown_robot() const noexcept override { return state_.slots.unknown(); }
   [[nodiscard]] std::uint64_t dropped_impersonating() const noexcept override {
     return state_.impersonating.load(std::memory_order_relaxed);
@@ -308,22 +350,57 @@ class CycloneAgent final : public AgentEndpoint {
   mutable StateReader state_;
   LatestReader<robosync_wire_DesiredSample, DesiredMessage> desired_;
   LatestReader<robosync_wire_RunCommand, RunCommand> command_;
+  ClockProbeAnswerer probe_;
   Participant dds_;
   dds_entity_t state_writer_ = 0;
   dds_entity_t status_writer_ = 0;
 };
 
+/// Stamps each clock answer's arrival (t4) on the thread that received it.
+class ClockAnswers {
+ public:
+  dds_listener_t* listener() {
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_data_available(l, [](dds_entity_t rd, void* arg) {
+      auto* self = static_cast<ClockAnswers*>(arg);
+      take_all<robosync_wire_ClockAnswer>(rd, [&](const robosync_wire_ClockAnswer& w, const dds_sample_info_t& info) {
+        const Clock* clock = self->clock_.load(std::memory_order_acquire);
+        if (!info.valid_data || clock == nullptr) return;
+        const TimeNs t4 = clock->now();
+        std::lock_guard lock(self->mutex_);
+        self->done_.push_back({w.robot_id, w.incarnation, w.seq, w.t1_ns, w.t2_ns, w.t3_ns, t4});
+      });
+    });
+    return l;
+  }
+  void use_clock(const Clock& clock) { clock_.store(&clock, std::memory_order_release); }
+  [[nodiscard]] const Clock* clock() const { return clock_.load(std::memory_order_acquire); }
+  void take(std::vector<ClockExchange>& out) {
+    std::lock_guard lock(mutex_);
+    out.insert(out.end(), done_.begin(), done_.end());
+    done_.clear();
+  }
+
+ private:
+  std::atomic<const Clock*> clock_{nullptr};
+  std::mutex mutex_;
+  std::vector<ClockExchange> done_;
+};
+
 class CycloneCoordinator final : public CoordinatorChannel {
  public:
   explicit CycloneCoordinator(const DdsConfig& c) : dds_(c, "robosync-coordinator") {
-    const dds_entity_t desired = dds_.topic(robosync_wire_DesiredSample_desc, kDesiredTopic);
-    const dds_entity_t command = dds_.topic(robosync_wire_RunCommand_desc, kCommandTopic);
-    const dds_entity_t status = dds_.topic(robosync_wire_AgentStatus_desc, kStatusTopic);
+    const dds_entity_t desired = dds_.topic(robosync_wire_DesiredSample_desc, kDesired);
+    const dds_entity_t command = dds_.topic(robosync_wire_RunCommand_desc, kCommand);
+    const dds_entity_t status = dds_.topic(robosync_wire_AgentStatus_desc, kStatus);
+    const dds_entity_t probe = dds_.topic(robosync_wire_ClockProbe_desc, kClockProbe);
+    const dds_entity_t answer = dds_.topic(robosync_wire_ClockAnswer_desc, kClockAnswer);
     Qos pq, cq;
     stream_qos(pq.q, c, false);
     command_qos(cq.q, c);
-    desired_writer_ = dds_.writer(desired, pq.q, kDesiredTopic);
-    command_writer_ = dds_.writer(command, cq.q, kCommandTopic);
+    desired_writer_ = dds_.writer(desired, pq.q, kDesired);
+    command_writer_ = dds_.writer(command, cq.q, kCommand);
+    probe_writer_ = dds_.writer(probe, pq.q, kClockProbe);
     dds_listener_t* l = dds_create_listener(&table_);
     dds_lset_data_available(l, [](dds_entity_t rd, void* arg) {
       take_all<robosync_wire_AgentStatus>(rd, [&](const robosync_wire_AgentStatus& w, const dds_sample_info_t& info) {
@@ -337,7 +414,9 @@ class CycloneCoordinator final : public CoordinatorChannel {
     if (c.robot_partitions && c.robots.empty()) throw std::invalid_argument("per-robot partitions need the swarm's robot ids");
     std::vector<std::string> from;
     for (const auto& r : c.robots) from.push_back(robot_partition(c.partition, r));
-    dds_.reader(status, pq.q, l, kStatusTopic, c.robot_partitions ? dds_.subscriber(from) : 0);
+    const dds_entity_t robots = c.robot_partitions ? dds_.subscriber(from) : 0;
+    dds_.reader(status, pq.q, l, kStatus, robots);
+    dds_.reader(answer, pq.q, answers_.listener(), kClockAnswer, robots);
   }
 
   void publish_desired(const DesiredMessage& d) noexcept override {
@@ -361,11 +440,25 @@ class CycloneCoordinator final : public CoordinatorChannel {
   }
   std::vector<AgentStatus> statuses() override { return table_.all(); }
 
+  void use_clock(const Clock& clock) override { answers_.use_clock(clock); }
+  TimeNs send_clock_probe(std::uint64_t seq) override {
+    const Clock* clock = answers_.clock();
+    if (clock == nullptr) throw std::logic_error("send_clock_probe before use_clock");
+    robosync_wire_ClockProbe w{};
+    w.seq = seq;
+    w.t1_ns = clock->now();
+    dds_write(probe_writer_, &w);
+    return w.t1_ns;
+  }
+  void take_clock_exchanges(std::vector<ClockExchange>& out) override { answers_.take(out); }
+
  private:
   StatusTable table_;  // outlives the participant, see CycloneAgent
+  ClockAnswers answers_;
   Participant dds_;
   dds_entity_t desired_writer_ = 0;
   dds_entity_t command_writer_ = 0;
+  dds_entity_t probe_writer_ = 0;
   robosync_wire_RunCommand command_out_{};  // 8 kB: not on the stack
 };
 

@@ -8,6 +8,8 @@
 //   desired  best effort, keep last 1, volatile: the stream; the definition travels in the command.
 //   command  reliable, transient local, keep last 1: a late joiner gets the current command.
 //   status   keyed by robot; best effort, keep last 1 per robot.
+//   clock probe / answer   best effort, keep last 1 (per robot: the answers are keyed); answered
+//            in the listener, on the thread that received the probe (clock_exchange.hpp).
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -33,6 +35,7 @@
 #include "participant.hpp"
 #include "robosync/transport/fastdds.hpp"
 #include "robosync/transport/peer_slots.hpp"
+#include "robosync/transport/topics.hpp"
 
 namespace robosync::transport {
 
@@ -46,10 +49,7 @@ namespace {
 
 const auto kOk = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
 
-constexpr const char* kStateTopic = "robosync_state";
-constexpr const char* kDesiredTopic = "robosync_desired";
-constexpr const char* kCommandTopic = "robosync_command";
-constexpr const char* kStatusTopic = "robosync_status";
+using namespace topics;  // NOLINT: the topic names
 
 template <class Seq>
 void to_eigen(const Seq& in, Vector& out) {
@@ -231,18 +231,57 @@ class StateListener final : public dds::DataReaderListener {
   wire::JointState sample_;
 };
 
+/// Answers the coordinator's clock probes on the thread that received them: the agent's time
+/// between t2 and t3 is then a listener's, not a control period's.
+class ClockProbeListener final : public dds::DataReaderListener {
+ public:
+  void answer_with(const Clock& clock, std::uint64_t incarnation) {
+    incarnation_.store(incarnation, std::memory_order_relaxed);
+    clock_.store(&clock, std::memory_order_release);
+  }
+  void set_writer(dds::DataWriter* w, const std::string& robot_id) {
+    writer_ = w;
+    answer_.robot_id(robot_id.c_str());
+  }
+  void on_data_available(dds::DataReader* reader) override {
+    dds::SampleInfo info;
+    while (reader->take_next_sample(&probe_, &info) == kOk) {
+      const Clock* clock = clock_.load(std::memory_order_acquire);
+      if (!info.valid_data || clock == nullptr || writer_ == nullptr) continue;
+      answer_.t2_ns(clock->now());
+      answer_.incarnation(incarnation_.load(std::memory_order_relaxed));
+      answer_.seq(probe_.seq());
+      answer_.t1_ns(probe_.t1_ns());
+      answer_.t3_ns(clock->now());
+      writer_->write(&answer_);
+    }
+  }
+
+ private:
+  std::atomic<const Clock*> clock_{nullptr};
+  std::atomic<std::uint64_t> incarnation_{0};
+  dds::DataWriter* writer_ = nullptr;
+  wire::ClockProbe probe_;
+  wire::ClockAnswer answer_;
+};
+
 class FastDdsAgent final : public AgentEndpoint {
  public:
   FastDdsAgent(const DdsConfig& c, std::string id, std::vector<std::string> peers)
       : id_(std::move(id)), peers_(std::move(peers)), state_listener_(id_, peers_, c.lease_s), dds_(c, "robosync-agent-" + id_) {
-    dds::Topic* state = dds_.topic<wire::JointStatePubSubType>(kStateTopic);
-    dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesiredTopic);
-    dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommandTopic);
-    dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatusTopic);
-    // Per-robot partitions: this robot's state and status in its own, a state reader per peer.
+    dds::Topic* state = dds_.topic<wire::JointStatePubSubType>(kState);
+    dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesired);
+    dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommand);
+    dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatus);
+    dds::Topic* probe = dds_.topic<wire::ClockProbePubSubType>(kClockProbe);
+    dds::Topic* answer = dds_.topic<wire::ClockAnswerPubSubType>(kClockAnswer);
+    // Per-robot partitions: this robot's state, status and clock answers in its own, a state
+    // reader per peer.
     dds::Publisher* own = c.robot_partitions ? dds_.publisher({robot_partition(c.partition, id_)}) : nullptr;
     state_writer_ = dds_.writer(state, stream_qos(dds_.default_writer_qos(), c, true), own);
     status_writer_ = dds_.writer(status, stream_qos(dds_.default_writer_qos(), c, false), own);
+    probe_listener_.set_writer(dds_.writer(answer, stream_qos(dds_.default_writer_qos(), c, false), own), id_);
+    dds_.reader(probe, stream_qos(dds_.default_reader_qos(), c, false), &probe_listener_);
     if (c.robot_partitions) {
       for (const auto& p : peers_) {
         auto& bound = bound_listeners_.emplace_back(std::make_unique<StateListener::Bound>(state_listener_, p));
@@ -308,6 +347,9 @@ class FastDdsAgent final : public AgentEndpoint {
     status_writer_->write(&w);
   }
   [[nodiscard]] bool coordinator_alive() const override { return command_listener_.matched() > 0; }
+  void answer_clock_probes(const Clock& clock, std::uint64_t incarnation) override {
+    probe_listener_.answer_with(clock, incarnation);
+  }
   [[nodiscard]] std::uint64_t dropped_unknown_robot() const noexcept override { return state_listener_.slots.unknown(); }
   [[nodiscard]] std::uint64_t dropped_impersonating() const noexcept override {
     return state_listener_.impersonating.load(std::memory_order_relaxed);
@@ -322,6 +364,7 @@ class FastDdsAgent final : public AgentEndpoint {
   std::vector<std::unique_ptr<StateListener::Bound>> bound_listeners_;
   DesiredListener desired_listener_;
   mutable CommandListener command_listener_;
+  ClockProbeListener probe_listener_;
   Participant dds_;
   dds::DataWriter* state_writer_ = nullptr;
   dds::DataWriter* status_writer_ = nullptr;
@@ -348,20 +391,53 @@ class StatusListener final : public dds::DataReaderListener {
   wire::AgentStatus sample_;
 };
 
+/// Stamps each clock answer's arrival (t4) on the thread that received it.
+class ClockAnswerListener final : public dds::DataReaderListener {
+ public:
+  void on_data_available(dds::DataReader* reader) override {
+    dds::SampleInfo info;
+    while (reader->take_next_sample(&sample_, &info) == kOk) {
+      const Clock* clock = clock_.load(std::memory_order_acquire);
+      if (!info.valid_data || clock == nullptr) continue;
+      const TimeNs t4 = clock->now();
+      std::lock_guard lock(mutex_);
+      done_.push_back({sample_.robot_id().to_string(), sample_.incarnation(), sample_.seq(), sample_.t1_ns(),
+                       sample_.t2_ns(), sample_.t3_ns(), t4});
+    }
+  }
+  void use_clock(const Clock& clock) { clock_.store(&clock, std::memory_order_release); }
+  [[nodiscard]] const Clock* clock() const { return clock_.load(std::memory_order_acquire); }
+  void take(std::vector<ClockExchange>& out) {
+    std::lock_guard lock(mutex_);
+    out.insert(out.end(), done_.begin(), done_.end());
+    done_.clear();
+  }
+
+ private:
+  std::atomic<const Clock*> clock_{nullptr};
+  std::mutex mutex_;
+  std::vector<ClockExchange> done_;
+  wire::ClockAnswer sample_;
+};
+
 class FastDdsCoordinator final : public CoordinatorChannel {
  public:
   explicit FastDdsCoordinator(const DdsConfig& c) : dds_(c, "robosync-coordinator") {
-    dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesiredTopic);
-    dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommandTopic);
-    dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatusTopic);
+    dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesired);
+    dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommand);
+    dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatus);
+    dds::Topic* probe = dds_.topic<wire::ClockProbePubSubType>(kClockProbe);
+    dds::Topic* answer = dds_.topic<wire::ClockAnswerPubSubType>(kClockAnswer);
     desired_writer_ = dds_.writer(desired, stream_qos(dds_.default_writer_qos(), c, false));
     command_writer_ = dds_.writer(command, command_qos(dds_.default_writer_qos(), c));
+    probe_writer_ = dds_.writer(probe, stream_qos(dds_.default_writer_qos(), c, false));
     // Per-robot partitions: the statuses come from every robot's own.
     if (c.robot_partitions && c.robots.empty()) throw std::invalid_argument("per-robot partitions need the swarm's robot ids");
     std::vector<std::string> from;
     for (const auto& r : c.robots) from.push_back(robot_partition(c.partition, r));
-    status_reader_ = dds_.reader(status, stream_qos(dds_.default_reader_qos(), c, false), &status_listener_,
-                                 c.robot_partitions ? dds_.subscriber(from) : nullptr);
+    dds::Subscriber* robots = c.robot_partitions ? dds_.subscriber(from) : nullptr;
+    status_reader_ = dds_.reader(status, stream_qos(dds_.default_reader_qos(), c, false), &status_listener_, robots);
+    dds_.reader(answer, stream_qos(dds_.default_reader_qos(), c, false), &answer_listener_, robots);
     (void)status_reader_;
   }
 
@@ -385,11 +461,26 @@ class FastDdsCoordinator final : public CoordinatorChannel {
   }
   std::vector<AgentStatus> statuses() override { return status_listener_.table.all(); }
 
+  void use_clock(const Clock& clock) override { answer_listener_.use_clock(clock); }
+  TimeNs send_clock_probe(std::uint64_t seq) override {
+    const Clock* clock = answer_listener_.clock();
+    if (clock == nullptr) throw std::logic_error("send_clock_probe before use_clock");
+    wire::ClockProbe w;
+    w.seq(seq);
+    const TimeNs t1 = clock->now();
+    w.t1_ns(t1);
+    probe_writer_->write(&w);
+    return t1;
+  }
+  void take_clock_exchanges(std::vector<ClockExchange>& out) override { answer_listener_.take(out); }
+
  private:
   StatusListener status_listener_;  // outlives the participant, see FastDdsAgent
+  ClockAnswerListener answer_listener_;
   Participant dds_;
   dds::DataWriter* desired_writer_ = nullptr;
   dds::DataWriter* command_writer_ = nullptr;
+  dds::DataWriter* probe_writer_ = nullptr;
   dds::DataReader* status_reader_ = nullptr;
   wire::DesiredSample desired_;
 };

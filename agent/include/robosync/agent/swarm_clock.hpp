@@ -6,11 +6,14 @@
 // source timestamps and ROS 2 time are), so hosts booted at different times agree on it; each
 // host's CLOCK_MONOTONIC counts from its own boot and only times the local loop.
 
+#include <atomic>
+
 #include "robosync/transport/transport.hpp"
 
 namespace robosync::agent {
 
-/// CLOCK_MONOTONIC plus an offset toward CLOCK_REALTIME. The offset is read at construction and
+/// CLOCK_MONOTONIC plus an offset toward CLOCK_REALTIME. now() may be read from any thread; resync()
+/// from one at a time. The offset is read at construction and
 /// re-read by resync(), which moves it at most `max_slew_ppm` of the monotonic time since the last
 /// resync (500 ppm, ntpd's and chrony's default bound on a slew): a wall clock stepped on this host
 /// (by hand, or a first NTP correction) makes the swarm time glide toward it, never jump, so a
@@ -28,12 +31,12 @@ class SwarmClock final : public transport::Clock {
   /// Swarm time now [ns since the Unix epoch]. Real-time safe (one clock_gettime).
   [[nodiscard]] transport::TimeNs now() const noexcept override;
   /// The CLOCK_MONOTONIC instant at which this host's swarm time reads `swarm` (for sleeping).
-  [[nodiscard]] transport::TimeNs to_monotonic(transport::TimeNs swarm) const noexcept { return swarm - offset_; }
+  [[nodiscard]] transport::TimeNs to_monotonic(transport::TimeNs swarm) const noexcept { return swarm - offset(); }
   [[nodiscard]] transport::TimeNs from_monotonic(transport::TimeNs monotonic) const noexcept {
-    return monotonic + offset_;
+    return monotonic + offset();
   }
   /// Swarm time minus CLOCK_MONOTONIC, as used now.
-  [[nodiscard]] transport::TimeNs offset() const noexcept { return offset_; }
+  [[nodiscard]] transport::TimeNs offset() const noexcept { return offset_.load(std::memory_order_relaxed); }
 
   /// Re-reads the wall clock and slews toward it; returns what is still to be slewed (the wall
   /// clock minus swarm time) [ns]. Cheap (two clock_gettime): call it at a low rate from the loop.
@@ -48,7 +51,9 @@ class SwarmClock final : public transport::Clock {
  private:
   transport::TimeNs injected_;
   double max_slew_ppm_;
-  transport::TimeNs offset_;
+  // Atomic: the DDS backends' threads read now() to stamp the clock exchange (clock_exchange.hpp)
+  // while the loop's resync() moves it.
+  std::atomic<transport::TimeNs> offset_;
   transport::TimeNs last_resync_;  // CLOCK_MONOTONIC
 };
 

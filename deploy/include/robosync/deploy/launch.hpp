@@ -17,7 +17,8 @@ struct LaunchOptions {
   std::optional<int> domain;
   std::optional<std::string> middleware;  ///< every process on this DDS implementation
   bool no_plots = false;
-  /// A launch per host (docs/hosts.md): only these robots' agents here (empty: every robot).
+  /// A launch per host (docs/hosts.md): only these robots' agents here. Empty: every robot, or,
+  /// when the file places its processes on hosts (robots[i].host), those placed on this machine.
   std::vector<std::string> robots;
   /// Whether this host runs the coordinator; must be given with `robots` (exactly one host
   /// runs it); without `robots` the coordinator runs unless it is false.

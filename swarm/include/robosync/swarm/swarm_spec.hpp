@@ -81,6 +81,9 @@ struct RobotSpec {
   std::optional<bool> ros2_mirror;
   std::vector<std::string> ros2_joint_names;
   ClockSpec clock;  ///< `clocks:`, robosync sim only
+  /// `robots[i].host`: the address (IPv4 or a name) of the host its agent runs on, in a swarm on
+  /// several hosts (docs/hosts.md); empty: one host.
+  std::string host;
 
   [[nodiscard]] int dof() const { return static_cast<int>(q0.size()); }
 };
@@ -176,6 +179,14 @@ struct Ros2Spec {
 };
 
 /// Timing of the run protocol.
+/// `clock:`: the coordinator's check of the hosts' clocks in a distributed run (docs/hosts.md,
+/// "Clock check"); `clocks:` is the simulation's model of clock errors instead.
+struct ClockCheckSpec {
+  /// Largest |an agent's swarm clock − the coordinator's| [s] a run starts with; < 0 (the
+  /// default): one control period.
+  double tolerance_s = -1.0;
+};
+
 struct RuntimeSpec {
   double ready_timeout_s = 30.0;  ///< the coordinator waits this long for every agent to be ready
   double start_delay_s = 0.5;     ///< the common start is this far after the start command
@@ -201,6 +212,15 @@ struct SwarmSpec {
   RealtimeSpec realtime;
   RuntimeSpec runtime;
   Ros2Spec ros2;
+  ClockCheckSpec clock;
+  /// `coordinator.host`: the coordinator's host when the robots name theirs (required then).
+  std::string coordinator_host;
+
+  /// Whether the file places its processes on hosts (robots[i].host, coordinator.host).
+  [[nodiscard]] bool on_hosts() const { return !coordinator_host.empty(); }
+
+  /// clock.tolerance, or one control period when the file does not give it [s].
+  [[nodiscard]] double clock_tolerance_s() const { return clock.tolerance_s < 0.0 ? control_period_s : clock.tolerance_s; }
 
   /// Whether robots[i]'s agent mirrors its joint state to ROS 2, and under which joint names.
   [[nodiscard]] bool ros2_mirror(int robot) const;

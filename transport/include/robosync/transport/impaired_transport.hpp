@@ -48,7 +48,7 @@ struct InboundImpairment {
 /// at the first poll after it arrived: up to one period later), and release happens at the
 /// caller's clock (the agent's). A sample that `inner` overwrote before the reader looked is
 /// never seen: the loss draw applies to the samples that reach the reader. Liveliness events
-/// and run-protocol traffic pass through unchanged.
+/// and run-protocol traffic (clock probes included) pass through unchanged.
 ///
 /// Real-time safe once warmed up: call warm_up() before the control loop (it sizes the held
 /// copies from the samples `inner` holds), then nothing allocates.
@@ -130,6 +130,9 @@ class ImpairedEndpoint final : public AgentEndpoint {
   bool latest_command(RunCommand& out) override { return inner_->latest_command(out); }
   void publish_status(const AgentStatus& status) override { inner_->publish_status(status); }
   [[nodiscard]] bool coordinator_alive() const override { return inner_->coordinator_alive(); }
+  void answer_clock_probes(const Clock& clock, std::uint64_t incarnation) override {
+    inner_->answer_clock_probes(clock, incarnation);
+  }
   [[nodiscard]] std::uint64_t dropped_unknown_robot() const noexcept override { return inner_->dropped_unknown_robot(); }
   [[nodiscard]] std::uint64_t dropped_impersonating() const noexcept override { return inner_->dropped_impersonating(); }
 

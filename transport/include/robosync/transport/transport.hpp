@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "robosync/transport/clock_exchange.hpp"
 #include "robosync/transport/messages.hpp"
 
 namespace robosync::transport {
@@ -87,6 +88,10 @@ class AgentChannel {
   virtual void publish_status(const AgentStatus& status) = 0;
   /// Whether the coordinator's writers are alive (matched and within their lease).
   [[nodiscard]] virtual bool coordinator_alive() const = 0;
+  /// From now on answers the coordinator's clock probes (clock_exchange.hpp) from the thread that
+  /// receives them, stamping arrival and answer with `clock`: it must outlive the endpoint and be
+  /// safe to read from the middleware's threads. Without this call probes go unanswered.
+  virtual void answer_clock_probes(const Clock& clock, std::uint64_t incarnation) = 0;
 };
 
 /// The coordinator's side of the run protocol.
@@ -95,6 +100,14 @@ class CoordinatorChannel : public DesiredPublisher {
   virtual void publish_command(const RunCommand& command) = 0;
   /// The newest status of every agent heard from, in no particular order.
   [[nodiscard]] virtual std::vector<AgentStatus> statuses() = 0;
+
+  /// The clock the exchanges are stamped with (t1 and t4): call once, before the first probe;
+  /// it must outlive the channel and be safe to read from the middleware's threads.
+  virtual void use_clock(const Clock& clock) = 0;
+  /// Sends clock probe `seq` to every agent, stamped with the clock's now; returns that stamp (t1).
+  virtual TimeNs send_clock_probe(std::uint64_t seq) = 0;
+  /// Moves the exchanges completed since the last call into `out` (appended), oldest first.
+  virtual void take_clock_exchanges(std::vector<ClockExchange>& out) = 0;
 };
 
 }  // namespace robosync::transport

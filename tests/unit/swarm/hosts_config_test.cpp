@@ -1,0 +1,84 @@
+// One swarm file for every host (docs/hosts.md): robots[i].host and coordinator.host, all or
+// none; with them the traffic leaves loopback and discovery is unicast to the hosts unless the
+// file says otherwise.
+
+#include <gtest/gtest.h>
+
+#include "loader_refusal.hpp"
+#include "robosync/swarm/swarm_spec.hpp"
+
+namespace robosync::swarm {
+namespace {
+
+const std::string kOnHosts = R"(name: on-hosts
+control_period: 0.002
+duration: 1.0
+defaults:
+  plant: {type: seed_b_scara}
+  controller: {type: pdplus, kp: 100, kd: 20}
+robots:
+  - id: arm1
+    host: 10.0.0.1
+    initial: {q: [0.1, -0.1]}
+  - id: arm2
+    host: 10.0.0.2
+    initial: {q: [-0.1, 0.05]}
+  - id: arm3
+    host: 10.0.0.2
+    initial: {q: [0.0, 0.05]}
+coordinator: {host: 10.0.0.1}
+coupling: {topology: all-to-all, gain: 0.2}
+trajectory: {type: quintic, start: [0, 0], goal: [1.0, 0.5], move_time: 2.0}
+)";
+
+std::string edited(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+TEST(HostsConfig, RobotsOnHostsLeaveLoopbackAndDiscoverEachHostByUnicast) {
+  const SwarmSpec s = load_swarm_text(kOnHosts, "hosts.yaml");
+  EXPECT_TRUE(s.on_hosts());
+  EXPECT_EQ(s.robots[1].host, "10.0.0.2");
+  EXPECT_EQ(s.coordinator_host, "10.0.0.1");
+  EXPECT_FALSE(s.dds.loopback_only);
+  EXPECT_EQ(s.dds.discovery.mode, transport::DiscoveryMode::Peers);
+  EXPECT_EQ(s.dds.discovery.peers, (std::vector<std::string>{"10.0.0.1", "10.0.0.2"})) << "each host once";
+}
+
+TEST(HostsConfig, WithoutHostsNothingChanges) {
+  const SwarmSpec s = load_swarm_text(
+      edited(edited(edited(edited(kOnHosts, "    host: 10.0.0.1\n", ""), "    host: 10.0.0.2\n", ""), "    host: 10.0.0.2\n", ""),
+             "coordinator: {host: 10.0.0.1}\n", ""),
+      "hosts.yaml");
+  EXPECT_FALSE(s.on_hosts());
+  EXPECT_TRUE(s.dds.loopback_only);
+  EXPECT_EQ(s.dds.discovery.mode, transport::DiscoveryMode::Multicast);
+}
+
+TEST(HostsConfig, TheFilesOwnDiscoveryIsKeptAndAServerWithoutAnAddressIsTheCoordinatorsHost) {
+  const SwarmSpec peers = load_swarm_text(kOnHosts + "dds: {discovery: {mode: peers, peers: [robots.lan]}}\n", "hosts.yaml");
+  EXPECT_EQ(peers.dds.discovery.peers, (std::vector<std::string>{"robots.lan"}));
+  const SwarmSpec server = load_swarm_text(kOnHosts + "dds: {discovery: {mode: server}}\n", "hosts.yaml");
+  ASSERT_EQ(server.dds.discovery.servers.size(), 1U);
+  EXPECT_EQ(server.dds.discovery.servers[0].address, "10.0.0.1");
+  EXPECT_FALSE(server.dds.loopback_only);
+}
+
+TEST(HostsConfig, AllOrNoneAndNotOnLoopbackAreRefusedWithTheKeyAndLine) {
+  using test_support::expect_refused_as;
+  expect_refused_as(edited(kOnHosts, "    host: 10.0.0.1\n", ""),
+                    {"robot without", "", "", 8, "robots[0].host", "missing, while robots[1] names its host"});
+  expect_refused_as(edited(kOnHosts, "coordinator: {host: 10.0.0.1}\n", ""),
+                    {"no coordinator", "", "", 1, "coordinator.host", "the coordinator must too"});
+  expect_refused_as(kOnHosts + "dds: {loopback_only: true}\n", {"loopback", "", "", 20, "dds.loopback_only", "remove it"});
+  expect_refused_as(edited(kOnHosts, "host: 10.0.0.2\n    initial: {q: [0.0", "host: 'bad host'\n    initial: {q: [0.0"),
+                    {"bad address", "", "", 15, "robots[2].host", ""});
+  expect_refused_as(edited(kOnHosts, "coordinator: {host: 10.0.0.1}", "coordinator: {hots: 10.0.0.1}"),
+                    {"typo", "", "", 17, "coordinator.hots", "unknown key"});
+}
+
+}  // namespace
+}  // namespace robosync::swarm
