@@ -124,10 +124,12 @@ std::string container_swarm_yaml(const std::filesystem::path& source, const Comp
   if (dds["security"].IsDefined() && dds["security"].IsMap()) dds["security"]["dir"] = "security";
   root["dds"] = dds;
   // A file that places its processes on hosts (robots[i].host): here the hosts are the containers.
-  if (root["coordinator"].IsDefined() && root["coordinator"].IsMap()) root["coordinator"]["host"] = plan.hosts.front().address;
-  if (YAML::Node robots = root["robots"]; robots.IsSequence()) {
+  // Looked up through a const view: yaml-cpp's non-const operator[] inserts what it does not find.
+  const YAML::Node& view = root;
+  if (const YAML::Node c = view["coordinator"]; c.IsDefined() && c.IsMap()) root["coordinator"]["host"] = plan.hosts.front().address;
+  if (const YAML::Node robots = view["robots"]; robots.IsDefined() && robots.IsSequence()) {
     for (std::size_t i = 0; i < robots.size() && i + 1 < plan.hosts.size(); ++i) {
-      if (robots[i].IsMap() && robots[i]["host"].IsDefined()) robots[i]["host"] = plan.hosts[i + 1].address;
+      if (robots[i].IsMap() && robots[i]["host"].IsDefined()) root["robots"][i]["host"] = plan.hosts[i + 1].address;
     }
   }
   YAML::Emitter out;

@@ -43,7 +43,9 @@ class HostilePeer {
  public:
   HostilePeer(int domain, const std::string& swarm)
       : ep_(transport::make_fastdds_agent(intruder_config(domain, swarm), "arm3", {"arm1", "arm2"})),
-        thread_([this] { run(); }) {}
+        thread_([this] { run(); }) {
+    ep_->answer_clock_probes(clock_, kIncarnation);  // as an agent does: else the coordinator refuses to start
+  }
   ~HostilePeer() {
     stop_ = true;
     thread_.join();
@@ -56,7 +58,7 @@ class HostilePeer {
     transport::StateMessage m;
     transport::DesiredMessage desired;
     m.robot_id = "arm3";
-    m.incarnation = 0xbad;
+    m.incarnation = kIncarnation;
     transport::AgentStatus status;
     status.robot_id = "arm3";
     status.incarnation = m.incarnation;
@@ -101,6 +103,13 @@ class HostilePeer {
     }
   }
 
+  /// Swarm time as a robosync process on this host reads it (the clock probes' stamps).
+  class WallClock final : public transport::Clock {
+   public:
+    [[nodiscard]] transport::TimeNs now() const noexcept override { return swarm_time_ns(); }
+  };
+  static constexpr std::uint64_t kIncarnation = 0xbad;
+  WallClock clock_;  // before ep_: the endpoint's threads read it until the endpoint is gone
   std::unique_ptr<transport::AgentEndpoint> ep_;
   std::atomic<bool> stop_{false};
   std::thread thread_;

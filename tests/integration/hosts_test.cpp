@@ -148,8 +148,9 @@ TEST(Hosts, AnAgentWhoseClockIsBeyondTheToleranceIsRefusedBeforeTheStartNamingIt
   // Assert: one line names the robot, its offset and what to do; no run was started.
   EXPECT_EQ(code, 5) << coordinator.output();
   const std::string log = coordinator.output();
-  EXPECT_NE(log.find("refusing to start: arm2's clock is 50."), std::string::npos) << log;
-  EXPECT_NE(log.find("ahead of the coordinator's"), std::string::npos) << log;
+  EXPECT_NE(log.find("refusing to start: arm2's clock is "), std::string::npos) << log;
+  EXPECT_NE(log.find(" ms ahead of the coordinator's (± "), std::string::npos) << log;
+  EXPECT_NE(log.find("beyond clock.tolerance 2.000 ms"), std::string::npos) << log;
   EXPECT_NE(log.find("chrony or ptp4l"), std::string::npos) << log;
   EXPECT_EQ(log.find("refusing to start: arm1"), std::string::npos) << log;
   EXPECT_EQ(log.find("starts in"), std::string::npos) << "a start command went out: " << log;

@@ -17,6 +17,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+std::string slurp_file(const fs::path& f) {
+  std::ifstream in(f);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 const fs::path kSource = ROBOSYNC_SOURCE_DIR;
 
 class Compose : public ::testing::Test {
@@ -96,6 +101,34 @@ TEST_F(Compose, TheContainersSwarmFileUsesUdpOnTheirInterfacesAndUnicastPeers) {
   EXPECT_EQ(loaded.robots.size(), spec.robots.size());
   EXPECT_EQ(loaded.control_period_s, spec.control_period_s);
   EXPECT_EQ(loaded.dds.domain, 161);
+  EXPECT_EQ(loaded.dds.discovery.peers.size(), 4U);
+}
+
+TEST_F(Compose, AFileThatPlacesItsProcessesOnHostsGetsTheContainersAsItsHosts) {
+  // Arrange: the demo file with every robot and the coordinator on a host of a real network.
+  std::string text = "\n" + slurp_file(file);
+  for (const char* id : {"arm1", "arm2", "arm3"}) {
+    const std::string line = std::string("\n  - id: ") + id + "\n";
+    const auto at = text.find(line);
+    ASSERT_NE(at, std::string::npos) << id;
+    text.insert(at + line.size(), "    host: 192.168.10.11\n");
+  }
+  const fs::path source = fs::temp_directory_path() / ("robosync-compose-hosts-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(source) << text.substr(1) << "coordinator: {host: 192.168.10.11}\n";
+  ComposeOptions options;
+  options.subnet = "10.77.5.0/24";
+  const auto plan = plan_compose(load_swarm_file(source), options);
+
+  // Act
+  const fs::path copy = fs::temp_directory_path() / ("robosync-compose-hosts-copy-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(copy) << container_swarm_yaml(source, plan, options);
+  const auto loaded = load_swarm_file(copy);
+  fs::remove(copy);
+  fs::remove(source);
+
+  // Assert: each process's host is its container's address, discovery is compose's.
+  EXPECT_EQ(loaded.coordinator_host, plan.host("coordinator").address);
+  for (const auto& r : loaded.robots) EXPECT_EQ(r.host, plan.host(r.id).address) << r.id;
   EXPECT_EQ(loaded.dds.discovery.peers.size(), 4U);
 }
 

@@ -1,0 +1,72 @@
+// Which processes a `robosync launch` starts here: all, those named by --robots, or, in a file
+// that places its processes on hosts, those placed on this machine's addresses.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "robosync/deploy/launch.hpp"
+#include "robosync/swarm/swarm_spec.hpp"
+
+namespace robosync::deploy {
+namespace {
+
+/// A two-robot swarm; `arm1_host` etc. empty: the file names no hosts.
+swarm::SwarmSpec swarm_on(const std::string& arm1_host, const std::string& arm2_host, const std::string& coordinator_host) {
+  std::string text = R"(name: launch-set
+control_period: 0.002
+duration: 1.0
+defaults:
+  plant: {type: seed_b_scara}
+  controller: {type: pdplus, kp: 100, kd: 20}
+robots:
+  - id: arm1
+    initial: {q: [0.1, -0.1]}
+  - id: arm2
+    initial: {q: [-0.1, 0.05]}
+coupling: {topology: all-to-all, gain: 0.2}
+trajectory: {type: quintic, start: [0, 0], goal: [1.0, 0.5], move_time: 2.0}
+)";
+  if (!arm1_host.empty()) {
+    text.replace(text.find("  - id: arm1\n"), 13, "  - id: arm1\n    host: " + arm1_host + "\n");
+    text.replace(text.find("  - id: arm2\n"), 13, "  - id: arm2\n    host: " + arm2_host + "\n");
+    text += "coordinator: {host: " + coordinator_host + "}\n";
+  }
+  return swarm::load_swarm_text(text, "launch-set.yaml");
+}
+
+TEST(LaunchSet, WithoutHostsOrRobotsEveryProcessRunsHere) {
+  const auto set = launch_set(swarm_on("", "", ""), {});
+  EXPECT_EQ(set.robots, (std::vector<std::string>{"arm1", "arm2"}));
+  EXPECT_TRUE(set.coordinator);
+  EXPECT_TRUE(set.whole_swarm);
+}
+
+TEST(LaunchSet, AFileOnHostsStartsWhatItPlacesOnThisMachinesAddresses) {
+  // 127.0.0.1 is every machine's; 192.0.2.1 (TEST-NET-1, RFC 5737) is none's.
+  const auto here = launch_set(swarm_on("127.0.0.1", "192.0.2.1", "127.0.0.1"), {});
+  EXPECT_EQ(here.robots, (std::vector<std::string>{"arm1"}));
+  EXPECT_TRUE(here.coordinator);
+  EXPECT_FALSE(here.whole_swarm);
+  const auto other = launch_set(swarm_on("192.0.2.1", "127.0.0.1", "192.0.2.1"), {});
+  EXPECT_EQ(other.robots, (std::vector<std::string>{"arm2"}));
+  EXPECT_FALSE(other.coordinator);
+  LaunchOptions by_hand;
+  by_hand.robots = {"arm2"};
+  by_hand.coordinator = true;
+  const auto chosen = launch_set(swarm_on("127.0.0.1", "192.0.2.1", "127.0.0.1"), by_hand);
+  EXPECT_EQ(chosen.robots, (std::vector<std::string>{"arm2"})) << "--robots wins over the hosts";
+}
+
+TEST(LaunchSet, AFileThatPlacesNothingHereIsRefusedWithThisMachinesAddresses) {
+  try {
+    (void)launch_set(swarm_on("192.0.2.1", "192.0.2.2", "192.0.2.1"), {});
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("places no process on this host"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("127.0.0.1"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace robosync::deploy
