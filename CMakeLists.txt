@@ -41,6 +41,8 @@ if(NOT ROBOSYNC_CORE_ONLY)
   add_subdirectory(processes)
   add_subdirectory(cli)
 endif()
+# cmake --install, find_package(robosync), and the Debian packages (docs/install.md).
+include(cmake/robosync_install.cmake)
 
 if(ROBOSYNC_BUILD_TESTS)
   enable_testing()

@@ -15,5 +15,6 @@ function(robosync_module name)
   add_library(robosync::${name} ALIAS robosync_${name})
   target_include_directories(robosync_${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-  target_link_libraries(robosync_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE robosync_warnings ${ARG_PRIVATE_DEPS})
+  # The warnings are this build's, not an installed target's usage requirement.
+  target_link_libraries(robosync_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE $<BUILD_INTERFACE:robosync_warnings> ${ARG_PRIVATE_DEPS})
 endfunction()

@@ -32,11 +32,9 @@ using robosync::transport::TimeNs;
 namespace rs = robosync;
 
 
-// The clock check's pace (docs/hosts.md, "Clock check"): every wait step before the start (a
-// trusted estimate within a few probes), twice a second during the run (what a drifting clock
-// needs, at a cost no agent notices).
+// The clock check's pace before the start (docs/hosts.md, "Clock check"): every wait step, so a
+// trusted estimate is there a few probes after an agent is; during the run clock.probe_period.
 constexpr TimeNs kProbePeriodReady = 20'000'000;
-constexpr double kProbePeriodRun_s = 0.5;
 /// How long after all agents are ready the coordinator waits for their clock estimates.
 constexpr double kClockCheckTimeout_s = 5.0;
 /// The exit status of a coordinator that refused to start because of the clocks.
@@ -263,7 +261,7 @@ int run(const Args& a) {
   // reported at once, and again when it comes back or restarts (a new incarnation).
   const double lost_after = std::max(spec.dds.lease_s, 3.0 * spec.runtime.status_period_s) + 0.05;
   const long watch_every = std::max(1L, std::lround(spec.runtime.status_period_s / spec.control_period_s));
-  const long probe_every = std::max(1L, std::lround(kProbePeriodRun_s / spec.control_period_s));
+  const long probe_every = std::max(1L, std::lround(spec.clock.probe_period_s / spec.control_period_s));
   std::set<std::string> lost;
   std::map<std::string, std::uint64_t> incarnations;
   auto watch = [&](TimeNs now, bool report, double t) {

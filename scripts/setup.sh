@@ -14,6 +14,7 @@ PACKAGES=(
   libssl-dev
   iproute2 nftables
   mmdebstrap   # docker/build-base-image.sh: the base image from Debian's packages (no registry needed)
+  dpkg-dev     # scripts/package.sh: dpkg-shlibdeps (the .deb's Depends) and dpkg-scanpackages (tests/package)
   clang-14 libclang-rt-14-dev
 )
 

@@ -29,6 +29,12 @@ if(NOT ROBOSYNC_CORE_ONLY)
   add_subdirectory(docker)
 endif()
 
+# An installed robosync as another project uses it (tests/package/): cmake --install into a
+# temporary prefix, find_package(robosync) there, a PD+ step through the imported targets.
+add_test(NAME Package.AnInstalledRobosyncIsFoundByFindPackageAndRunsAPdPlusStep
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package/run.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(Package.AnInstalledRobosyncIsFoundByFindPackageAndRunsAPdPlusStep PROPERTIES LABELS package TIMEOUT 300)
+
 # libFuzzer targets (tests/fuzz/): a clang-built project of their own (libFuzzer needs clang),
 # built with the rest and run for a bounded time by scripts/fuzz.sh as one test (label fuzz).
 option(ROBOSYNC_FUZZ "Build the libFuzzer targets (needs clang++-14 and libclang-rt-14-dev)" ON)

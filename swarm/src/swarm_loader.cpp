@@ -946,12 +946,13 @@ void read_clocks(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   }
 }
 
-/// `clock:` (distributed runs): {tolerance}.
+/// `clock:` (distributed runs): {tolerance, probe_period}.
 void read_clock_check(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node n = root["clock"];
   if (!n.IsDefined()) return;
-  r.only_keys(n, "clock", {"tolerance"});
+  r.only_keys(n, "clock", {"tolerance", "probe_period"});
   s.clock.tolerance_s = r.number_or(n, "clock", "tolerance", s.clock.tolerance_s, 0.0, 3600.0, true);
+  s.clock.probe_period_s = r.number_or(n, "clock", "probe_period", s.clock.probe_period_s, 0.0, 3600.0, true);
 }
 
 void read_network(const Reader& r, const YAML::Node& root, SwarmSpec& s) {

@@ -8,6 +8,13 @@ if(ROBOSYNC_WITH_FASTDDS)
   set_tests_properties(docker_images_build PROPERTIES LABELS docker FIXTURES_SETUP docker_images SKIP_RETURN_CODE 77
     TIMEOUT 1800 RESOURCE_LOCK dds_processes)
 
+  # The runtime .deb on a fresh bookworm container (docs/install.md): apt-get install ./robosync_*.deb
+  # pulls in the runtime libraries and nothing else, and the demo swarm runs there.
+  add_test(NAME Package.TheRuntimeDebInstallsOnAFreshBookwormContainerAndRunsTheDemoSwarm
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package/deb_test.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(Package.TheRuntimeDebInstallsOnAFreshBookwormContainerAndRunsTheDemoSwarm PROPERTIES
+    LABELS "docker;package" SKIP_RETURN_CODE 77 TIMEOUT 900 RESOURCE_LOCK dds_processes)
+
   add_executable(docker_faults_test docker_faults_test.cpp)
   target_link_libraries(docker_faults_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
   target_include_directories(docker_faults_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "robosync/deploy/compose.hpp"
 #include "robosync/swarm/swarm_spec.hpp"
@@ -19,7 +20,9 @@ namespace fs = std::filesystem;
 
 std::string slurp_file(const fs::path& f) {
   std::ifstream in(f);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 const fs::path kSource = ROBOSYNC_SOURCE_DIR;

@@ -43,24 +43,24 @@ TEST(LaunchSet, WithoutHostsOrRobotsEveryProcessRunsHere) {
 }
 
 TEST(LaunchSet, AFileOnHostsStartsWhatItPlacesOnThisMachinesAddresses) {
-  // 127.0.0.1 is every machine's; 192.0.2.1 (TEST-NET-1, RFC 5737) is none's.
-  const auto here = launch_set(swarm_on("127.0.0.1", "192.0.2.1", "127.0.0.1"), {});
+  // 127.0.0.1 is every machine's; 203.0.113.1 (TEST-NET-3, RFC 5737) is none's.
+  const auto here = launch_set(swarm_on("127.0.0.1", "203.0.113.1", "127.0.0.1"), {});
   EXPECT_EQ(here.robots, (std::vector<std::string>{"arm1"}));
   EXPECT_TRUE(here.coordinator);
   EXPECT_FALSE(here.whole_swarm);
-  const auto other = launch_set(swarm_on("192.0.2.1", "127.0.0.1", "192.0.2.1"), {});
+  const auto other = launch_set(swarm_on("203.0.113.1", "127.0.0.1", "203.0.113.1"), {});
   EXPECT_EQ(other.robots, (std::vector<std::string>{"arm2"}));
   EXPECT_FALSE(other.coordinator);
   LaunchOptions by_hand;
   by_hand.robots = {"arm2"};
   by_hand.coordinator = true;
-  const auto chosen = launch_set(swarm_on("127.0.0.1", "192.0.2.1", "127.0.0.1"), by_hand);
+  const auto chosen = launch_set(swarm_on("127.0.0.1", "203.0.113.1", "127.0.0.1"), by_hand);
   EXPECT_EQ(chosen.robots, (std::vector<std::string>{"arm2"})) << "--robots wins over the hosts";
 }
 
 TEST(LaunchSet, AFileThatPlacesNothingHereIsRefusedWithThisMachinesAddresses) {
   try {
-    (void)launch_set(swarm_on("192.0.2.1", "192.0.2.2", "192.0.2.1"), {});
+    (void)launch_set(swarm_on("203.0.113.1", "203.0.113.2", "203.0.113.1"), {});
     FAIL() << "accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("places no process on this host"), std::string::npos) << e.what();

@@ -185,6 +185,8 @@ struct ClockCheckSpec {
   /// Largest |an agent's swarm clock − the coordinator's| [s] a run starts with; < 0 (the
   /// default): one control period.
   double tolerance_s = -1.0;
+  /// Between two clock probes during the run [s] (before the start: every 20 ms).
+  double probe_period_s = 0.5;
 };
 
 struct RuntimeSpec {
