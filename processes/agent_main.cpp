@@ -29,6 +29,9 @@
 
 namespace {
 
+/// Space taken for <id>.json at the start [bytes]: a run's JSON is a few KiB.
+constexpr std::size_t kJsonReserve = 64 * 1024;
+
 using robosync::transport::TimeNs;
 namespace rs = robosync;
 
@@ -231,7 +234,16 @@ int run(const Args& a) {
   if (first > 0) spdlog::info("{}: joining run {} under way at step {} (t = {:.3f} s)", tag, cmd.run_id, first, static_cast<double>(first) * spec.control_period_s);
 
   std::filesystem::create_directories(a.out);
-  rs::swarm::StateCsv csv(std::filesystem::path(a.out) / (robot.id + ".csv"), n, spec.task_space() ? dim : 0);
+  // The CSV from a writer thread: a full or failing disk loses rows (counted), never the loop.
+  rs::swarm::StateCsv csv(std::filesystem::path(a.out) / (robot.id + ".csv"), n, spec.task_space() ? dim : 0,
+                          rs::swarm::LogWriter::Mode::Background);
+  // The run's JSON is written at the end: its space is taken now, so a disk the CSV fills up
+  // meanwhile still takes it (docs/hardening.md, "A full disk").
+  const auto json_file = std::filesystem::path(a.out) / (robot.id + ".json");
+  if (!rs::swarm::reserve_file(json_file, kJsonReserve)) {
+    spdlog::warn("{}: cannot reserve {} KiB for {}: on a disk that fills up during the run it may not be written", tag,
+                 kJsonReserve / 1024, json_file.string());
+  }
   const auto steps = static_cast<std::size_t>(last - first + 1);
   std::vector<double> lateness_ns;
   lateness_ns.reserve(steps);
@@ -439,7 +451,14 @@ int run(const Args& a) {
                           {"matched_at_end", mirror->matched()},
                           {"publish_us", distribution_us(mirror->publish_ns())}};
   }
-  std::ofstream(std::filesystem::path(a.out) / (robot.id + ".json")) << out.dump(2) << '\n';
+  csv.close();
+  out["log"] = csv.health_json();
+  if (const auto h = csv.health(); h.rows_lost > 0) {
+    spdlog::error("{}: {} CSV rows could not be written ({}); {} were", tag, h.rows_lost, h.first_error, h.rows_written);
+  }
+  if (const auto failed = rs::swarm::write_reserved(json_file, out.dump(2) + '\n'); !failed.empty()) {
+    spdlog::error("{}: cannot write the run's JSON: {}", tag, failed);
+  }
   spdlog::info("{}: {} steps, {} overruns, {} late wake-ups, {} samples received, {} lost", tag, c.steps, overruns,
                late_wakeups, received, lost);
   return 0;

@@ -20,6 +20,7 @@
 #include "robosync/swarm/clock_check.hpp"
 #include "robosync/swarm/dds_config.hpp"
 #include "robosync/swarm/health_file.hpp"
+#include "robosync/swarm/log_writer.hpp"
 #include "robosync/swarm/process_main.hpp"
 #include "robosync/ros2/ros2_trajectory_input.hpp"
 #include "robosync/swarm/swarm_spec.hpp"
@@ -116,7 +117,7 @@ class ClockProbes {
 /// coordinator.json (DIR/coordinator.json): the readiness timeline and the clock check. Read and
 /// updated, not replaced: a coordinator resumed with --resume keeps the first one's timeline.
 void write_coordinator_json(const std::optional<std::string>& out, const nlohmann::json& timeline,
-                            const rs::swarm::SwarmSpec& spec, const rs::swarm::ClockCheck& check) {
+                            const rs::swarm::SwarmSpec& spec, const rs::swarm::ClockCheck& check, bool final) {
   if (!out) return;
   const auto path = std::filesystem::path(*out) / "coordinator.json";
   nlohmann::json j = nlohmann::json::object();
@@ -125,7 +126,12 @@ void write_coordinator_json(const std::optional<std::string>& out, const nlohman
   j.update(timeline, true);
   j["clock"] = check.swarm_json();
   for (const auto& r : spec.robots) j["agents"][r.id]["clock"] = check.robot_json(r.id);
-  std::ofstream(path) << j.dump(2) << '\n';
+  // In place, into space taken at the first write and kept (padded) until the last: the end of a
+  // run on a disk the agents' logs filled (docs/hardening.md, "A full disk").
+  if (!std::filesystem::exists(path)) (void)rs::swarm::reserve_file(path, 64 * 1024 + 16 * 1024 * spec.robots.size());
+  if (const auto failed = rs::swarm::write_reserved(path, j.dump(2) + '\n', !final); !failed.empty()) {
+    spdlog::error("coordinator: cannot write coordinator.json: {}", failed);
+  }
 }
 
 int run(const Args& a) {
@@ -225,7 +231,7 @@ int run(const Args& a) {
     if (rs::swarm::g_stop_requested) return 130;
     const auto untrusted = probes.check().untrusted();
     const auto refusals = probes.check().refusals();
-    write_coordinator_json(a.out, timeline, spec, probes.check());
+    write_coordinator_json(a.out, timeline, spec, probes.check(), false);
     if (!untrusted.empty()) {
       spdlog::error("coordinator: refusing to start: no clock estimate of {} after {} s (its answers to the clock probe "
                     "did not arrive: an agent of an older robosync, or a network that drops them)",
@@ -330,7 +336,7 @@ int run(const Args& a) {
   cmd.kind = rs::transport::CommandKind::Stop;
   channel->publish_command(cmd);
   probes.collect();
-  write_coordinator_json(a.out, timeline, spec, probes.check());
+  write_coordinator_json(a.out, timeline, spec, probes.check(), true);
   spdlog::info("coordinator: run {:016x} {}", cmd.run_id, rs::swarm::g_stop_requested ? "interrupted: stop sent" : "complete");
   if (ros2_input) {
     spdlog::info("coordinator: ROS 2 trajectories: {} received, {} followed, {} refused", ros2_input->received(),

@@ -25,6 +25,7 @@
 #include "robosync/deploy/discovery_servers.hpp"
 #include "robosync/agent/realtime.hpp"
 #include "robosync/deploy/spawn.hpp"
+#include "robosync/swarm/log_writer.hpp"
 #include "robosync/swarm/run_summary.hpp"
 #include "robosync/swarm/security.hpp"
 #include "robosync/swarm/swarm_spec.hpp"
@@ -187,6 +188,11 @@ LaunchResult launch(const LaunchOptions& a) {
     fs::remove(out / (id + ".json"));
   }
   if (here.coordinator) fs::remove(out / "coordinator.json");
+  // The summary is written at the end: its space is taken now (docs/hardening.md, "A full disk").
+  if (here.whole_swarm && !reserve_file(out / "summary.json", 64 * 1024 + 16 * 1024 * spec.robots.size())) {
+    spdlog::warn("launch: cannot reserve space for {}: on a disk that fills up during the run it may not be written",
+                 (out / "summary.json").string());
+  }
   const fs::path bin = own_dir();
   const fs::path agent_exe = bin / "robosync-agent";
   const fs::path coordinator_exe = bin / "robosync-coordinator";

@@ -59,8 +59,8 @@ constexpr const char* kColumns[] = {"q", "dq", "ddq", "qdes", "qref", "tau"};
 constexpr const char* kTaskColumns[] = {"x", "xdes", "xref"};
 }  // namespace
 
-StateCsv::StateCsv(const std::filesystem::path& file, int joints, int task_dim)
-    : out_(fmt::output_file(file.string())), task_dim_(task_dim) {
+StateCsv::StateCsv(const std::filesystem::path& file, int joints, int task_dim, LogWriter::Mode mode)
+    : out_(file, mode), task_dim_(task_dim) {
   std::string header = "t";
   for (const char* col : kColumns) {
     for (int j = 1; j <= joints; ++j) header += fmt::format(",{}{}", col, j);
@@ -69,18 +69,21 @@ StateCsv::StateCsv(const std::filesystem::path& file, int joints, int task_dim)
     for (int j = 1; j <= task_dim; ++j) header += fmt::format(",{}{}", col, j);
   }
   header += ",sync_error,tracking_error,seq\n";
-  out_.print("{}", header);
+  out_.append(header, false);
+  line_.reserve(4096);
 }
 
 void StateCsv::row(double t, const Vector& q, const Vector& qd, const Vector& qdd, const Vector& desired,
                    const Vector& reference, const Vector& tau, const Vector& position, double sync_error,
-                   double tracking_error, std::int64_t seq) {
-  out_.print("{:.6f}", t);
+                   double tracking_error, std::int64_t seq) noexcept {
+  line_.clear();
+  fmt::appender out(line_);
+  fmt::format_to(out, "{:.6f}", t);
   auto put = [&](const Vector& v) {
-    for (Eigen::Index j = 0; j < v.size(); ++j) out_.print(",{:.17g}", v[j]);
+    for (Eigen::Index j = 0; j < v.size(); ++j) fmt::format_to(out, ",{:.17g}", v[j]);
   };
   auto nan = [&](Eigen::Index n) {
-    for (Eigen::Index j = 0; j < n; ++j) out_.print(",nan");
+    for (Eigen::Index j = 0; j < n; ++j) fmt::format_to(out, ",nan");
   };
   put(q);
   put(qd);
@@ -98,7 +101,16 @@ void StateCsv::row(double t, const Vector& q, const Vector& qd, const Vector& qd
     put(desired);
     put(reference);
   }
-  out_.print(",{:.17g},{:.17g},{}\n", sync_error, tracking_error, seq);
+  fmt::format_to(out, ",{:.17g},{:.17g},{}\n", sync_error, tracking_error, seq);
+  out_.append(std::string_view(line_.data(), line_.size()));
+}
+
+nlohmann::json StateCsv::health_json() const {
+  const auto h = out_.health();
+  return {{"file", out_.path().filename().string()},
+          {"rows_written", h.rows_written},
+          {"rows_lost", h.rows_lost},
+          {"error", h.first_errno == 0 ? nlohmann::json(nullptr) : nlohmann::json(h.first_error)}};
 }
 
 StateLog read_state_csv(const std::filesystem::path& file, int joints) {

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "robosync/plot/plot.hpp"
+#include "robosync/swarm/log_writer.hpp"
 #include "robosync/swarm/run_outputs.hpp"
 #include "robosync/control/metrics.hpp"
 
@@ -24,12 +25,24 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+/// DIR/coordinator.json, or an empty object when there is none or it is not JSON (a coordinator
+/// killed while writing it, a disk that was full): the summary goes on without it, and says so.
+json read_coordinator_json(const fs::path& dir) {
+  std::ifstream in(dir / "coordinator.json");
+  if (!in) return json::object();
+  json c = json::parse(in, nullptr, false);
+  if (c.is_discarded() || !c.is_object()) {
+    spdlog::warn("summary: {} is not valid JSON (cut short?): no discovery or clock figures", (dir / "coordinator.json").string());
+    return json::object();
+  }
+  return c;
+}
+
 /// Discovery as the coordinator saw it (coordinator.json), timed from `origin`: when each agent
 /// was first seen and first ready (hearing all its peers), and when all were.
 json discovery_summary(const SwarmSpec& spec, const fs::path& dir, std::optional<transport::TimeNs> origin) {
-  std::ifstream in(dir / "coordinator.json");
-  if (!in) return json::object();
-  const json c = json::parse(in);
+  const json c = read_coordinator_json(dir);
+  if (!c.contains("coordinator_start_steady_ns") || !c.contains("all_ready_steady_ns")) return json::object();
   const transport::TimeNs from = origin ? *origin : c.at("coordinator_start_steady_ns").get<transport::TimeNs>();
   auto since = [&](const json& ns) { return static_cast<double>(ns.get<transport::TimeNs>() - from) * 1e-9; };
   json d = {{"mode", transport::to_string(spec.dds.discovery.mode)},
@@ -47,9 +60,7 @@ json discovery_summary(const SwarmSpec& spec, const fs::path& dir, std::optional
 /// figures, and per robot its estimate without the list of exchanges (that stays in
 /// coordinator.json). Empty objects when the coordinator wrote none.
 std::pair<json, std::map<std::string, json>> clock_summary(const fs::path& dir) {
-  std::ifstream in(dir / "coordinator.json");
-  if (!in) return {json::object(), {}};
-  const json c = json::parse(in);
+  const json c = read_coordinator_json(dir);
   std::map<std::string, json> per_robot;
   const json agents = c.value("agents", json::object());
   for (const auto& [id, a] : agents.items()) {
@@ -220,8 +231,17 @@ json write_run_summary(const SwarmSpec& spec, const fs::path& dir, const RunSumm
                   {"max_clock_offset_us", swarm_clock.value("max_clock_offset_us", json(nullptr))},
                   {"clock", swarm_clock},
                   {"robots", robots}};
-  std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
-  if (options.plots && gnuplot_available()) write_error_plot(series, dir / "errors.png", spec.units());
+  // Into the space `launch` took at its start, where it did: a disk the logs filled still takes it.
+  if (const auto failed = write_reserved(dir / "summary.json", summary.dump(2) + '\n'); !failed.empty()) {
+    spdlog::error("summary: cannot write summary.json: {}", failed);
+  }
+  if (options.plots && gnuplot_available()) {
+    try {
+      write_error_plot(series, dir / "errors.png", spec.units());
+    } catch (const std::exception& e) {
+      spdlog::error("summary: no errors.png: {}", e.what());
+    }
+  }
   return summary;
 }
 
@@ -240,6 +260,13 @@ void log_run_summary(const SwarmSpec& spec, const json& s, const std::string& wh
                                          : std::string());
   }
   if (!s["dropped"].empty()) spdlog::info("{}: peer samples dropped, by reason: {}", who, s["dropped"].dump());
+  for (const auto& r : spec.robots) {
+    const auto& log = s["robots"][r.id].value("log", nlohmann::json::object());
+    if (log.value("rows_lost", std::uint64_t{0}) > 0) {
+      spdlog::warn("{}: {}: {} CSV rows not written ({}); the control loop ran on", who, r.id,
+                   log["rows_lost"].get<std::uint64_t>(), log.value("error", std::string("?")));
+    }
+  }
   if (s["discovery"].contains("all_ready_s")) {
     spdlog::info("{}: discovery ({}): all agents ready {:.3f} s after {}", who, s["discovery"]["mode"].get<std::string>(),
                  s["discovery"]["all_ready_s"].get<double>(), who == "launch" ? "launch" : "the coordinator started");

@@ -209,6 +209,10 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
       rr.peer_age_count = a.count;
     }
     if (rr.safe_stop.tripped()) spdlog::error("sim: {}: {}", rr.id, describe(rr.safe_stop, 0));
+    if (auto& log = rt[static_cast<std::size_t>(i)].log) {
+      log->close();  // a failed write was reported when it happened; the count goes to the summary
+      rr.log = log->health_json();
+    }
     for (const int j : graph.peers_of(i)) {
       const auto st = net.stats(swarm.robots[static_cast<std::size_t>(j)].id, spec.id);
       rr.samples_sent += st.sent;
@@ -260,6 +264,7 @@ void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::f
                          {"max", finite_or_null(1e6 * r.peer_age_max_s)}, {"count", r.peer_age_count}}},
     };
     robots[r.id].update(agent_counters_json(c));
+    if (!r.log.is_null()) robots[r.id]["log"] = r.log;
     robots[r.id]["safe_stop"] = safe_stop_json(r.safe_stop, 0);
     if (r.safe_stop.tripped()) {
       json e = robots[r.id]["safe_stop"];

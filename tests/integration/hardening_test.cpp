@@ -3,8 +3,10 @@
 // Every test uses its own DDS domain (180-189), is bounded in time and kills what it started.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <fstream>
 #include <cmath>
 #include <limits>
 #include <thread>
@@ -216,6 +218,56 @@ TEST(Hardening, ARobotLeavingItsLimitsStopsItselfAndLaunchSaysWhichAndWhy) {
   EXPECT_NE(slurp(out / "run" / "arm2.log").find("holding the arm at rest"), std::string::npos);
   // Held at rest: arm2's velocity is back near zero by the end.
   EXPECT_LT(std::abs(last_value(out / "run" / "arm2.csv", "dq1")), 1e-2);
+}
+
+TEST(Hardening, AFullDiskLosesLogRowsNotTheControlLoopAndTheSummarySaysSo) {
+  // Arrange: the run's folder on a 1 MB tmpfs: the three CSVs (about 2.5 MB at 500 Hz for 4 s)
+  // fill it a quarter into the run.
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
+  const auto out = fresh_dir("full-disk");
+  auto file = swarm_file(out, "full-disk", 183, 4.0);
+  std::string text = slurp(file);
+  text.replace(text.find("log_every: 10"), 13, "log_every: 1 ");  // every step: the CSVs outgrow the disk
+  std::ofstream(file) << text;
+  const auto small = out / "small";
+  fs::create_directories(small);
+  const auto mounted = run_command("mount -t tmpfs -o size=1m robosync-full-disk " + small.string());
+  if (mounted.exit_code != 0) GTEST_SKIP() << "cannot mount a tmpfs here: " << mounted.output;
+  struct Unmount {
+    fs::path at;
+    ~Unmount() { (void)run_command("umount -l " + at.string()); }
+  } unmount{small};
+  const auto run = small / "run";
+
+  // Act
+  Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", run.string(), "--no-plots"}, out / "launch.log");
+  const int code = launch.wait(120);
+
+  // Assert: every agent ran its loop to the end, reported the first failed write once with the
+  // path and errno, counted what it could not write, and the summary (in its reserved space) says so.
+  EXPECT_EQ(code, 0) << launch.output();
+  ASSERT_TRUE(fs::exists(run / "summary.json")) << launch.output();
+  const auto s = read_json(run / "summary.json");
+  std::uint64_t lost = 0;
+  for (const char* id : {"arm1", "arm2", "arm3"}) {
+    const auto& r = s["robots"][id];
+    EXPECT_TRUE(r["completed"].get<bool>()) << id << ": the control loop stopped";
+    const auto& log = r["log"];
+    EXPECT_GT(log["rows_written"].get<std::uint64_t>(), 0U) << id;
+    lost += log["rows_lost"].get<std::uint64_t>();
+    if (log["rows_lost"].get<std::uint64_t>() > 0) {
+      EXPECT_NE(log["error"].get<std::string>().find(std::string(id) + ".csv: No space left on device (errno 28)"),
+                std::string::npos)
+          << log.dump();
+      const std::string agent_log = slurp(run / (std::string(id) + ".log"));
+      const auto first = agent_log.find("cannot write ");
+      EXPECT_NE(first, std::string::npos) << agent_log;
+      EXPECT_EQ(agent_log.find("cannot write " + (run / (std::string(id) + ".csv")).string(), first + 1), std::string::npos)
+          << "reported more than once: " << agent_log;
+    }
+  }
+  EXPECT_GT(lost, 0U) << "the disk never filled: make the tmpfs smaller";
+  EXPECT_GT(s["compared_instants"].get<long>(), 100) << "the CSVs up to the full disk are readable";
 }
 
 }  // namespace

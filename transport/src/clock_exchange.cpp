@@ -3,6 +3,8 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "robosync/transport/transport.hpp"
+
 namespace robosync::transport {
 
 ClockFilter::ClockFilter(std::size_t window) : window_(window) {
@@ -47,6 +49,21 @@ TimeNs ClockFilter::excess(TimeNs tolerance) const noexcept {
   const auto* b = best();
   if (b == nullptr) return 0;
   return std::abs(b->offset()) - b->round_trip() / 2 - tolerance;
+}
+
+void ClockExchangeInbox::file(const char* robot_id, std::uint64_t incarnation, std::uint64_t seq, TimeNs t1, TimeNs t2,
+                              TimeNs t3) {
+  const Clock* c = clock();
+  if (c == nullptr) return;
+  const TimeNs t4 = c->now();  // first: the time spent below is not the answer's
+  std::lock_guard lock(mutex_);
+  done_.push_back({robot_id, incarnation, seq, t1, t2, t3, t4});
+}
+
+void ClockExchangeInbox::take(std::vector<ClockExchange>& out) {
+  std::lock_guard lock(mutex_);
+  out.insert(out.end(), done_.begin(), done_.end());
+  done_.clear();
 }
 
 }  // namespace robosync::transport

@@ -7,31 +7,15 @@
 
 #include "robosync/deploy/launch.hpp"
 #include "robosync/swarm/swarm_spec.hpp"
+#include "support/small_swarm.hpp"
 
 namespace robosync::deploy {
 namespace {
 
 /// A two-robot swarm; `arm1_host` etc. empty: the file names no hosts.
 swarm::SwarmSpec swarm_on(const std::string& arm1_host, const std::string& arm2_host, const std::string& coordinator_host) {
-  std::string text = R"(name: launch-set
-control_period: 0.002
-duration: 1.0
-defaults:
-  plant: {type: seed_b_scara}
-  controller: {type: pdplus, kp: 100, kd: 20}
-robots:
-  - id: arm1
-    initial: {q: [0.1, -0.1]}
-  - id: arm2
-    initial: {q: [-0.1, 0.05]}
-coupling: {topology: all-to-all, gain: 0.2}
-trajectory: {type: quintic, start: [0, 0], goal: [1.0, 0.5], move_time: 2.0}
-)";
-  if (!arm1_host.empty()) {
-    text.replace(text.find("  - id: arm1\n"), 13, "  - id: arm1\n    host: " + arm1_host + "\n");
-    text.replace(text.find("  - id: arm2\n"), 13, "  - id: arm2\n    host: " + arm2_host + "\n");
-    text += "coordinator: {host: " + coordinator_host + "}\n";
-  }
+  std::string text = test_support::small_swarm("launch-set", test_support::two_robots(arm1_host, arm2_host));
+  if (!coordinator_host.empty()) text += "coordinator: {host: " + coordinator_host + "}\n";
   return swarm::load_swarm_text(text, "launch-set.yaml");
 }
 

@@ -7,6 +7,7 @@
 #include "robosync/swarm/clock_check.hpp"
 #include "robosync/swarm/swarm_spec.hpp"
 #include "loader_refusal.hpp"
+#include "support/small_swarm.hpp"
 
 namespace robosync::swarm {
 namespace {
@@ -14,20 +15,7 @@ namespace {
 using transport::ClockExchange;
 using transport::TimeNs;
 
-const std::string kTwo = R"(name: clock-check
-control_period: 0.002
-duration: 1.0
-defaults:
-  plant: {type: seed_b_scara}
-  controller: {type: pdplus, kp: 100, kd: 20}
-robots:
-  - id: arm1
-    initial: {q: [0.1, -0.1]}
-  - id: arm2
-    initial: {q: [-0.1, 0.05]}
-coupling: {topology: all-to-all, gain: 0.2}
-trajectory: {type: quintic, start: [0, 0], goal: [1.0, 0.5], move_time: 2.0}
-)";
+const std::string kTwo = robosync::test_support::small_swarm("clock-check", robosync::test_support::two_robots());
 
 /// Sends probe `seq` at `t1` through `check` and answers it as robot `id` whose clock is
 /// `theta` ahead, over 100 µs each way.

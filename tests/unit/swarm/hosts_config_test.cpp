@@ -5,31 +5,16 @@
 #include <gtest/gtest.h>
 
 #include "loader_refusal.hpp"
+#include "support/small_swarm.hpp"
 #include "robosync/swarm/swarm_spec.hpp"
 
 namespace robosync::swarm {
 namespace {
 
-const std::string kOnHosts = R"(name: on-hosts
-control_period: 0.002
-duration: 1.0
-defaults:
-  plant: {type: seed_b_scara}
-  controller: {type: pdplus, kp: 100, kd: 20}
-robots:
-  - id: arm1
-    host: 10.0.0.1
-    initial: {q: [0.1, -0.1]}
-  - id: arm2
-    host: 10.0.0.2
-    initial: {q: [-0.1, 0.05]}
-  - id: arm3
-    host: 10.0.0.2
-    initial: {q: [0.0, 0.05]}
-coordinator: {host: 10.0.0.1}
-coupling: {topology: all-to-all, gain: 0.2}
-trajectory: {type: quintic, start: [0, 0], goal: [1.0, 0.5], move_time: 2.0}
-)";
+const std::string kOnHosts =
+    robosync::test_support::small_swarm("on-hosts", robosync::test_support::two_robots("10.0.0.1", "10.0.0.2") +
+                                              "  - id: arm3\n    host: 10.0.0.2\n    initial: {q: [0.0, 0.05]}\n") +
+    "coordinator: {host: 10.0.0.1}\n";
 
 std::string edited(std::string text, const std::string& from, const std::string& to) {
   const auto at = text.find(from);
@@ -77,7 +62,7 @@ TEST(HostsConfig, AllOrNoneAndNotOnLoopbackAreRefusedWithTheKeyAndLine) {
   expect_refused_as(edited(kOnHosts, "host: 10.0.0.2\n    initial: {q: [0.0", "host: 'bad host'\n    initial: {q: [0.0"),
                     {"bad address", "", "", 15, "robots[2].host", ""});
   expect_refused_as(edited(kOnHosts, "coordinator: {host: 10.0.0.1}", "coordinator: {hots: 10.0.0.1}"),
-                    {"typo", "", "", 17, "coordinator.hots", "unknown key"});
+                    {"typo", "", "", 19, "coordinator.hots", "unknown key"});
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "robosync/transport/clock_exchange.hpp"
+#include "robosync/transport/transport.hpp"
 
 namespace robosync::transport {
 namespace {
@@ -78,6 +79,24 @@ TEST(ClockFilter, ExcessIsWhatIsBeyondTheToleranceForCertain) {
   EXPECT_EQ(f.excess(1'000'000), 500'000);
   EXPECT_EQ(f.excess(1'500'000), 0) << "1.5 ms is within the error bound: not provably beyond";
   EXPECT_LT(f.excess(2'000'000), 0);
+}
+
+TEST(ClockExchangeInbox, StampsTheArrivalWithItsClockAndHandsEachExchangeOverOnce) {
+  ClockExchangeInbox inbox;
+  inbox.file("arm1", 7, 1, 100, 200, 210);  // before use_clock(): no t4 to give it
+  ManualClock clock;
+  inbox.use_clock(clock);
+  clock.set(400);
+  inbox.file("arm1", 7, 2, 300, 350, 360);
+  std::vector<ClockExchange> out;
+  inbox.take(out);
+  ASSERT_EQ(out.size(), 1U);
+  EXPECT_EQ(out[0].robot_id, "arm1");
+  EXPECT_EQ(out[0].seq, 2U);
+  EXPECT_EQ(out[0].t4, 400);
+  EXPECT_EQ(out[0].round_trip(), 90);
+  inbox.take(out);
+  EXPECT_EQ(out.size(), 1U) << "taken once";
 }
 
 }  // namespace

@@ -356,36 +356,16 @@ class CycloneAgent final : public AgentEndpoint {
   dds_entity_t status_writer_ = 0;
 };
 
-/// Stamps each clock answer's arrival (t4) on the thread that received it.
-class ClockAnswers {
- public:
-  dds_listener_t* listener() {
-    dds_listener_t* l = dds_create_listener(this);
-    dds_lset_data_available(l, [](dds_entity_t rd, void* arg) {
-      auto* self = static_cast<ClockAnswers*>(arg);
-      take_all<robosync_wire_ClockAnswer>(rd, [&](const robosync_wire_ClockAnswer& w, const dds_sample_info_t& info) {
-        const Clock* clock = self->clock_.load(std::memory_order_acquire);
-        if (!info.valid_data || clock == nullptr) return;
-        const TimeNs t4 = clock->now();
-        std::lock_guard lock(self->mutex_);
-        self->done_.push_back({w.robot_id, w.incarnation, w.seq, w.t1_ns, w.t2_ns, w.t3_ns, t4});
-      });
+/// The clock answers' reader: each filed, stamped t4, on the thread that received it.
+dds_listener_t* clock_answer_listener(ClockExchangeInbox& inbox) {
+  dds_listener_t* l = dds_create_listener(&inbox);
+  dds_lset_data_available(l, [](dds_entity_t rd, void* arg) {
+    take_all<robosync_wire_ClockAnswer>(rd, [&](const robosync_wire_ClockAnswer& w, const dds_sample_info_t& info) {
+      if (info.valid_data) static_cast<ClockExchangeInbox*>(arg)->file(w.robot_id, w.incarnation, w.seq, w.t1_ns, w.t2_ns, w.t3_ns);
     });
-    return l;
-  }
-  void use_clock(const Clock& clock) { clock_.store(&clock, std::memory_order_release); }
-  [[nodiscard]] const Clock* clock() const { return clock_.load(std::memory_order_acquire); }
-  void take(std::vector<ClockExchange>& out) {
-    std::lock_guard lock(mutex_);
-    out.insert(out.end(), done_.begin(), done_.end());
-    done_.clear();
-  }
-
- private:
-  std::atomic<const Clock*> clock_{nullptr};
-  std::mutex mutex_;
-  std::vector<ClockExchange> done_;
-};
+  });
+  return l;
+}
 
 class CycloneCoordinator final : public CoordinatorChannel {
  public:
@@ -416,7 +396,7 @@ class CycloneCoordinator final : public CoordinatorChannel {
     for (const auto& r : c.robots) from.push_back(robot_partition(c.partition, r));
     const dds_entity_t robots = c.robot_partitions ? dds_.subscriber(from) : 0;
     dds_.reader(status, pq.q, l, kStatus, robots);
-    dds_.reader(answer, pq.q, answers_.listener(), kClockAnswer, robots);
+    dds_.reader(answer, pq.q, clock_answer_listener(answers_), kClockAnswer, robots);
   }
 
   void publish_desired(const DesiredMessage& d) noexcept override {
@@ -454,7 +434,7 @@ class CycloneCoordinator final : public CoordinatorChannel {
 
  private:
   StatusTable table_;  // outlives the participant, see CycloneAgent
-  ClockAnswers answers_;
+  ClockExchangeInbox answers_;
   Participant dds_;
   dds_entity_t desired_writer_ = 0;
   dds_entity_t command_writer_ = 0;

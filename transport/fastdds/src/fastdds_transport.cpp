@@ -391,32 +391,21 @@ class StatusListener final : public dds::DataReaderListener {
   wire::AgentStatus sample_;
 };
 
-/// Stamps each clock answer's arrival (t4) on the thread that received it.
+/// The clock answers' reader: each filed, stamped t4, on the thread that received it.
 class ClockAnswerListener final : public dds::DataReaderListener {
  public:
   void on_data_available(dds::DataReader* reader) override {
     dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == kOk) {
-      const Clock* clock = clock_.load(std::memory_order_acquire);
-      if (!info.valid_data || clock == nullptr) continue;
-      const TimeNs t4 = clock->now();
-      std::lock_guard lock(mutex_);
-      done_.push_back({sample_.robot_id().to_string(), sample_.incarnation(), sample_.seq(), sample_.t1_ns(),
-                       sample_.t2_ns(), sample_.t3_ns(), t4});
+      if (info.valid_data) {
+        inbox.file(sample_.robot_id().c_str(), sample_.incarnation(), sample_.seq(), sample_.t1_ns(), sample_.t2_ns(),
+                   sample_.t3_ns());
+      }
     }
   }
-  void use_clock(const Clock& clock) { clock_.store(&clock, std::memory_order_release); }
-  [[nodiscard]] const Clock* clock() const { return clock_.load(std::memory_order_acquire); }
-  void take(std::vector<ClockExchange>& out) {
-    std::lock_guard lock(mutex_);
-    out.insert(out.end(), done_.begin(), done_.end());
-    done_.clear();
-  }
+  ClockExchangeInbox inbox;
 
  private:
-  std::atomic<const Clock*> clock_{nullptr};
-  std::mutex mutex_;
-  std::vector<ClockExchange> done_;
   wire::ClockAnswer sample_;
 };
 
@@ -461,9 +450,9 @@ class FastDdsCoordinator final : public CoordinatorChannel {
   }
   std::vector<AgentStatus> statuses() override { return status_listener_.table.all(); }
 
-  void use_clock(const Clock& clock) override { answer_listener_.use_clock(clock); }
+  void use_clock(const Clock& clock) override { answer_listener_.inbox.use_clock(clock); }
   TimeNs send_clock_probe(std::uint64_t seq) override {
-    const Clock* clock = answer_listener_.clock();
+    const Clock* clock = answer_listener_.inbox.clock();
     if (clock == nullptr) throw std::logic_error("send_clock_probe before use_clock");
     wire::ClockProbe w;
     w.seq(seq);
@@ -472,7 +461,7 @@ class FastDdsCoordinator final : public CoordinatorChannel {
     probe_writer_->write(&w);
     return t1;
   }
-  void take_clock_exchanges(std::vector<ClockExchange>& out) override { answer_listener_.take(out); }
+  void take_clock_exchanges(std::vector<ClockExchange>& out) override { answer_listener_.inbox.take(out); }
 
  private:
   StatusListener status_listener_;  // outlives the participant, see FastDdsAgent

@@ -5,11 +5,12 @@
 
 #include <Eigen/Core>
 #include <filesystem>
-#include <fmt/os.h>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "robosync/swarm/log_writer.hpp"
 #include "robosync/transport/messages.hpp"
 
 namespace robosync::agent {
@@ -34,21 +35,31 @@ using Vector = Eigen::VectorXd;
 /// x1, x2, xdes1, xdes2, xref1, xref2 (end-effector, x_d, x_ri in metres; qdes and qref are
 /// "nan" there: no joint-space reference exists); then sync_error and tracking_error (in the
 /// coupling space's units); then seq, the control step's index in the run (consecutive rows
-/// differ by log_every: a gap is a lost row). Buffered: rows reach the disk in blocks, on
-/// flush() and on destruction.
+/// differ by log_every: a gap is a lost row). Buffered (LogWriter): rows reach the disk in chunks,
+/// on flush() and at the end; `Background` writes them from a thread of their own, so a control
+/// loop never waits for the disk, and a full or failing disk loses rows (counted, health())
+/// instead of stopping the loop.
 class StateCsv {
  public:
-  /// `task_dim`: 0 for a joint-space swarm, 2 for a task-space one.
-  StateCsv(const std::filesystem::path& file, int joints, int task_dim = 0);
+  /// `task_dim`: 0 for a joint-space swarm, 2 for a task-space one. Throws std::runtime_error
+  /// naming the file when it cannot be created.
+  StateCsv(const std::filesystem::path& file, int joints, int task_dim = 0,
+           LogWriter::Mode mode = LogWriter::Mode::Inline);
   /// `desired`, `reference` and `position` are in the coupling space (Agent's StepRecord):
-  /// q_d, q_ri (and q) in joint space, x_d, x_ri, x in task space.
+  /// q_d, q_ri (and q) in joint space, x_d, x_ri, x in task space. Never throws.
   void row(double t, const Vector& q, const Vector& qd, const Vector& qdd, const Vector& desired,
            const Vector& reference, const Vector& tau, const Vector& position, double sync_error,
-           double tracking_error, std::int64_t seq);
-  void flush() { out_.flush(); }
+           double tracking_error, std::int64_t seq) noexcept;
+  void flush() noexcept { out_.flush(); }
+  /// Writes the rest and stops the writer (the end of the run).
+  void close() noexcept { out_.close(); }
+  [[nodiscard]] LogWriter::Health health() const { return out_.health(); }
+  /// "log": {"file", "rows_written", "rows_lost", "error"} for a run's JSON.
+  [[nodiscard]] nlohmann::json health_json() const;
 
  private:
-  fmt::ostream out_;
+  LogWriter out_;
+  fmt::memory_buffer line_;  // one row, formatted before it is appended whole
   int task_dim_;
 };
 

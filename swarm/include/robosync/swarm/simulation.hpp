@@ -1,5 +1,7 @@
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -25,6 +27,8 @@ struct RobotResult {
   /// used, over all peers and steps [s]; NaN when it used none.
   double peer_age_min_s = NAN, peer_age_mean_s = NAN, peer_age_max_s = NAN;
   std::uint64_t peer_age_count = 0;
+  /// The CSV's "log" entry (StateCsv::health_json); null without an output folder.
+  nlohmann::json log;
 };
 
 struct SimResult {

@@ -7,14 +7,18 @@
 // (t3 − t2); the true offset lies within θ ± δ/2 whatever the asymmetry of the two paths. No
 // middleware here: the DDS backends carry the stamps, this file only does the arithmetic.
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include "robosync/transport/messages.hpp"
 
 namespace robosync::transport {
+
+class Clock;  // transport.hpp
 
 /// One probe and its answer: the four stamps [ns, each on its side's swarm clock].
 struct ClockExchange {
@@ -65,6 +69,24 @@ class ClockFilter {
   std::size_t next_ = 0;
   std::size_t samples_ = 0;
   std::size_t rejected_ = 0;
+};
+
+/// The coordinator's inbox of completed exchanges, for the DDS backends: the middleware's receive
+/// thread stamps an answer's arrival t4 and files it, the coordinator's loop takes them.
+class ClockExchangeInbox {
+ public:
+  /// The clock of t1 and t4; it must outlive the inbox and be safe to read from any thread.
+  void use_clock(const Clock& clock) noexcept { clock_.store(&clock, std::memory_order_release); }
+  [[nodiscard]] const Clock* clock() const noexcept { return clock_.load(std::memory_order_acquire); }
+  /// Stamps t4 now and files the answer; ignored before use_clock().
+  void file(const char* robot_id, std::uint64_t incarnation, std::uint64_t seq, TimeNs t1, TimeNs t2, TimeNs t3);
+  /// Moves what was filed since the last call into `out` (appended), oldest first.
+  void take(std::vector<ClockExchange>& out);
+
+ private:
+  std::atomic<const Clock*> clock_{nullptr};
+  std::mutex mutex_;
+  std::vector<ClockExchange> done_;
 };
 
 }  // namespace robosync::transport
