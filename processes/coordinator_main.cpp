@@ -118,6 +118,7 @@ class ClockProbes {
 /// updated, not replaced: a coordinator resumed with --resume keeps the first one's timeline.
 void write_coordinator_json(const std::optional<std::string>& out, const nlohmann::json& timeline,
                             const rs::swarm::SwarmSpec& spec, const rs::swarm::ClockCheck& check, bool final) {
+  // `final`: no later write follows (the run's end, or a refusal to start).
   if (!out) return;
   const auto path = std::filesystem::path(*out) / "coordinator.json";
   nlohmann::json j = nlohmann::json::object();
@@ -126,11 +127,14 @@ void write_coordinator_json(const std::optional<std::string>& out, const nlohman
   j.update(timeline, true);
   j["clock"] = check.swarm_json();
   for (const auto& r : spec.robots) j["agents"][r.id]["clock"] = check.robot_json(r.id);
-  // In place, into space taken at the first write and kept (padded) until the last: the end of a
-  // run on a disk the agents' logs filled (docs/hardening.md, "A full disk").
-  if (!std::filesystem::exists(path)) (void)rs::swarm::reserve_file(path, 64 * 1024 + 16 * 1024 * spec.robots.size());
-  if (const auto failed = rs::swarm::write_reserved(path, j.dump(2) + '\n', !final); !failed.empty()) {
+  if (const auto failed = rs::swarm::write_reserved(path, j.dump(2) + '\n'); !failed.empty()) {
     spdlog::error("coordinator: cannot write coordinator.json: {}", failed);
+  }
+  // The last write goes into space taken after the first (docs/hardening.md, "A full disk"): the
+  // end of a run on a disk the agents' logs filled.
+  if (!final && !rs::swarm::reserve_file(path, 64 * 1024 + 16 * 1024 * spec.robots.size())) {
+    spdlog::warn("coordinator: cannot reserve space for {}: on a disk that fills up during the run it may not be written",
+                 path.string());
   }
 }
 
@@ -231,7 +235,7 @@ int run(const Args& a) {
     if (rs::swarm::g_stop_requested) return 130;
     const auto untrusted = probes.check().untrusted();
     const auto refusals = probes.check().refusals();
-    write_coordinator_json(a.out, timeline, spec, probes.check(), false);
+    write_coordinator_json(a.out, timeline, spec, probes.check(), !untrusted.empty() || !refusals.empty());
     if (!untrusted.empty()) {
       spdlog::error("coordinator: refusing to start: no clock estimate of {} after {} s (its answers to the clock probe "
                     "did not arrive: an agent of an older robosync, or a network that drops them)",

@@ -235,6 +235,7 @@ LaunchResult launch(const LaunchOptions& a) {
   if (servers && !servers->failed().empty()) spdlog::warn("launch: discovery server(s) ended during the run: {}", servers->failed());
   servers.reset();
   if (!ok) {
+    fs::remove(reserve_path(out / "summary.json"));  // no summary comes
     spdlog::error("launch: the run failed{}", g_interrupted ? " (interrupted)" : "");
     return {g_interrupted ? 130 : 1, false};
   }

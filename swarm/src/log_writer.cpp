@@ -1,12 +1,12 @@
 #include "robosync/swarm/log_writer.hpp"
 
 #include <fcntl.h>
-#include <sys/stat.h>
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <chrono>
 #include <cstring>
 #include <stdexcept>
@@ -155,29 +155,33 @@ LogWriter::Health LogWriter::health() const {
   return h;
 }
 
+std::filesystem::path reserve_path(const std::filesystem::path& path) {
+  return path.parent_path() / ("." + path.filename().string() + ".reserve");
+}
+
 bool reserve_file(const std::filesystem::path& path, std::size_t bytes) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+  const auto reserve = reserve_path(path);
+  const int fd = ::open(reserve.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return false;
   const bool ok = ::posix_fallocate(fd, 0, static_cast<off_t>(bytes)) == 0;
   ::close(fd);
+  if (!ok) std::filesystem::remove(reserve);
   return ok;
 }
 
-std::string write_reserved(const std::filesystem::path& path, std::string_view text, bool keep_reserve) {
-  // No O_TRUNC: the reserved blocks are overwritten in place.
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+std::string write_reserved(const std::filesystem::path& path, std::string_view text) {
+  const auto reserve = reserve_path(path);
+  const bool reserved = std::filesystem::exists(reserve);
+  const auto& target = reserved ? reserve : path;
+  // No O_TRUNC on the reserve: its blocks are overwritten in place, then the rest is cut off.
+  const int fd = ::open(target.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (reserved ? 0 : O_TRUNC), 0644);
   if (fd < 0) return describe_errno(path, errno);
-  struct stat st {};
-  const std::size_t reserved = ::fstat(fd, &st) == 0 ? static_cast<std::size_t>(st.st_size) : 0;
   int e = write_all(fd, text.data(), text.size(), 0);
-  if (e == 0 && keep_reserve && reserved > text.size()) {
-    const std::string pad(reserved - text.size(), ' ');
-    e = write_all(fd, pad.data(), pad.size(), text.size());
-  } else if (e == 0 && ::ftruncate(fd, static_cast<off_t>(text.size())) != 0) {
-    e = errno;
-  }
+  if (e == 0 && ::ftruncate(fd, static_cast<off_t>(text.size())) != 0) e = errno;
   ::close(fd);
-  return e == 0 ? std::string() : describe_errno(path, e);
+  if (e != 0) return describe_errno(path, e);
+  if (reserved && std::rename(reserve.c_str(), path.c_str()) != 0) return describe_errno(path, errno);
+  return {};
 }
 
 }  // namespace robosync::swarm

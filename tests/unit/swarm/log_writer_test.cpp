@@ -108,16 +108,18 @@ TEST(LogWriter, AFileThatCannotBeCreatedIsRefusedNamingIt) {
   }
 }
 
-TEST(LogWriter, AReservedFileKeepsItsSpaceUntilTheLastWrite) {
-  const auto f = temp_file("reserved");
+TEST(LogWriter, AReservedFileIsWrittenIntoItsSpaceAndAppearsWhole) {
+  const auto f = temp_file("reserved.json");
   ASSERT_TRUE(reserve_file(f, 64 * 1024));
-  EXPECT_EQ(fs::file_size(f), 64U * 1024);
-  EXPECT_EQ(write_reserved(f, "{\"first\": 1}\n", true), "");
-  EXPECT_EQ(fs::file_size(f), 64U * 1024) << "padded, still reserved";
-  EXPECT_EQ(slurp(f).rfind("{\"first\": 1}\n ", 0), 0U);
+  EXPECT_EQ(fs::file_size(reserve_path(f)), 64U * 1024);
+  EXPECT_FALSE(fs::exists(f)) << "the file appears only when written";
   EXPECT_EQ(write_reserved(f, "{\"last\": 2}\n"), "");
   EXPECT_EQ(slurp(f), "{\"last\": 2}\n");
+  EXPECT_FALSE(fs::exists(reserve_path(f))) << "the reserve became the file";
+  EXPECT_EQ(write_reserved(f, "{}\n"), "") << "without a reserve: written directly";
+  EXPECT_EQ(slurp(f), "{}\n");
   EXPECT_NE(write_reserved("/nonexistent-robosync-dir/x.json", "{}"), "");
+  EXPECT_FALSE(reserve_file("/nonexistent-robosync-dir/x.json", 1024));
   fs::remove(f);
 }
 

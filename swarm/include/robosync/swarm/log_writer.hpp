@@ -78,13 +78,15 @@ class LogWriter {
   bool closed_ = false;
 };
 
-/// Writes `text` to `path` into space taken beforehand by reserve_file(), so a summary or a
-/// report written at the end of a run fits on a disk that filled up during it; the file is then
-/// cut to `text`, or, with `keep_reserve` (a file written again later), padded with spaces to
-/// its reserved size (JSON followed by white space is still JSON). Returns an empty string, or
-/// the reason it failed ("PATH: strerror").
-std::string write_reserved(const std::filesystem::path& path, std::string_view text, bool keep_reserve = false);
-/// Takes `bytes` of space for `path` now (posix_fallocate); false when the disk has not that much.
+/// Takes `bytes` of disk space now for a file `path` written at the end of a run (a run's JSON,
+/// coordinator.json, summary.json), so it fits on a disk that fills up during the run: a hidden
+/// file beside it, `.<name>.reserve` (posix_fallocate). False when the disk has not that much.
 bool reserve_file(const std::filesystem::path& path, std::size_t bytes);
+/// Writes `text` to `path`: into its reserve_file() space where there is one (in place, cut to
+/// size, then renamed over `path`: atomic, and a reader never sees a half-written file), else
+/// directly. Returns an empty string, or the reason it failed ("PATH: strerror (errno N)").
+std::string write_reserved(const std::filesystem::path& path, std::string_view text);
+/// The hidden file reserve_file() makes for `path`.
+[[nodiscard]] std::filesystem::path reserve_path(const std::filesystem::path& path);
 
 }  // namespace robosync::swarm
