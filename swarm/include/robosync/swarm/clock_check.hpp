@@ -45,7 +45,6 @@ class ClockCheck {
   /// it since the last call (`t_s`: the run's time, for the log).
   [[nodiscard]] std::vector<std::string> news(double t_s);
 
-  [[nodiscard]] transport::TimeNs tolerance() const noexcept { return tolerance_; }
   /// coordinator.json's "clock" (swarm-wide) and agents.<id>.clock (per robot).
   [[nodiscard]] nlohmann::json swarm_json() const;
   [[nodiscard]] nlohmann::json robot_json(const std::string& id) const;
