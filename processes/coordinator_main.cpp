@@ -117,7 +117,8 @@ class ClockProbes {
 /// coordinator.json (DIR/coordinator.json): the readiness timeline and the clock check. Read and
 /// updated, not replaced: a coordinator resumed with --resume keeps the first one's timeline.
 void write_coordinator_json(const std::optional<std::string>& out, const nlohmann::json& timeline,
-                            const rs::swarm::SwarmSpec& spec, const rs::swarm::ClockCheck& check, bool final) {
+                            const rs::swarm::SwarmSpec& spec, const rs::swarm::ClockCheck& check,
+                            const rs::transport::CoordinatorChannel& channel, bool final) {
   // `final`: no later write follows (the run's end, or a refusal to start).
   if (!out) return;
   const auto path = std::filesystem::path(*out) / "coordinator.json";
@@ -127,6 +128,8 @@ void write_coordinator_json(const std::optional<std::string>& out, const nlohman
   j.update(timeline, true);
   j["clock"] = check.swarm_json();
   for (const auto& r : spec.robots) j["agents"][r.id]["clock"] = check.robot_json(r.id);
+  // Statuses and clock answers a robot sent in another's name (docs/security.md).
+  j["dropped"]["impersonating"] = channel.dropped_impersonating();
   if (const auto failed = rs::swarm::write_reserved(path, j.dump(2) + '\n'); !failed.empty()) {
     spdlog::error("coordinator: cannot write coordinator.json: {}", failed);
   }
@@ -235,7 +238,7 @@ int run(const Args& a) {
     if (rs::swarm::g_stop_requested) return 130;
     const auto untrusted = probes.check().untrusted();
     const auto refusals = probes.check().refusals();
-    write_coordinator_json(a.out, timeline, spec, probes.check(), !untrusted.empty() || !refusals.empty());
+    write_coordinator_json(a.out, timeline, spec, probes.check(), *channel, !untrusted.empty() || !refusals.empty());
     if (!untrusted.empty()) {
       spdlog::error("coordinator: refusing to start: no clock estimate of {} after {} s (its answers to the clock probe "
                     "did not arrive: an agent of an older robosync, or a network that drops them)",
@@ -274,8 +277,15 @@ int run(const Args& a) {
   const long probe_every = std::max(1L, std::lround(spec.clock.probe_period_s / spec.control_period_s));
   std::set<std::string> lost;
   std::map<std::string, std::uint64_t> incarnations;
+  std::uint64_t impersonating = 0;
   auto watch = [&](TimeNs now, bool report, double t) {
     health.beat(now);
+    // At once the first time, then at most once a second: a robot that keeps at it is one story.
+    if (const auto dropped = channel->dropped_impersonating(); dropped > impersonating && (impersonating == 0 || report)) {
+      spdlog::warn("coordinator: {} statuses or clock answers dropped by t = {:.2f} s: they named another robot than "
+                   "the one whose partition they came by (a robot speaking for another; docs/security.md)", dropped, t);
+      impersonating = dropped;
+    }
     const auto statuses = channel->statuses();
     double worst_sync = 0.0;
     std::uint64_t overruns = 0;
@@ -340,7 +350,7 @@ int run(const Args& a) {
   cmd.kind = rs::transport::CommandKind::Stop;
   channel->publish_command(cmd);
   probes.collect();
-  write_coordinator_json(a.out, timeline, spec, probes.check(), true);
+  write_coordinator_json(a.out, timeline, spec, probes.check(), *channel, true);
   spdlog::info("coordinator: run {:016x} {}", cmd.run_id, rs::swarm::g_stop_requested ? "interrupted: stop sent" : "complete");
   if (ros2_input) {
     spdlog::info("coordinator: ROS 2 trajectories: {} received, {} followed, {} refused", ros2_input->received(),

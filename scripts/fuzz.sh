@@ -3,14 +3,18 @@
 # seed corpus in tests/fuzz/corpus/<target>/ (the repository's corpus is left as it is), after
 # replaying every input in tests/fuzz/regressions/<target>/ (past findings).
 #
-#   scripts/fuzz.sh [--seconds N] [--target swarm_loader|peer_samples] [--build-dir DIR] [--keep DIR]
+#   scripts/fuzz.sh [--seconds N | --runs N] [--target T] [--build-dir DIR] [--keep DIR]
 #
+# Targets (tests/fuzz/fuzz_<T>.cpp): swarm_loader, peer_samples, ros2_trajectory, security_files.
 # --seconds   per target (default 30)
+# --runs      instead: this many executions per target (a campaign: --runs 1000000), with a
+#             progress line a minute
 # --build-dir where the fuzz project is built (default build/fuzz; configured with clang++-14
 #             and built here when it has no fuzzers yet; the ci preset builds it as well)
 # --keep      keep the grown corpus in DIR/<target>/ (e.g. to add interesting inputs to the seeds)
 #
-# Prints, per target, runs, exec/s, coverage and corpus size; exits non-zero on a finding, with
+# Prints, per target, runs, exec/s, coverage (edges) and corpus size, and a table of them at the
+# end (also in DIR/summary.tsv with --keep); exits non-zero on a finding, with
 # the reproducer's path: copy it into tests/fuzz/regressions/<target>/, fix the bug, and the
 # unit test replaying that folder (label unit) keeps it fixed.
 set -euo pipefail
@@ -18,12 +22,14 @@ cd "$(dirname "$0")/.."
 root=$PWD
 
 seconds=30
-targets=(swarm_loader peer_samples)
+runs=""
+targets=(swarm_loader peer_samples ros2_trajectory security_files)
 build=build/fuzz
 keep=""
 while (($#)); do
   case $1 in
     --seconds) seconds=$2; shift 2 ;;
+    --runs) runs=$2; shift 2 ;;
     --target) targets=("$2"); shift 2 ;;
     --build-dir) build=$2; shift 2 ;;
     --keep) keep=$2; shift 2 ;;
@@ -31,16 +37,19 @@ while (($#)); do
   esac
 done
 
-if [[ ! -x $build/fuzz_swarm_loader || ! -x $build/fuzz_peer_samples ]]; then
+missing=0
+for t in "${targets[@]}"; do [[ -x $build/fuzz_$t ]] || missing=1; done
+if ((missing)); then
   command -v clang++-14 >/dev/null || { echo "fuzz.sh: clang++-14 missing (scripts/setup.sh installs clang-14)" >&2; exit 1; }
   cmake -S tests/fuzz -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 >/dev/null
   cmake --build "$build" -j 2
 fi
 
-declare -A max_len=([swarm_loader]=8192 [peer_samples]=2048)
+declare -A max_len=([swarm_loader]=8192 [peer_samples]=2048 [ros2_trajectory]=1024 [security_files]=4096)
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 status=0
+table=()
 for t in "${targets[@]}"; do
   bin=$build/fuzz_$t
   [[ -x $bin ]] || { echo "fuzz.sh: no $bin" >&2; exit 1; }
@@ -52,12 +61,27 @@ for t in "${targets[@]}"; do
       { echo "fuzz: $t: a past finding in tests/fuzz/regressions/$t/ fails again:"; tail -30 "$scratch/$t.replay.log"; status=1; continue; }
   fi
   # -timeout: one input taking 10 s is a finding too (a hang); -rss_limit_mb: so is a blow-up.
-  if "$bin" "$scratch/$t" "tests/fuzz/corpus/$t" -max_total_time="$seconds" -max_len="${max_len[$t]}" -timeout=10 \
-      -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$artifacts/" >"$scratch/$t.log" 2>&1; then
-    runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$scratch/$t.log")
+  if [[ -n $runs ]]; then budget=(-runs="$runs"); else budget=(-max_total_time="$seconds"); fi
+  started=$(date +%s)
+  "$bin" "$scratch/$t" "tests/fuzz/corpus/$t" "${budget[@]}" -max_len="${max_len[$t]}" -timeout=10 \
+      -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$artifacts/" >"$scratch/$t.log" 2>&1 &
+  pid=$!
+  if [[ -n $runs ]]; then
+    # A campaign runs for many minutes: say where it is.
+    while kill -0 $pid 2>/dev/null; do
+      for _ in $(seq 60); do kill -0 $pid 2>/dev/null && sleep 1; done
+      kill -0 $pid 2>/dev/null || break
+      last=$(grep -oE '^#[0-9]+.*cov: [0-9]+' "$scratch/$t.log" | tail -1 | cut -d' ' -f1,2,3,4)
+      echo "fuzz: $t: $(( $(date +%s) - started )) s: ${last:-starting}"
+    done
+  fi
+  if wait $pid; then
+    elapsed=$(( $(date +%s) - started ))
+    done_runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$scratch/$t.log")
     cov=$(grep -o 'cov: [0-9]*' "$scratch/$t.log" | tail -1 | cut -d' ' -f2)
     files=$(find "$scratch/$t" -type f | wc -l)
-    echo "fuzz: $t: ${runs:-?} runs in ${seconds} s ($(( ${runs:-0} / seconds )) exec/s), coverage ${cov:-?} edges, corpus +$files inputs, no finding"
+    echo "fuzz: $t: ${done_runs:-?} runs in ${elapsed} s ($(( ${done_runs:-0} / (elapsed > 0 ? elapsed : 1) )) exec/s), coverage ${cov:-?} edges, corpus +$files inputs, no finding"
+    table+=("$t	${done_runs:-?}	${elapsed}	$(( ${done_runs:-0} / (elapsed > 0 ? elapsed : 1) ))	${cov:-?}	$files")
   else
     echo "fuzz: $t: FINDING (reproducer in $artifacts/):"
     grep -E 'ERROR|fuzz property broken|SUMMARY|Test unit written|deadly|uncaught|terminate' "$scratch/$t.log" | head -20
@@ -66,4 +90,10 @@ for t in "${targets[@]}"; do
   fi
   if [[ -n $keep ]]; then mkdir -p "$keep/$t" && cp -n "$scratch/$t"/* "$keep/$t/" 2>/dev/null || true; fi
 done
+if ((${#table[@]})); then
+  echo
+  printf '%-16s %12s %9s %8s %15s %13s\n' target runs seconds exec/s "coverage edges" "corpus added"
+  for row in "${table[@]}"; do IFS=$'\t' read -r a b c d e f <<<"$row"; printf '%-16s %12s %9s %8s %15s %13s\n' "$a" "$b" "$c" "$d" "$e" "$f"; done
+  if [[ -n $keep ]]; then printf '%s\n' "target	runs	seconds	exec_per_s	coverage_edges	corpus_added" "${table[@]}" >"$keep/summary.tsv"; fi
+fi
 exit $status

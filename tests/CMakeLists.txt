@@ -48,9 +48,11 @@ if(ROBOSYNC_FUZZ AND ROBOSYNC_CLANGXX AND NOT ROBOSYNC_CORE_ONLY)
     CMAKE_GENERATOR ${CMAKE_GENERATOR}
     INSTALL_COMMAND ""
     BUILD_ALWAYS ON)  # its sources are the main tree's: let its own build decide what changed
-  add_test(NAME Fuzz.TheSwarmLoaderAndThePeerSampleValidatorSurviveABoundedRun
-    COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --build-dir ${CMAKE_BINARY_DIR}/fuzz --seconds 20)
-  set_tests_properties(Fuzz.TheSwarmLoaderAndThePeerSampleValidatorSurviveABoundedRun PROPERTIES LABELS fuzz TIMEOUT 300)
+  # Every target (swarm file, peer samples, ROS 2 trajectory, security files), 12 s each: a smoke
+  # run on every change; the campaign at depth is docs/hardening.md's.
+  add_test(NAME Fuzz.EveryTargetSurvivesABoundedRun
+    COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --build-dir ${CMAKE_BINARY_DIR}/fuzz --seconds 12)
+  set_tests_properties(Fuzz.EveryTargetSurvivesABoundedRun PROPERTIES LABELS fuzz TIMEOUT 300)
 elseif(ROBOSYNC_FUZZ AND NOT ROBOSYNC_CORE_ONLY)
   message(STATUS "robosync: clang++-14 not found: no fuzz targets (scripts/setup.sh installs clang-14)")
 endif()

@@ -46,7 +46,44 @@ struct Child {
   pid_t pid = -1;
   bool running = false;
   int status = 0;
+  std::vector<std::string> args;      // an agent's, to start it again
+  nlohmann::json restarts = nlohmann::json::array();
 };
+
+/// How launch supervises: where the agents' files are, and whether a dead agent is started again.
+struct Supervision {
+  fs::path out;
+  fs::path agent_exe;
+  double timeout_s = 0.0;
+  bool restart_on_failure = false;
+  int max_restarts = 0;
+  transport::TimeNs started = 0;  // steady clock
+};
+
+/// Removes `<id>.<n>.*` (keep_incarnation's files) from `out`.
+void remove_incarnations(const fs::path& out, const std::string& id) {
+  std::error_code ec;
+  std::vector<fs::path> old;
+  for (auto it = fs::directory_iterator(out, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(id + ".", 0) != 0) continue;
+    const std::string rest = name.substr(id.size() + 1);
+    const auto dot = rest.find('.');
+    if (dot == 0 || dot == std::string::npos || rest.find_first_not_of("0123456789") != dot) continue;
+    old.push_back(it->path());
+  }
+  for (const auto& f : old) fs::remove(f, ec);
+}
+
+/// Moves a dead agent's files out of the way of its next incarnation: `<id>.<n>.csv|json|log`,
+/// the n-th incarnation's (the first is 1).
+void keep_incarnation(const fs::path& out, const std::string& id, int n) {
+  for (const char* ext : {".csv", ".json", ".log"}) {
+    std::error_code ec;
+    const fs::path from = out / (id + ext);
+    if (fs::exists(from, ec)) fs::rename(from, out / (id + "." + std::to_string(n) + ext), ec);
+  }
+}
 
 fs::path own_dir() { return own_exe().parent_path(); }
 
@@ -88,11 +125,17 @@ void signal_all(std::vector<Child>& children, int sig) {
   }
 }
 
-/// Waits for every child, forwarding Ctrl-C. Returns false when one failed (already reported).
-bool supervise(std::vector<Child>& children, const fs::path& out, double timeout_s) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+/// Waits for every child, forwarding Ctrl-C; with `restart: on-failure`, starts a dead agent
+/// again while the run goes on. Returns false when one failed (already reported).
+bool supervise(std::vector<Child>& children, const Supervision& sv) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(sv.timeout_s);
   bool forwarded = false;
   bool ok = true;
+  auto coordinator_running = [&] {
+    return std::any_of(children.begin(), children.end(), [](const Child& c) { return c.name == "coordinator" && c.running; });
+  };
+  const bool coordinator_here =
+      std::any_of(children.begin(), children.end(), [](const Child& c) { return c.name == "coordinator"; });
   while (std::any_of(children.begin(), children.end(), [](const Child& c) { return c.running; })) {
     if (g_interrupted && !forwarded) {
       spdlog::warn("launch: interrupted: stopping every process");
@@ -100,7 +143,7 @@ bool supervise(std::vector<Child>& children, const fs::path& out, double timeout
       forwarded = true;
     }
     if (std::chrono::steady_clock::now() > deadline) {
-      spdlog::error("launch: the run did not end within {:.0f} s: terminating it", timeout_s);
+      spdlog::error("launch: the run did not end within {:.0f} s: terminating it", sv.timeout_s);
       signal_all(children, SIGTERM);
       std::this_thread::sleep_for(std::chrono::seconds(2));
       signal_all(children, SIGKILL);
@@ -109,17 +152,37 @@ bool supervise(std::vector<Child>& children, const fs::path& out, double timeout
     for (auto& c : children) {
       if (!c.running) continue;
       int status = 0;
-      if (::waitpid(c.pid, &status, WNOHANG) == c.pid) {
-        c.running = false;
-        c.status = status;
-        const bool clean = WIFEXITED(status) && (WEXITSTATUS(status) == 0 || (forwarded && WEXITSTATUS(status) == 130));
-        if (!clean && ok) {
-          spdlog::error("launch: {} (pid {}) {}; see {}", c.name, c.pid, describe_exit(status),
-                        c.name == "coordinator" ? std::string("the output above") : (out / (c.name + ".log")).string());
-          ok = false;
-          signal_all(children, SIGTERM);
-        }
+      if (::waitpid(c.pid, &status, WNOHANG) != c.pid) continue;
+      c.running = false;
+      c.status = status;
+      const bool clean = WIFEXITED(status) && (WEXITSTATUS(status) == 0 || (forwarded && WEXITSTATUS(status) == 130));
+      if (clean || !ok) continue;
+      const bool agent = c.name != "coordinator";
+      const fs::path log = agent ? sv.out / (c.name + ".log") : fs::path();
+      const std::string message = agent ? death_message(log) : "";
+      const std::string why = describe_exit(status) + (message.empty() ? "" : ": " + message);
+      // A run still going (its coordinator here alive, or elsewhere) is worth rejoining.
+      const bool run_goes_on = !forwarded && (!coordinator_here || coordinator_running());
+      if (agent && sv.restart_on_failure && run_goes_on && static_cast<int>(c.restarts.size()) < sv.max_restarts) {
+        const int n = static_cast<int>(c.restarts.size()) + 1;
+        keep_incarnation(sv.out, c.name, n);
+        const pid_t dead = c.pid;
+        c.pid = spawn(sv.agent_exe, c.args, log);
+        c.running = true;
+        const double at = transport::to_seconds(agent::steady_now() - sv.started);
+        c.restarts.push_back({{"at_s", at}, {"cause", describe_exit(status)}, {"message", message}, {"pid", dead},
+                              {"new_pid", c.pid}, {"files", c.name + "." + std::to_string(n) + ".*"}});
+        spdlog::warn("launch: {} (pid {}) {}; restarting it (restart: on-failure, {} of {}) as pid {}; the dead "
+                     "incarnation's files are {}.{}.*",
+                     c.name, dead, why, n, sv.max_restarts, c.pid, (sv.out / c.name).string(), n);
+        continue;
       }
+      spdlog::error("launch: {} (pid {}) {}; see {}{}", c.name, c.pid, why, agent ? log.string() : std::string("the output above"),
+                    agent && sv.restart_on_failure && run_goes_on ? fmt::format(" (restarted {} times already: max_restarts)", c.restarts.size())
+                    : agent && !sv.restart_on_failure ? std::string(" (runtime: {restart: on-failure} would start it again)")
+                                                      : std::string());
+      ok = false;
+      signal_all(children, SIGTERM);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
@@ -177,8 +240,8 @@ LaunchResult launch(const LaunchOptions& a) {
   }
   if (spec.dds.secured()) {
     // Every process would refuse its credentials on its own, one log each: say it here, once.
-    for (const auto& r : spec.robots) transport::check_security(security_files(spec.dds.security_dir, r.id));
-    transport::check_security(security_files(spec.dds.security_dir, kCoordinatorParticipant));
+    for (const auto& r : spec.robots) transport::check_security(security_files(spec, r.id));
+    transport::check_security(security_files(spec, kCoordinatorParticipant));
     spdlog::info("launch: DDS Security on (credentials in {})", spec.dds.security_dir.string());
   }
   const fs::path out = fs::absolute(a.out);
@@ -186,6 +249,7 @@ LaunchResult launch(const LaunchOptions& a) {
   for (const auto& id : here.robots) {
     fs::remove(out / (id + ".csv"));
     fs::remove(out / (id + ".json"));
+    remove_incarnations(out, id);  // an earlier run's restarted agents
   }
   if (here.coordinator) fs::remove(out / "coordinator.json");
   // The summary is written at the end: its space is taken now (docs/hardening.md, "A full disk").
@@ -219,19 +283,30 @@ LaunchResult launch(const LaunchOptions& a) {
   for (const auto& id : here.robots) {
     auto args = common;
     args.insert(args.end(), {"--robot", id, "--out", out.string()});
-    children.push_back({id, spawn(agent_exe, args, out / (id + ".log")), true, 0});
+    children.push_back({id, spawn(agent_exe, args, out / (id + ".log")), true, 0, args});
   }
   if (here.coordinator) {
     auto coordinator_args = common;
     coordinator_args.insert(coordinator_args.end(), {"--out", out.string()});
-    children.push_back({"coordinator", spawn(coordinator_exe, coordinator_args, std::nullopt), true, 0});
+    children.push_back({"coordinator", spawn(coordinator_exe, coordinator_args, std::nullopt), true, 0, coordinator_args});
   }
   spdlog::info("launch: swarm '{}': {}{} of its {} agents started on DDS domain {} (logs in {})", spec.name,
                here.coordinator ? "coordinator and " : "", here.robots.size(), spec.robots.size(), spec.dds.domain,
                out.string());
 
-  const double timeout = spec.runtime.ready_timeout_s + spec.runtime.start_delay_s + spec.duration_s + 30.0;
-  const bool ok = supervise(children, out, timeout);
+  Supervision sv;
+  sv.out = out;
+  sv.agent_exe = agent_exe;
+  sv.timeout_s = spec.runtime.ready_timeout_s + spec.runtime.start_delay_s + spec.duration_s + 30.0;
+  sv.restart_on_failure = spec.runtime.restart_on_failure;
+  sv.max_restarts = spec.runtime.max_restarts;
+  sv.started = launch_start;
+  const bool ok = supervise(children, sv);
+  for (const auto& c : children) {
+    if (!c.restarts.empty()) {
+      spdlog::warn("launch: {} was restarted {} time(s): {}", c.name, c.restarts.size(), c.restarts.back()["cause"].get<std::string>());
+    }
+  }
   if (servers && !servers->failed().empty()) spdlog::warn("launch: discovery server(s) ended during the run: {}", servers->failed());
   servers.reset();
   if (!ok) {
@@ -250,9 +325,26 @@ LaunchResult launch(const LaunchOptions& a) {
   summary_options.mode = "launch";
   summary_options.plots = !a.no_plots;
   summary_options.started_at = launch_start;
-  for (const auto& c : children) summary_options.per_robot[c.name] = {{"pid", c.pid}};
+  for (const auto& c : children) summary_options.per_robot[c.name] = {{"pid", c.pid}, {"restarts", c.restarts}};
   log_run_summary(spec, write_run_summary(spec, out, summary_options), "launch");
   return {0, true};
+}
+
+std::string death_message(const fs::path& log) {
+  std::ifstream in(log);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty()) lines.push_back(line);
+  }
+  // What glibc's assert, the C++ runtime and the vendors' loggers print before an abort.
+  static const char* const kCauses[] = {"Assertion", "terminate called", "what():", "Aborted", "abort", "Segmentation",
+                                        "[ERROR]", "error", "Error", "fatal", "FATAL"};
+  for (auto it = lines.rbegin(); it != lines.rend(); ++it) {
+    for (const char* cause : kCauses) {
+      if (it->find(cause) != std::string::npos) return *it;
+    }
+  }
+  return lines.empty() ? std::string() : lines.back();
 }
 
 }  // namespace robosync::deploy

@@ -11,6 +11,7 @@
 #include <openssl/x509v3.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -161,37 +162,47 @@ std::string random_hex(int bytes) {
 
 }  // namespace
 
-std::optional<std::int64_t> parse_utc(const std::string& text) {
-  std::tm tm{};
-  int y = 0, mo = 0, d = 0, h = 0, mi = 0, s = 0;
-  char tail = 0;
-  const int n = std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%c", &y, &mo, &d, &h, &mi, &s, &tail);
-  if (!(n == 3 && text.size() == 10) && n != 6) return std::nullopt;
-  if (mo < 1 || mo > 12 || d < 1 || d > 31 || h > 23 || mi > 59 || s > 60 || y < 1970 || h < 0 || mi < 0 || s < 0) return std::nullopt;
-  tm.tm_year = y - 1900;
-  tm.tm_mon = mo - 1;
-  tm.tm_mday = d;
-  tm.tm_hour = h;
-  tm.tm_min = mi;
-  tm.tm_sec = s;
-  return static_cast<std::int64_t>(timegm(&tm));
+namespace {
+
+/// A new key, certificate and signed permissions for `p`, valid from `not_before` to `not_after`,
+/// with copies of the CA certificate and of the signed governance.
+void issue(const SwarmSpec& spec, const fs::path& dir, const std::string& p, X509* ca, EVP_PKEY* ca_key,
+           const std::string& governance_signed, std::int64_t not_before, std::int64_t not_after) {
+  const transport::DdsSecurity files = security_files(dir, p);
+  const Key key = new_key();
+  const X509Ptr cert = make_certificate(key.get(), security_subject_openssl(spec, p), ca, ca_key, false, not_before, not_after);
+  write_file(files.private_key, pem_of(key.get()), true);
+  write_file(files.certificate, pem_of(cert.get()));
+  const std::string ca_pem = pem_of(ca);
+  write_file(files.identity_ca, ca_pem);
+  write_file(files.permissions_ca, ca_pem);
+  write_file(files.governance, governance_signed);
+  const std::string permissions = permissions_xml(spec, p, format_utc(not_before), format_utc(not_after));
+  write_file(fs::path(files.permissions).replace_extension(".xml"), permissions);
+  write_file(files.permissions, smime_sign(permissions, ca, ca_key));
 }
 
-std::string format_utc(std::int64_t t) {
-  const auto tt = static_cast<time_t>(t);
-  std::tm tm{};
-  gmtime_r(&tt, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-  return buf;
+std::int64_t now_utc() {
+  return std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
+
+/// The validity `o` asks for: its bounds, or from a minute ago (clock skew) for `o.valid_for_s`.
+std::pair<std::int64_t, std::int64_t> validity(const SecurityInitOptions& o, const char* command) {
+  const std::int64_t now = now_utc();
+  const std::int64_t not_before = o.not_before != 0 ? o.not_before : now - 60;
+  const std::int64_t not_after = o.not_after != 0 ? o.not_after : now + o.valid_for_s;
+  if (not_after <= not_before) throw std::invalid_argument(std::string(command) + ": not-after must be later than not-before");
+  return {not_before, not_after};
+}
+
+}  // namespace
 
 SecurityInitResult security_init(const SwarmSpec& spec, const fs::path& dir, const SecurityInitOptions& o) {
-  const std::int64_t now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-  const std::int64_t not_before = o.not_before != 0 ? o.not_before : now - 60;  // a minute of clock skew
-  const std::int64_t not_after = o.not_after != 0 ? o.not_after : now + 365LL * 86400;
-  if (not_after <= not_before) throw std::invalid_argument("security init: not-after must be later than not-before");
+  const std::int64_t now = now_utc();
+  const auto [not_before, not_after] = validity(o, "security init");
   SecurityInitResult result;
+  result.not_before = not_before;
+  result.not_after = not_after;
   const fs::path ca_cert_file = security_ca_certificate(dir), ca_key_file = security_ca_key(dir);
   X509Ptr ca;
   Key ca_key;
@@ -208,24 +219,45 @@ SecurityInitResult security_init(const SwarmSpec& spec, const fs::path& dir, con
     write_file(ca_cert_file, pem_of(ca.get()));
     result.new_ca = true;
   }
-  const std::string ca_pem = pem_of(ca.get());
   const std::string governance = governance_xml(o.protection);
   write_file(dir / "governance.xml", governance);
   const std::string governance_signed = smime_sign(governance, ca.get(), ca_key.get());
   write_file(dir / "governance.p7s", governance_signed);
   for (const auto& p : security_participants(spec)) {
-    const transport::DdsSecurity files = security_files(dir, p);
-    const Key key = new_key();
-    const X509Ptr cert = make_certificate(key.get(), security_subject_openssl(spec, p), ca.get(), ca_key.get(), false,
-                                          not_before, not_after);
-    write_file(files.private_key, pem_of(key.get()), true);
-    write_file(files.certificate, pem_of(cert.get()));
-    write_file(files.identity_ca, ca_pem);
-    write_file(files.permissions_ca, ca_pem);
-    write_file(files.governance, governance_signed);
-    const std::string permissions = permissions_xml(spec, p, format_utc(not_before), format_utc(not_after));
-    write_file(fs::path(files.permissions).replace_extension(".xml"), permissions);
-    write_file(files.permissions, smime_sign(permissions, ca.get(), ca_key.get()));
+    issue(spec, dir, p, ca.get(), ca_key.get(), governance_signed, not_before, not_after);
+    result.participants.push_back(p);
+  }
+  return result;
+}
+
+SecurityInitResult security_renew(const SwarmSpec& spec, const fs::path& dir, const std::vector<std::string>& only,
+                                  const SecurityInitOptions& o) {
+  const fs::path ca_cert_file = security_ca_certificate(dir), ca_key_file = security_ca_key(dir);
+  if (!fs::exists(ca_cert_file) || !fs::exists(ca_key_file)) {
+    throw std::runtime_error("security renew: no CA in " + (dir / "ca").string() + " (" + ca_cert_file.filename().string() +
+                             " and " + ca_key_file.filename().string() + "): run robosync security init first");
+  }
+  const fs::path governance_signed_file = dir / "governance.p7s";
+  std::ifstream g(governance_signed_file);
+  if (!g) throw std::runtime_error("security renew: cannot read " + governance_signed_file.string() + ": run robosync security init first");
+  std::stringstream governance_signed;
+  governance_signed << g.rdbuf();
+  const auto everyone = security_participants(spec);
+  for (const auto& p : only) {
+    if (std::find(everyone.begin(), everyone.end(), p) == everyone.end()) {
+      throw std::invalid_argument("security renew: no participant '" + p + "' in swarm '" + spec.name +
+                                  "' (its robots, coordinator, ros2)");
+    }
+  }
+  const auto [not_before, not_after] = validity(o, "security renew");
+  const X509Ptr ca = read_certificate(ca_cert_file);
+  const Key ca_key = read_key(ca_key_file);
+  SecurityInitResult result;
+  result.not_before = not_before;
+  result.not_after = not_after;
+  // The governance keeps its signature: renewing identities changes no rule of the swarm.
+  for (const auto& p : only.empty() ? everyone : only) {
+    issue(spec, dir, p, ca.get(), ca_key.get(), governance_signed.str(), not_before, not_after);
     result.participants.push_back(p);
   }
   return result;

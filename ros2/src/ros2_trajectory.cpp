@@ -20,6 +20,11 @@ std::string list(const std::vector<std::string>& names) {
 
 [[noreturn]] void refuse(const std::string& why) { throw std::invalid_argument(why); }
 
+/// The largest magnitude taken as a joint position, velocity or acceleration (rad, m, and per s,
+/// per s²). Larger finite values are no joint's; near DBL_MAX the interpolation through them
+/// overflows, and the swarm would be streamed an infinite q_d (found by fuzz_ros2_trajectory).
+constexpr double kMaxMagnitude = 1e6;
+
 /// `v` in the swarm's joint order (perm[i]: the swarm index of the message's joint i); empty stays empty.
 Vector reorder(const Vector& v, const std::vector<Eigen::Index>& perm, const std::string& field) {
   if (v.size() == 0) return v;
@@ -31,6 +36,9 @@ Vector reorder(const Vector& v, const std::vector<Eigen::Index>& perm, const std
   for (std::size_t i = 0; i < perm.size(); ++i) {
     const double x = v[static_cast<Eigen::Index>(i)];
     if (!std::isfinite(x)) refuse(field + "[" + std::to_string(i) + "] is not finite");
+    if (std::abs(x) > kMaxMagnitude) {
+      refuse(field + "[" + std::to_string(i) + "] = " + std::to_string(x) + " is beyond ±1e6 (no joint's value)");
+    }
     out[perm[i]] = x;
   }
   return out;

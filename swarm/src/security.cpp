@@ -62,6 +62,12 @@ transport::DdsSecurity security_files(const std::filesystem::path& dir, const st
   return s;
 }
 
+transport::DdsSecurity security_files(const SwarmSpec& spec, const std::string& participant) {
+  transport::DdsSecurity s = security_files(spec.dds.security_dir, participant);
+  s.must_stay_valid_s = spec.runtime.start_delay_s + spec.duration_s;
+  return s;
+}
+
 std::filesystem::path security_ca_certificate(const std::filesystem::path& dir) { return dir / "ca" / "ca.cert.pem"; }
 std::filesystem::path security_ca_key(const std::filesystem::path& dir) { return dir / "ca" / "ca.key.pem"; }
 

@@ -903,11 +903,13 @@ void read_runtime(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node n = root["runtime"];
   if (!n.IsDefined()) return;
   const std::string key = "runtime";
-  r.only_keys(n, key, {"ready_timeout", "start_delay", "status_period"});
+  r.only_keys(n, key, {"ready_timeout", "start_delay", "status_period", "restart", "max_restarts"});
   auto& rt = s.runtime;
   rt.ready_timeout_s = r.number_or(n, key, "ready_timeout", rt.ready_timeout_s, 0.0, 86400.0, true);
   rt.start_delay_s = r.number_or(n, key, "start_delay", rt.start_delay_s, 0.0, 3600.0);
   rt.status_period_s = r.number_or(n, key, "status_period", rt.status_period_s, 0.0, 60.0, true);
+  if (n["restart"].IsDefined()) rt.restart_on_failure = r.choice(n["restart"], key + ".restart", {"never", "on-failure"}) == "on-failure";
+  if (n["max_restarts"].IsDefined()) rt.max_restarts = static_cast<int>(r.integer(n["max_restarts"], key + ".max_restarts", 0, 1000));
 }
 
 transport::LinkImpairment read_link(const Reader& r, const YAML::Node& n, const std::string& key,

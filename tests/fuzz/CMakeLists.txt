@@ -34,8 +34,11 @@ foreach(m plants control transport agent swarm)
   list(TRANSFORM robosync_${m}_sources PREPEND ${ROOT}/${m}/ OUTPUT_VARIABLE sources)
   list(APPEND fuzz_sources ${sources})
 endforeach()
+# The parsers of the other targets' inputs: the coordinator's ROS 2 trajectory planner, and the
+# credentials `security init` makes (the security files target starts from a genuine set).
+list(APPEND fuzz_sources ${ROOT}/ros2/src/ros2_trajectory.cpp ${ROOT}/swarm/src/security.cpp ${ROOT}/deploy/src/security_init.cpp)
 add_library(robosync_fuzz_core STATIC ${fuzz_sources})
-foreach(m plants control transport agent swarm plot)
+foreach(m plants control transport agent swarm plot ros2 deploy)
   target_include_directories(robosync_fuzz_core PUBLIC ${ROOT}/${m}/include)
 endforeach()
 set(SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
@@ -43,7 +46,7 @@ target_compile_options(robosync_fuzz_core PUBLIC ${SANITIZE} -fsanitize=fuzzer-n
 target_link_options(robosync_fuzz_core PUBLIC ${SANITIZE})
 target_link_libraries(robosync_fuzz_core PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt OpenSSL::Crypto)
 
-foreach(target swarm_loader peer_samples)
+foreach(target swarm_loader peer_samples ros2_trajectory security_files)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE robosync_fuzz_core)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)

@@ -19,6 +19,7 @@
 #include <memory>
 #include <string>
 
+#include "fuzz_bytes.hpp"
 #include "robosync/agent/agent.hpp"
 #include "robosync/agent/sample_check.hpp"
 #include "robosync/control/pd_plus.hpp"
@@ -27,41 +28,6 @@
 #include "robosync/transport/sim_transport.hpp"
 
 namespace robosync::fuzz {
-
-[[noreturn]] inline void sample_property_broken(const char* what) {
-  std::fprintf(stderr, "fuzz property broken: %s\n", what);
-  std::abort();
-}
-
-/// Reads typed values off the fuzzer's bytes; zeros once they run out.
-class Bytes {
- public:
-  Bytes(const std::uint8_t* data, std::size_t size) : p_(data), end_(data + size) {}
-  [[nodiscard]] bool empty() const { return p_ >= end_; }
-  std::uint8_t u8() { return empty() ? 0 : *p_++; }
-  template <class T>
-  T raw() {
-    T v{};
-    std::uint8_t buf[sizeof(T)] = {};
-    for (auto& b : buf) b = u8();
-    std::memcpy(&v, buf, sizeof(T));
-    return v;
-  }
-  double value() {
-    static constexpr double kSpecial[] = {0.0, 0.1, -0.3, 1.0, std::numeric_limits<double>::quiet_NaN(),
-                                          std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-                                          1e300, -1e300, std::numeric_limits<double>::denorm_min(),
-                                          std::numeric_limits<double>::max(), 999.0, 1001.0};
-    const std::uint8_t k = u8();
-    if (k < sizeof(kSpecial) / sizeof(double)) return kSpecial[k];
-    if (k < 200) return (static_cast<double>(k) - 100.0) * 0.05;
-    return raw<double>();
-  }
-
- private:
-  const std::uint8_t* p_;
-  const std::uint8_t* end_;
-};
 
 inline void check_peer_samples(const std::uint8_t* data, std::size_t size) {
   using agent::Vector;

@@ -1,8 +1,10 @@
 // Hostile and broken input against real agent processes on Fast DDS: a peer sending every kind
-// of bad sample, a second writer claiming a running robot's id, a robot leaving its limits.
+// of bad sample, a second writer claiming a running robot's id, a robot leaving its limits, a
+// full disk, an agent aborted mid-run.
 // Every test uses its own DDS domain (180-189), is bounded in time and kills what it started.
 
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -268,6 +270,43 @@ TEST(Hardening, AFullDiskLosesLogRowsNotTheControlLoopAndTheSummarySaysSo) {
   }
   EXPECT_GT(lost, 0U) << "the disk never filled: make the tmpfs smaller";
   EXPECT_GT(s["compared_instants"].get<long>(), 100) << "the CSVs up to the full disk are readable";
+}
+
+TEST(Hardening, AnAgentAbortedMidRunIsRestartedAndRejoinsAsANewIncarnation) {
+  // A vendor abort (Fast DDS 2.9.1's PDP.cpp assertion, docs/dds-topic-layout.md) ends in
+  // SIGABRT: sent here by hand to arm2 mid-run, with `runtime: {restart: on-failure}`.
+  const auto out = fresh_dir("abort-restart");
+  auto file = swarm_file(out, "abort-restart", 184, 6.0);
+  std::string text = slurp(file);
+  text.replace(text.find("start_delay: 0.3}"), 17, "start_delay: 0.3, restart: on-failure}");
+  std::ofstream(file) << text;
+  const auto run = out / "run";
+  Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", run.string(), "--no-plots"}, out / "launch.log");
+  ASSERT_TRUE(launch.wait_for_output("starts in", 60)) << launch.output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto pid = run_command("pgrep -f -- '--robot arm2 --out " + run.string() + "$'");
+  ASSERT_EQ(pid.exit_code, 0) << pid.output;
+  const pid_t victim = std::stoi(pid.output);
+  ASSERT_EQ(::kill(victim, SIGABRT), 0);
+
+  ASSERT_EQ(launch.wait(90), 0) << "a restarted agent is not a failed run:\n" << launch.output();
+  EXPECT_NE(launch.output().find("arm2 (pid " + std::to_string(victim) + ") was killed by signal 6 (Aborted)"),
+            std::string::npos)
+      << launch.output();
+  EXPECT_NE(launch.output().find("restarting it (restart: on-failure, 1 of 3)"), std::string::npos) << launch.output();
+  const auto s = read_json(run / "summary.json");
+  const auto& arm2 = s["robots"]["arm2"];
+  ASSERT_EQ(arm2["restarts"].size(), 1U) << arm2.dump(2);
+  EXPECT_EQ(arm2["restarts"][0]["pid"].get<int>(), victim);
+  EXPECT_NE(arm2["restarts"][0]["cause"].get<std::string>().find("signal 6"), std::string::npos);
+  EXPECT_TRUE(arm2["completed"].get<bool>()) << arm2.dump(2);
+  EXPECT_TRUE(fs::exists(run / "arm2.1.log")) << "the dead incarnation's log is kept";
+  EXPECT_TRUE(fs::exists(run / "arm2.1.csv"));
+  EXPECT_NE(slurp(run / "arm2.log").find("joining run"), std::string::npos) << slurp(run / "arm2.log");
+  // Its peers saw it go and come back as a new process.
+  const auto arm1 = read_json(run / "arm1.json");
+  EXPECT_GE(arm1["peers_restarted"].get<int>(), 1) << arm1.dump(2);
+  EXPECT_TRUE(s["robots"]["arm1"]["restarts"].empty());
 }
 
 }  // namespace

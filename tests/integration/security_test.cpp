@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <functional>
+#include <thread>
 
 #include "process_util.hpp"
 #include "robosync/swarm/security.hpp"
@@ -42,7 +43,8 @@ struct Swarm {
           ROBOSYNC_AGENT_BIN, std::vector<std::string>{"--swarm", file.string(), "--robot", r, "--out", out.string()},
           out / (r + ".log")));
     }
-    coordinator = std::make_unique<Process>(ROBOSYNC_COORDINATOR_BIN, std::vector<std::string>{"--swarm", file.string()},
+    coordinator = std::make_unique<Process>(ROBOSYNC_COORDINATOR_BIN,
+                                            std::vector<std::string>{"--swarm", file.string(), "--out", out.string()},
                                             out / "coordinator.log");
   }
   void expect_clean_end() {
@@ -122,11 +124,28 @@ TEST(Security, ASecuredSwarmConvergesUnderLaunch) {
   }
 }
 
+/// Publishes statuses as `claimed` for ~1 s: a new incarnation, phase done, a huge sync error
+/// (the coordinator would report a restart, and the run as upset, had it taken one).
+void inject_statuses(transport::AgentEndpoint& intruder, const std::string& claimed) {
+  transport::AgentStatus s;
+  s.robot_id = claimed;
+  s.incarnation = 99;
+  s.phase = transport::AgentPhase::Done;
+  s.sync_error = 1e3;
+  for (int k = 1; k <= 100; ++k) {
+    s.time = swarm_time_ns();
+    s.steps = static_cast<std::uint64_t>(k);
+    intruder.publish_status(s);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+using Intruder = std::function<std::unique_ptr<transport::AgentEndpoint>(const fs::path& dir, const fs::path& file)>;
+
 /// Runs the secured swarm by hand on `domain` and lets `intruder_of` (made once the swarm is up)
-/// inject states as `claimed`; returns what the intruder heard.
-std::uint64_t run_with_intruder(const std::string& name, int domain, const std::function<std::unique_ptr<transport::AgentEndpoint>(
-                                                                          const fs::path& dir, const fs::path& file)>& intruder_of,
-                                const std::string& claimed, fs::path& out) {
+/// inject states as `claimed` (and statuses too with `statuses`); returns what the intruder heard.
+std::uint64_t run_with_intruder(const std::string& name, int domain, const Intruder& intruder_of, const std::string& claimed,
+                                fs::path& out, bool statuses = false) {
   out = fresh_dir(name);
   const auto file = secured_swarm(out, name, domain, 5.0);
   Swarm swarm(file, out);
@@ -136,7 +155,10 @@ std::uint64_t run_with_intruder(const std::string& name, int domain, const std::
   auto intruder = intruder_of(out, file);
   EXPECT_TRUE(swarm.coordinator->wait_for_output("starts in", 60)) << swarm.coordinator->output();
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  std::thread status_injector;
+  if (statuses) status_injector = std::thread([&] { inject_statuses(*intruder, claimed); });
   const std::uint64_t heard = inject(*intruder, claimed);
+  if (status_injector.joinable()) status_injector.join();
   swarm.expect_clean_end();
   return heard;
 }
@@ -170,6 +192,8 @@ TEST(Security, ARobotsGenuineCredentialsCannotSpeakForAnotherRobot) {
   // A second participant with arm1's own credentials (a compromised arm1) writes states naming
   // arm2 in arm1's partition, the only one its permissions let it write to: the readers there
   // know whose partition it is and drop them.
+  // Its statuses naming arm2, sent from arm1's partition, are dropped by the coordinator's
+  // reader there: else arm2 would seem restarted, done and out of sync.
   fs::path out;
   (void)run_with_intruder(
       "sec-spoof", 173,
@@ -177,10 +201,16 @@ TEST(Security, ARobotsGenuineCredentialsCannotSpeakForAnotherRobot) {
         return transport::make_fastdds_agent(like_the_swarm("sec-spoof", 173, swarm::security_files(dir / "creds", "arm1")),
                                              "arm1", {"arm2", "arm3"});
       },
-      "arm2", out);
+      "arm2", out, true);
   const auto arm3 = read_json(out / "arm3.json");
   EXPECT_GE(arm3["dropped"]["impersonating"].get<int>(), 10) << arm3.dump(2);
   expect_undisturbed(out, "impersonating");
+  const auto coordinator = read_json(out / "coordinator.json");
+  EXPECT_GE(coordinator["dropped"]["impersonating"].get<int>(), 10) << coordinator.dump(2);
+  const std::string log = slurp(out / "coordinator.log");
+  EXPECT_EQ(log.find("agent arm2 restarted"), std::string::npos) << log;
+  EXPECT_EQ(log.find("1.000e+03"), std::string::npos) << "a forged sync error reached the coordinator's view:\n" << log;
+  EXPECT_NE(log.find("named another robot than the one whose partition they came by"), std::string::npos) << log;
 }
 
 TEST(Security, AnAgentWhosePermissionsNameAnotherRobotCannotPublishAsIt) {
@@ -211,6 +241,34 @@ TEST(Security, AnExpiredCertificateIsRefusedWithAClearMessage) {
   EXPECT_EQ(launch.wait(30), 1) << launch.output();
   EXPECT_NE(launch.output().find("certificate has expired"), std::string::npos) << launch.output();
   EXPECT_FALSE(fs::exists(out / "run/arm1.log")) << "launch started agents with credentials it knew were bad";
+}
+
+TEST(Security, AnIdentityThatExpiresWithinTheRunIsRefusedUntilRenewed) {
+  // Identities valid for an hour, a two-hour run: refused at the start with the date, by the
+  // agent and by launch, until `security renew` gives them a longer life.
+  const auto out = fresh_dir("sec-renew");
+  const auto file = secured_swarm(out, "sec-renew", 178, 7200.0, " --valid-for 1h");
+  Process agent(ROBOSYNC_AGENT_BIN, {"--swarm", file.string(), "--robot", "arm1", "--out", out.string()}, out / "arm1.log");
+  EXPECT_EQ(agent.wait(30), 1) << agent.output();
+  EXPECT_NE(agent.output().find("creds/arm1/cert.pem: valid until "), std::string::npos) << agent.output();
+  EXPECT_NE(agent.output().find("UTC, before the end of the run, which needs it for 7200 s"), std::string::npos)
+      << agent.output();
+  Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", (out / "run").string(), "--no-plots"}, out / "launch.log");
+  EXPECT_EQ(launch.wait(30), 1) << launch.output();
+  EXPECT_NE(launch.output().find("before the end of the run"), std::string::npos) << launch.output();
+
+  const auto renew = run_command(std::string(ROBOSYNC_BIN) + " security renew " + file.string() + " --out " +
+                                 (out / "creds").string() + " --robot arm1 --valid-for 3d");
+  ASSERT_EQ(renew.exit_code, 0) << renew.output;
+  EXPECT_NE(renew.output.find("renewed 1 of 5 participants"), std::string::npos) << renew.output;
+  Process renewed(ROBOSYNC_AGENT_BIN, {"--swarm", file.string(), "--robot", "arm1", "--out", out.string()}, out / "arm1-renewed.log");
+  EXPECT_TRUE(renewed.wait_for_output("incarnation", 30)) << renewed.output();
+  renewed.kill(SIGKILL);
+  (void)renewed.wait(10);
+  // arm2 was not renewed: still refused.
+  Process arm2(ROBOSYNC_AGENT_BIN, {"--swarm", file.string(), "--robot", "arm2", "--out", out.string()}, out / "arm2.log");
+  EXPECT_EQ(arm2.wait(30), 1) << arm2.output();
+  EXPECT_NE(arm2.output().find("creds/arm2/cert.pem: valid until "), std::string::npos) << arm2.output();
 }
 
 TEST(Security, ACertificateFromAForeignCaIsRefusedWithAClearMessage) {

@@ -8,6 +8,10 @@
 #include <openssl/x509.h>
 #include <openssl/x509_vfy.h>
 
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <memory>
 #include <stdexcept>
@@ -116,7 +120,74 @@ std::string verify_signed(const std::string& what, const std::string& file, cons
   return std::string(data, static_cast<std::size_t>(len));
 }
 
+/// `t` (UTC) as seconds since the epoch.
+std::int64_t epoch_of(const ASN1_TIME* t) {
+  std::tm tm{};
+  if (ASN1_TIME_to_tm(t, &tm) != 1) return 0;
+  return static_cast<std::int64_t>(timegm(&tm));
+}
+
+/// Refuses `what` (`file`) when its validity ends at `until` (UTC seconds), before `s` must last.
+void check_lasts(const DdsSecurity& s, const std::string& what, const std::string& file, std::int64_t until) {
+  const std::int64_t now =
+      std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const auto needed = now + static_cast<std::int64_t>(std::ceil(s.must_stay_valid_s));
+  if (until >= needed) return;
+  char lasts[96];
+  std::snprintf(lasts, sizeof lasts, "%.0f s (start delay and duration", s.must_stay_valid_s);
+  fail(what, file,
+       "valid until " + format_utc(until) + " UTC, " +
+           (until <= now ? std::string("already past")
+                         : "before the end of the run, which needs it for " + std::string(lasts) + ", until " +
+                               format_utc(needed) + " UTC)") +
+           ": renew it (robosync security renew SWARM --out DIR, docs/security.md)");
+}
+
 }  // namespace
+
+std::optional<std::int64_t> parse_utc(std::string_view text) {
+  const std::string t(text);
+  int y = 0, mo = 0, d = 0, h = 0, mi = 0, sec = 0;
+  char tail = 0;
+  const int n = std::sscanf(t.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%c", &y, &mo, &d, &h, &mi, &sec, &tail);
+  if (!(n == 3 && t.size() == 10) && n != 6) return std::nullopt;
+  if (mo < 1 || mo > 12 || d < 1 || d > 31 || h > 23 || mi > 59 || sec > 60 || y < 1970 || h < 0 || mi < 0 || sec < 0) {
+    return std::nullopt;
+  }
+  std::tm tm{};
+  tm.tm_year = y - 1900;
+  tm.tm_mon = mo - 1;
+  tm.tm_mday = d;
+  tm.tm_hour = h;
+  tm.tm_min = mi;
+  tm.tm_sec = sec;
+  return static_cast<std::int64_t>(timegm(&tm));
+}
+
+std::string format_utc(std::int64_t t) {
+  const auto tt = static_cast<time_t>(t);
+  std::tm tm{};
+  gmtime_r(&tt, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  return buf;
+}
+
+std::optional<std::int64_t> permissions_not_after(std::string_view xml, std::string_view subject) {
+  // The documents robosync signs have one grant per participant; the grant that names `subject`
+  // is the one a vendor applies to this participant, so its validity is the one that counts.
+  const std::string name = "<subject_name>" + std::string(subject) + "</subject_name>";
+  const auto at = xml.find(name);
+  if (at == std::string_view::npos) return std::nullopt;
+  const auto grant_end = xml.find("</grant>", at);
+  const std::string_view grant = xml.substr(at, grant_end == std::string_view::npos ? std::string_view::npos : grant_end - at);
+  constexpr std::string_view open = "<not_after>", close = "</not_after>";
+  const auto from = grant.find(open);
+  if (from == std::string_view::npos) return std::nullopt;
+  const auto to = grant.find(close, from);
+  if (to == std::string_view::npos) return std::nullopt;
+  return parse_utc(grant.substr(from + open.size(), to - from - open.size()));
+}
 
 void check_security(const DdsSecurity& s) {
   const X509Ptr identity_ca = read_certificate("identity CA", s.identity_ca);
@@ -139,6 +210,10 @@ void check_security(const DdsSecurity& s) {
     fail("permissions", s.permissions, "grant nothing to this participant's certificate subject '" + subject + "' (" +
                                            s.certificate + ")");
   }
+  check_lasts(s, "identity certificate", s.certificate, epoch_of(X509_get0_notAfter(cert.get())));
+  const auto grant_ends = permissions_not_after(permissions, subject);
+  if (!grant_ends) fail("permissions", s.permissions, "the grant to '" + subject + "' has no readable <validity><not_after>");
+  check_lasts(s, "permissions", s.permissions, *grant_ends);
 }
 
 std::string robot_partition(std::string_view partition, std::string_view robot) {

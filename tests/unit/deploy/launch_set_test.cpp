@@ -1,7 +1,12 @@
 // Which processes a `robosync launch` starts here: all, those named by --robots, or, in a file
-// that places its processes on hosts, those placed on this machine's addresses.
+// that places its processes on hosts, those placed on this machine's addresses; what it reports of
+// a dead agent, and the runtime keys that say whether it starts one again.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 
@@ -49,6 +54,35 @@ TEST(LaunchSet, AFileThatPlacesNothingHereIsRefusedWithThisMachinesAddresses) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("places no process on this host"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("127.0.0.1"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DeathMessage, AVendorsAssertionIsTheCauseReportedNotTheLogsLastLine) {
+  // Fast DDS 2.9.1's abort as docs/dds-topic-layout.md recorded it, in glibc's assert format.
+  const auto log = std::filesystem::temp_directory_path() / ("robosync-death-" + std::to_string(::getpid()) + ".log");
+  std::ofstream(log) << "[info] agent arm2: pid 4242 on fastdds DDS domain 183\n"
+                        "robosync-agent: ./src/cpp/rtps/builtin/discovery/participant/PDP.cpp:1140: void "
+                        "eprosima::fastrtps::rtps::PDP::check_remote_participant_liveliness(ParticipantProxyData*): "
+                        "Assertion `GUID_t::unknown() != remote_participant->m_guid' failed.\n"
+                        "\n";
+  EXPECT_NE(death_message(log).find("PDP.cpp:1140"), std::string::npos) << death_message(log);
+  std::ofstream(log) << "[info] agent arm2: t = 1.00 s\n[info] agent arm2: t = 2.00 s\n";
+  EXPECT_EQ(death_message(log), "[info] agent arm2: t = 2.00 s") << "no cause: the last line";
+  std::filesystem::remove(log);
+  EXPECT_EQ(death_message(log), "") << "no log";
+}
+
+TEST(SwarmFileRuntime, RestartIsNeverOrOnFailure) {
+  auto text = test_support::small_swarm("restart", test_support::two_robots("", ""));
+  EXPECT_FALSE(swarm::load_swarm_text(text, "r.yaml").runtime.restart_on_failure);
+  const auto on = swarm::load_swarm_text(text + "runtime: {restart: on-failure, max_restarts: 5}\n", "r.yaml");
+  EXPECT_TRUE(on.runtime.restart_on_failure);
+  EXPECT_EQ(on.runtime.max_restarts, 5);
+  try {
+    (void)swarm::load_swarm_text(text + "runtime: {restart: always}\n", "r.yaml");
+    ADD_FAILURE() << "restart: always accepted";
+  } catch (const swarm::SwarmFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("runtime.restart"), std::string::npos) << e.what();
   }
 }
 

@@ -203,6 +203,76 @@ TEST_F(SecurityInit, AMissingFileIsNamed) {
       << refusal_of(files);
 }
 
+TEST_F(SecurityInit, AnIdentityThatExpiresWithinTheRunIsRefusedWithItsDate) {
+  SecurityInitOptions o;
+  o.valid_for_s = 3600;
+  const auto r = security_init(spec, dir / "creds", o);
+  auto files = security_files(dir / "creds", "arm1");
+  files.must_stay_valid_s = 600;  // a ten-minute run: fits in the hour
+  EXPECT_EQ(refusal_of(files), "");
+  files.must_stay_valid_s = 7200;  // a two-hour run does not
+  const std::string why = refusal_of(files);
+  EXPECT_NE(why.find("arm1/cert.pem: valid until " + format_utc(r.not_after) + " UTC, before the end of the run"),
+            std::string::npos)
+      << why;
+  EXPECT_NE(why.find("robosync security renew"), std::string::npos) << why;
+}
+
+TEST_F(SecurityInit, ASwarmsCredentialsMustLastItsStartDelayAndDuration) {
+  const auto files = security_files(spec, "arm2");
+  EXPECT_DOUBLE_EQ(files.must_stay_valid_s, spec.runtime.start_delay_s + spec.duration_s);
+  EXPECT_EQ(files.certificate, security_files(spec.dds.security_dir, "arm2").certificate);
+}
+
+TEST_F(SecurityInit, PermissionsThatEndBeforeTheCertificateAreRefusedToo) {
+  // A grant's end is the permissions document's, not the certificate's: checked on its own.
+  const std::string xml = permissions_xml(spec, "arm1", "2020-01-01T00:00:00", "2020-06-01T12:00:00");
+  EXPECT_EQ(transport::permissions_not_after(xml, security_subject(spec, "arm1")), *parse_utc("2020-06-01T12:00:00"));
+  EXPECT_FALSE(transport::permissions_not_after(xml, security_subject(spec, "arm2")).has_value()) << "no grant to arm2 here";
+  EXPECT_FALSE(transport::permissions_not_after("<subject_name>x</subject_name><not_after>soon</not_after>", "x").has_value());
+}
+
+TEST_F(SecurityInit, RenewReissuesTheNamedParticipantsWithTheSameCaAndLeavesTheOthers) {
+  SecurityInitOptions short_lived;
+  short_lived.valid_for_s = 600;
+  (void)security_init(spec, dir / "creds", short_lived);
+  const std::string arm2_cert = slurp(security_files(dir / "creds", "arm2").certificate);
+  const std::string arm1_key = slurp(security_files(dir / "creds", "arm1").private_key);
+  const std::string ca = slurp(security_ca_certificate(dir / "creds"));
+  SecurityInitOptions week;
+  week.valid_for_s = 7 * 86400;
+  const auto r = security_renew(spec, dir / "creds", {"arm1"}, week);
+  EXPECT_EQ(r.participants, std::vector<std::string>{"arm1"});
+  auto arm1 = security_files(dir / "creds", "arm1");
+  arm1.must_stay_valid_s = 3 * 86400;  // beyond the first ten minutes: the renewed validity counts
+  EXPECT_EQ(refusal_of(arm1), "");
+  EXPECT_NE(slurp(arm1.private_key), arm1_key) << "a renewal rotates the key";
+  EXPECT_EQ(slurp(security_files(dir / "creds", "arm2").certificate), arm2_cert) << "arm2 was not to be renewed";
+  EXPECT_EQ(slurp(security_ca_certificate(dir / "creds")), ca);
+  auto arm2 = security_files(dir / "creds", "arm2");
+  arm2.must_stay_valid_s = 3 * 86400;
+  EXPECT_NE(refusal_of(arm2).find("before the end of the run"), std::string::npos) << refusal_of(arm2);
+  // Renewed and not renewed identities are of one CA: they still authenticate each other.
+  EXPECT_EQ(slurp(arm1.identity_ca), slurp(arm2.identity_ca));
+}
+
+TEST_F(SecurityInit, RenewRefusesADirectoryWithoutACaAndAnUnknownParticipant) {
+  try {
+    (void)security_renew(spec, dir / "empty", {}, {});
+    ADD_FAILURE() << "renewed without a CA";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no CA in"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("security init first"), std::string::npos) << e.what();
+  }
+  (void)security_init(spec, dir / "creds", {});
+  try {
+    (void)security_renew(spec, dir / "creds", {"arm9"}, {});
+    ADD_FAILURE() << "renewed a participant the swarm does not have";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no participant 'arm9' in swarm 'sec-swarm'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SecurityTime, ParsesDatesAndDateTimesInUtcAndRefusesTheRest) {
   EXPECT_EQ(parse_utc("1970-01-02"), 86400);
   EXPECT_EQ(parse_utc("2020-01-01T00:00:10"), 1577836810);

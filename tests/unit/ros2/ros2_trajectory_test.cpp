@@ -80,6 +80,10 @@ TEST(Ros2Trajectory, WhatCannotBeFollowedIsRefusedWithTheReason) {
             std::string::npos);
   EXPECT_NE(refusal(message({"shoulder", "elbow"}, {{v2(0, NAN), {}, {}, {}, 1}})).find("points[0].positions[1] is not finite"),
             std::string::npos);
+  // Finite but no joint's: near DBL_MAX the interpolation overflowed to an infinite q_d.
+  EXPECT_NE(refusal(message({"shoulder", "elbow"}, {{v2(0, 1.7e308), {}, {}, {}, 1}})).find("points[0].positions[1] = "),
+            std::string::npos);
+  EXPECT_NE(refusal(message({"shoulder", "elbow"}, {{v2(0, 0), v2(-2e6, 0), {}, {}, 1}})).find("beyond ±1e6"), std::string::npos);
   EXPECT_NE(refusal(message({"shoulder", "elbow"}, {ok, ok})).find("points[1].time_from_start is not after"), std::string::npos);
   EXPECT_NE(refusal(message({"shoulder", "elbow"}, {{v2(0, 0), {}, {}, {}, -1}})).find("negative"), std::string::npos);
   auto old = message({"shoulder", "elbow"}, {ok});

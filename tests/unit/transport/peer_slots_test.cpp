@@ -90,5 +90,20 @@ TEST_F(PeerSlotsTest, ANewIncarnationOfTheSameWriterStartsItsCountOver) {
   EXPECT_EQ(sut_.stats(0).backwards, 0U);
 }
 
+TEST(CoordinatorInbox, AReaderBoundToARobotsPartitionTakesOnlyThatRobotsSamplesAndCountsTheRest) {
+  CoordinatorInbox inbox;
+  EXPECT_TRUE(inbox.admits("arm1", "arm1"));
+  EXPECT_FALSE(inbox.admits("arm1", "arm2"));  // arm1 speaking for arm2
+  EXPECT_FALSE(inbox.admits("arm1", ""));
+  EXPECT_EQ(inbox.impersonating.load(), 2U);
+}
+
+TEST(CoordinatorInbox, AReaderOfEveryPartitionChecksNoBinding) {
+  CoordinatorInbox inbox;  // no per-robot partitions: no partition says who sent a sample
+  EXPECT_TRUE(inbox.admits("", "arm1"));
+  EXPECT_TRUE(inbox.admits("", "arm2"));
+  EXPECT_EQ(inbox.impersonating.load(), 0U);
+}
+
 }  // namespace
 }  // namespace robosync::transport

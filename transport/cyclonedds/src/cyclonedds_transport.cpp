@@ -356,12 +356,36 @@ class CycloneAgent final : public AgentEndpoint {
   dds_entity_t status_writer_ = 0;
 };
 
-/// The clock answers' reader: each filed, stamped t4, on the thread that received it.
-dds_listener_t* clock_answer_listener(ClockExchangeInbox& inbox) {
-  dds_listener_t* l = dds_create_listener(&inbox);
+/// The coordinator's readers of statuses and clock answers in robot `robot`'s partition (empty:
+/// every partition), filing into one inbox.
+struct CoordinatorReader {
+  CoordinatorInbox* inbox;
+  std::string robot;
+};
+
+dds_listener_t* status_listener(CoordinatorReader* r) {
+  dds_listener_t* l = dds_create_listener(r);
   dds_lset_data_available(l, [](dds_entity_t rd, void* arg) {
+    auto* self = static_cast<CoordinatorReader*>(arg);
+    take_all<robosync_wire_AgentStatus>(rd, [&](const robosync_wire_AgentStatus& w, const dds_sample_info_t& info) {
+      if (!info.valid_data || !self->inbox->admits(self->robot, w.robot_id)) return;
+      AgentStatus s;
+      from_wire(w, s);
+      self->inbox->statuses.set(s);
+    });
+  });
+  return l;
+}
+
+/// Each answer filed, stamped t4, on the thread that received it.
+dds_listener_t* clock_answer_listener(CoordinatorReader* r) {
+  dds_listener_t* l = dds_create_listener(r);
+  dds_lset_data_available(l, [](dds_entity_t rd, void* arg) {
+    auto* self = static_cast<CoordinatorReader*>(arg);
     take_all<robosync_wire_ClockAnswer>(rd, [&](const robosync_wire_ClockAnswer& w, const dds_sample_info_t& info) {
-      if (info.valid_data) static_cast<ClockExchangeInbox*>(arg)->file(w.robot_id, w.incarnation, w.seq, w.t1_ns, w.t2_ns, w.t3_ns);
+      if (info.valid_data && self->inbox->admits(self->robot, w.robot_id)) {
+        self->inbox->answers.file(w.robot_id, w.incarnation, w.seq, w.t1_ns, w.t2_ns, w.t3_ns);
+      }
     });
   });
   return l;
@@ -381,22 +405,19 @@ class CycloneCoordinator final : public CoordinatorChannel {
     desired_writer_ = dds_.writer(desired, pq.q, kDesired);
     command_writer_ = dds_.writer(command, cq.q, kCommand);
     probe_writer_ = dds_.writer(probe, pq.q, kClockProbe);
-    dds_listener_t* l = dds_create_listener(&table_);
-    dds_lset_data_available(l, [](dds_entity_t rd, void* arg) {
-      take_all<robosync_wire_AgentStatus>(rd, [&](const robosync_wire_AgentStatus& w, const dds_sample_info_t& info) {
-        if (!info.valid_data) return;
-        AgentStatus s;
-        from_wire(w, s);
-        static_cast<StatusTable*>(arg)->set(s);
-      });
-    });
-    // Per-robot partitions: the statuses come from every robot's own.
+    // Per-robot partitions: a status and a clock-answer reader in each robot's own, so a sample
+    // is known to come from the robot it names.
     if (c.robot_partitions && c.robots.empty()) throw std::invalid_argument("per-robot partitions need the swarm's robot ids");
-    std::vector<std::string> from;
-    for (const auto& r : c.robots) from.push_back(robot_partition(c.partition, r));
-    const dds_entity_t robots = c.robot_partitions ? dds_.subscriber(from) : 0;
-    dds_.reader(status, pq.q, l, kStatus, robots);
-    dds_.reader(answer, pq.q, clock_answer_listener(answers_), kClockAnswer, robots);
+    auto read_from = [&](const std::string& robot, dds_entity_t sub) {
+      CoordinatorReader* r = readers_.emplace_back(std::make_unique<CoordinatorReader>(CoordinatorReader{&inbox_, robot})).get();
+      dds_.reader(status, pq.q, status_listener(r), kStatus, sub);
+      dds_.reader(answer, pq.q, clock_answer_listener(r), kClockAnswer, sub);
+    };
+    if (c.robot_partitions) {
+      for (const auto& r : c.robots) read_from(r, dds_.subscriber({robot_partition(c.partition, r)}));
+    } else {
+      read_from("", 0);
+    }
   }
 
   void publish_desired(const DesiredMessage& d) noexcept override {
@@ -418,11 +439,11 @@ class CycloneCoordinator final : public CoordinatorChannel {
     copy_string(command_out_.trajectory_yaml, c.trajectory_yaml);
     dds_write(command_writer_, &command_out_);
   }
-  std::vector<AgentStatus> statuses() override { return table_.all(); }
+  std::vector<AgentStatus> statuses() override { return inbox_.statuses.all(); }
 
-  void use_clock(const Clock& clock) override { answers_.use_clock(clock); }
+  void use_clock(const Clock& clock) override { inbox_.answers.use_clock(clock); }
   TimeNs send_clock_probe(std::uint64_t seq) override {
-    const Clock* clock = answers_.clock();
+    const Clock* clock = inbox_.answers.clock();
     if (clock == nullptr) throw std::logic_error("send_clock_probe before use_clock");
     robosync_wire_ClockProbe w{};
     w.seq = seq;
@@ -430,11 +451,15 @@ class CycloneCoordinator final : public CoordinatorChannel {
     dds_write(probe_writer_, &w);
     return w.t1_ns;
   }
-  void take_clock_exchanges(std::vector<ClockExchange>& out) override { answers_.take(out); }
+  void take_clock_exchanges(std::vector<ClockExchange>& out) override { inbox_.answers.take(out); }
+  [[nodiscard]] std::uint64_t dropped_impersonating() const noexcept override {
+    return inbox_.impersonating.load(std::memory_order_relaxed);
+  }
 
  private:
-  StatusTable table_;  // outlives the participant, see CycloneAgent
-  ClockExchangeInbox answers_;
+  // The listener targets outlive the participant, see CycloneAgent.
+  CoordinatorInbox inbox_;
+  std::vector<std::unique_ptr<CoordinatorReader>> readers_;
   Participant dds_;
   dds_entity_t desired_writer_ = 0;
   dds_entity_t command_writer_ = 0;

@@ -374,38 +374,43 @@ class FastDdsAgent final : public AgentEndpoint {
   wire::JointState out_;
 };
 
+/// A status reader's listener; `robot` names the partition it reads (empty: all of them).
 class StatusListener final : public dds::DataReaderListener {
  public:
+  StatusListener(CoordinatorInbox& inbox, std::string robot) : inbox_(inbox), robot_(std::move(robot)) {}
   void on_data_available(dds::DataReader* reader) override {
     dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == kOk) {
-      if (!info.valid_data) continue;
+      if (!info.valid_data || !inbox_.admits(robot_, sample_.robot_id().c_str())) continue;
       AgentStatus s;
       from_wire(sample_, s);
-      table.set(s);
+      inbox_.statuses.set(s);
     }
   }
-  StatusTable table;
 
  private:
-  wire::AgentStatus sample_;
+  CoordinatorInbox& inbox_;
+  std::string robot_;
+  wire::AgentStatus sample_;  // one per reader: readers' listeners run on several threads
 };
 
-/// The clock answers' reader: each filed, stamped t4, on the thread that received it.
+/// A clock-answer reader's listener: each answer filed, stamped t4, on the thread that received it.
 class ClockAnswerListener final : public dds::DataReaderListener {
  public:
+  ClockAnswerListener(CoordinatorInbox& inbox, std::string robot) : inbox_(inbox), robot_(std::move(robot)) {}
   void on_data_available(dds::DataReader* reader) override {
     dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == kOk) {
-      if (info.valid_data) {
-        inbox.file(sample_.robot_id().c_str(), sample_.incarnation(), sample_.seq(), sample_.t1_ns(), sample_.t2_ns(),
-                   sample_.t3_ns());
+      if (info.valid_data && inbox_.admits(robot_, sample_.robot_id().c_str())) {
+        inbox_.answers.file(sample_.robot_id().c_str(), sample_.incarnation(), sample_.seq(), sample_.t1_ns(),
+                            sample_.t2_ns(), sample_.t3_ns());
       }
     }
   }
-  ClockExchangeInbox inbox;
 
  private:
+  CoordinatorInbox& inbox_;
+  std::string robot_;
   wire::ClockAnswer sample_;
 };
 
@@ -420,14 +425,20 @@ class FastDdsCoordinator final : public CoordinatorChannel {
     desired_writer_ = dds_.writer(desired, stream_qos(dds_.default_writer_qos(), c, false));
     command_writer_ = dds_.writer(command, command_qos(dds_.default_writer_qos(), c));
     probe_writer_ = dds_.writer(probe, stream_qos(dds_.default_writer_qos(), c, false));
-    // Per-robot partitions: the statuses come from every robot's own.
+    // Per-robot partitions: a status and a clock-answer reader in each robot's own, so a sample
+    // is known to come from the robot it names.
     if (c.robot_partitions && c.robots.empty()) throw std::invalid_argument("per-robot partitions need the swarm's robot ids");
-    std::vector<std::string> from;
-    for (const auto& r : c.robots) from.push_back(robot_partition(c.partition, r));
-    dds::Subscriber* robots = c.robot_partitions ? dds_.subscriber(from) : nullptr;
-    status_reader_ = dds_.reader(status, stream_qos(dds_.default_reader_qos(), c, false), &status_listener_, robots);
-    dds_.reader(answer, stream_qos(dds_.default_reader_qos(), c, false), &answer_listener_, robots);
-    (void)status_reader_;
+    auto read_from = [&](const std::string& robot, dds::Subscriber* sub) {
+      dds_.reader(status, stream_qos(dds_.default_reader_qos(), c, false),
+                  status_listeners_.emplace_back(std::make_unique<StatusListener>(inbox_, robot)).get(), sub);
+      dds_.reader(answer, stream_qos(dds_.default_reader_qos(), c, false),
+                  answer_listeners_.emplace_back(std::make_unique<ClockAnswerListener>(inbox_, robot)).get(), sub);
+    };
+    if (c.robot_partitions) {
+      for (const auto& r : c.robots) read_from(r, dds_.subscriber({robot_partition(c.partition, r)}));
+    } else {
+      read_from("", nullptr);
+    }
   }
 
   void publish_desired(const DesiredMessage& d) noexcept override {
@@ -448,11 +459,11 @@ class FastDdsCoordinator final : public CoordinatorChannel {
     w.trajectory_yaml(c.trajectory_yaml.c_str());
     command_writer_->write(&w);
   }
-  std::vector<AgentStatus> statuses() override { return status_listener_.table.all(); }
+  std::vector<AgentStatus> statuses() override { return inbox_.statuses.all(); }
 
-  void use_clock(const Clock& clock) override { answer_listener_.inbox.use_clock(clock); }
+  void use_clock(const Clock& clock) override { inbox_.answers.use_clock(clock); }
   TimeNs send_clock_probe(std::uint64_t seq) override {
-    const Clock* clock = answer_listener_.inbox.clock();
+    const Clock* clock = inbox_.answers.clock();
     if (clock == nullptr) throw std::logic_error("send_clock_probe before use_clock");
     wire::ClockProbe w;
     w.seq(seq);
@@ -461,16 +472,20 @@ class FastDdsCoordinator final : public CoordinatorChannel {
     probe_writer_->write(&w);
     return t1;
   }
-  void take_clock_exchanges(std::vector<ClockExchange>& out) override { answer_listener_.inbox.take(out); }
+  void take_clock_exchanges(std::vector<ClockExchange>& out) override { inbox_.answers.take(out); }
+  [[nodiscard]] std::uint64_t dropped_impersonating() const noexcept override {
+    return inbox_.impersonating.load(std::memory_order_relaxed);
+  }
 
  private:
-  StatusListener status_listener_;  // outlives the participant, see FastDdsAgent
-  ClockAnswerListener answer_listener_;
+  // The listeners outlive the participant, see FastDdsAgent.
+  CoordinatorInbox inbox_;
+  std::vector<std::unique_ptr<StatusListener>> status_listeners_;
+  std::vector<std::unique_ptr<ClockAnswerListener>> answer_listeners_;
   Participant dds_;
   dds::DataWriter* desired_writer_ = nullptr;
   dds::DataWriter* command_writer_ = nullptr;
   dds::DataWriter* probe_writer_ = nullptr;
-  dds::DataReader* status_reader_ = nullptr;
   wire::DesiredSample desired_;
 };
 

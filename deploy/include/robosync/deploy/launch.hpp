@@ -3,6 +3,7 @@
 // `robosync launch`: a swarm's coordinator and agents as processes on this host, supervised
 // (docs/dds.md).
 
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -44,5 +45,10 @@ struct LaunchResult {
   bool summarized = false;  ///< DIR/summary.json written (the whole swarm ran here)
 };
 LaunchResult launch(const LaunchOptions& options);
+
+/// What a dead process's log says of its death: the last line that reads like a cause (an
+/// assertion, an uncaught exception, an abort, an error), else its last line; empty for an
+/// empty or missing log. A vendor's abort (Fast DDS 2.9.1's PDP.cpp assertion) is reported with it.
+[[nodiscard]] std::string death_message(const std::filesystem::path& log);
 
 }  // namespace robosync::deploy

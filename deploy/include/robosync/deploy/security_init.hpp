@@ -19,15 +19,19 @@ using swarm::SecurityProtection;
 /// What `robosync security init` is asked for.
 struct SecurityInitOptions {
   SecurityProtection protection = SecurityProtection::Data;
-  /// Validity of the identities and permissions (UTC seconds since the epoch); 0: now, and now + 365 days.
+  /// Validity of the identities and permissions (UTC seconds since the epoch); 0: a minute ago
+  /// (clock skew), and `valid_for_s` from now.
   std::int64_t not_before = 0;
   std::int64_t not_after = 0;
+  std::int64_t valid_for_s = 365LL * 86400;
 };
 
-/// What init did, for its report.
+/// What init or renew did, for its report.
 struct SecurityInitResult {
   bool new_ca = false;  ///< false: the CA already in `dir`/ca was reused
   std::vector<std::string> participants;
+  std::int64_t not_before = 0;  ///< the validity given to them (UTC seconds)
+  std::int64_t not_after = 0;
 };
 
 /// Writes the credentials of every participant of `spec` under `dir`: a CA (created once in
@@ -36,9 +40,16 @@ struct SecurityInitResult {
 /// of the CA certificate and of the signed governance. Throws std::runtime_error on failure.
 SecurityInitResult security_init(const swarm::SwarmSpec& spec, const std::filesystem::path& dir, const SecurityInitOptions& o);
 
-/// "YYYY-MM-DD" or "YYYY-MM-DDThh:mm:ss" (UTC) as seconds since the epoch; nullopt when malformed.
-[[nodiscard]] std::optional<std::int64_t> parse_utc(const std::string& text);
-/// Seconds since the epoch as "YYYY-MM-DDThh:mm:ss" (UTC), the permissions' format.
-[[nodiscard]] std::string format_utc(std::int64_t t);
+/// `robosync security renew`: a new key, certificate and signed permissions, with the validity of
+/// `o`, for each participant in `only` (every participant when empty), signed by the CA already
+/// in `dir`/ca; the others' files are left as they are, so a robot that is not renewed is cut off
+/// when its identity expires (docs/security.md, "Revocation"). `o.protection` is unused: the
+/// governance keeps its rules and signature. Throws std::runtime_error without a CA or
+/// governance in `dir`, std::invalid_argument for an id that is no participant of `spec`.
+SecurityInitResult security_renew(const swarm::SwarmSpec& spec, const std::filesystem::path& dir,
+                                  const std::vector<std::string>& only, const SecurityInitOptions& o);
+
+using transport::format_utc;
+using transport::parse_utc;
 
 }  // namespace robosync::deploy

@@ -28,7 +28,7 @@ inline transport::DdsConfig dds_config(const SwarmSpec& s, const std::string& pa
   c.loopback_only = s.dds.loopback_only;
   c.discovery = s.dds.discovery;
   if (s.dds.secured()) {
-    c.security = security_files(s.dds.security_dir, participant);
+    c.security = security_files(s, participant);
     c.robot_partitions = true;  // per-robot publish rights need per-robot partitions
     for (const auto& r : s.robots) c.robots.push_back(r.id);
   }

@@ -40,6 +40,9 @@ enum class SecurityProtection {
 
 /// The credentials of `participant` under `dir` (absolute paths).
 [[nodiscard]] transport::DdsSecurity security_files(const std::filesystem::path& dir, const std::string& participant);
+/// The credentials of `participant` of secured swarm `spec`, which must stay valid for a run of
+/// it (start delay and duration).
+[[nodiscard]] transport::DdsSecurity security_files(const SwarmSpec& spec, const std::string& participant);
 /// The CA's certificate and key under `dir`.
 [[nodiscard]] std::filesystem::path security_ca_certificate(const std::filesystem::path& dir);
 [[nodiscard]] std::filesystem::path security_ca_key(const std::filesystem::path& dir);

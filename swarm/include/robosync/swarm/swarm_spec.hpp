@@ -193,6 +193,11 @@ struct RuntimeSpec {
   double ready_timeout_s = 30.0;  ///< the coordinator waits this long for every agent to be ready
   double start_delay_s = 0.5;     ///< the common start is this far after the start command
   double status_period_s = 0.1;   ///< agents report their status this often
+  /// `restart: on-failure`: `robosync launch` starts an agent that died (a signal, a non-zero
+  /// exit) again, as a new incarnation that joins the run under way, at most `max_restarts`
+  /// times per robot; `never` (the default): such a death fails the run.
+  bool restart_on_failure = false;
+  int max_restarts = 3;
 };
 
 /// Everything a swarm file says, validated: every robot's plant and controller could be built,

@@ -54,15 +54,29 @@ struct DdsSecurity {
   std::string permissions_ca;  ///< CA certificate that signs governance and permissions
   std::string governance;      ///< signed governance document (.p7s)
   std::string permissions;     ///< signed permissions document of this participant (.p7s)
+  /// How long from the check on the identity and the permissions must stay valid (a run's start
+  /// delay and duration): the builtin plugins read no CRLs, so identities are short-lived and
+  /// renewed (docs/security.md), and one that would expire mid-run is refused at the start.
+  double must_stay_valid_s = 0.0;
   [[nodiscard]] bool enabled() const noexcept { return !certificate.empty(); }
 };
 
 /// Checks `s` before a vendor sees it (the vendors only log "initialization error"): every file
 /// readable, the key matches the certificate, the certificate chains to the identity CA and is
 /// within its validity, governance and permissions carry a valid signature of the permissions CA,
-/// and the permissions name the certificate's subject. Throws std::runtime_error naming the file
-/// and the reason.
+/// the permissions name the certificate's subject, and neither expires within
+/// `s.must_stay_valid_s`. Throws std::runtime_error naming the file and the reason.
 void check_security(const DdsSecurity& s);
+
+/// The end of the validity of a permissions document's grant to `subject` (its
+/// <validity><not_after>, UTC seconds since the epoch); nullopt when the document has no such
+/// grant or the date is malformed.
+[[nodiscard]] std::optional<std::int64_t> permissions_not_after(std::string_view permissions_xml, std::string_view subject);
+
+/// "YYYY-MM-DD" or "YYYY-MM-DDThh:mm:ss" (UTC) as seconds since the epoch; nullopt when malformed.
+[[nodiscard]] std::optional<std::int64_t> parse_utc(std::string_view text);
+/// Seconds since the epoch as "YYYY-MM-DDThh:mm:ss" (UTC), the permissions' format.
+[[nodiscard]] std::string format_utc(std::int64_t t);
 
 /// The partition of robot `robot`'s state and status writers when DdsConfig::robot_partitions is
 /// on: "<partition>.<robot>".

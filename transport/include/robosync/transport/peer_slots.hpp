@@ -262,4 +262,22 @@ class StatusTable {
   std::map<std::string, AgentStatus> latest_;
 };
 
+/// What the coordinator's status and clock-answer readers file into. Under security there is one
+/// reader of each per robot, in that robot's partition, the only one its permissions let it write
+/// to: a sample there naming another robot is a robot speaking for another (its genuine key, a
+/// forged id) and is dropped and counted, as the agents' state readers do (docs/security.md).
+struct CoordinatorInbox {
+  StatusTable statuses;
+  ClockExchangeInbox answers;
+  std::atomic<std::uint64_t> impersonating{0};
+
+  /// Whether a sample naming `id` that came by the reader of robot `partition_robot`'s partition
+  /// (empty: a reader of every partition, no binding to check) is taken.
+  bool admits(const std::string& partition_robot, std::string_view id) noexcept {
+    if (partition_robot.empty() || partition_robot == id) return true;
+    impersonating.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+};
+
 }  // namespace robosync::transport

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
@@ -108,6 +109,10 @@ class CoordinatorChannel : public DesiredPublisher {
   virtual TimeNs send_clock_probe(std::uint64_t seq) = 0;
   /// Moves the exchanges completed since the last call into `out` (appended), oldest first.
   virtual void take_clock_exchanges(std::vector<ClockExchange>& out) = 0;
+
+  /// Statuses and clock answers dropped because they named another robot than the one whose
+  /// partition (and permissions) they came by; always 0 without per-robot partitions.
+  [[nodiscard]] virtual std::uint64_t dropped_impersonating() const noexcept = 0;
 };
 
 }  // namespace robosync::transport
