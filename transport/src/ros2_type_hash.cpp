@@ -73,14 +73,16 @@ void referenced(const std::string& name, std::map<std::string, const Type*>& out
   }
 }
 
-/// Python's json.dumps(..., separators=(',', ': ')) of one type description, as rosidl hashes it
-/// (',' between items, ': ' after keys); the names are plain ASCII, nothing to escape.
+/// Python's json.dumps(..., separators=(', ', ': ')) of one type description, as rosidl hashes it
+/// (rosidl_generator_type_description: ', ' between items, ': ' after keys; the names are plain
+/// ASCII, nothing to escape). An earlier version wrote ',' between items: every hash differed
+/// from ROS 2's (Ros2TypeHash.* now checks against the hashes rosidl generated).
 std::string json(const Type& t) {
-  std::string s = "{\"type_name\": \"" + std::string(t.name) + "\",\"fields\": [";
+  std::string s = "{\"type_name\": \"" + std::string(t.name) + "\", \"fields\": [";
   for (std::size_t i = 0; i < t.fields.size(); ++i) {
     const auto& f = t.fields[i];
-    s += (i > 0 ? "," : "") + std::string("{\"name\": \"") + f.name + "\",\"type\": {\"type_id\": " +
-         std::to_string(f.type_id) + ",\"capacity\": 0,\"string_capacity\": 0,\"nested_type_name\": \"" + f.nested +
+    s += (i > 0 ? ", " : "") + std::string("{\"name\": \"") + f.name + "\", \"type\": {\"type_id\": " +
+         std::to_string(f.type_id) + ", \"capacity\": 0, \"string_capacity\": 0, \"nested_type_name\": \"" + f.nested +
          "\"}}";
   }
   return s + "]}";
@@ -92,10 +94,10 @@ std::string type_hash(const std::string& type_name) {
   if (types().count(type_name) == 0) throw std::invalid_argument("no description of ROS 2 type '" + type_name + "'");
   std::map<std::string, const Type*> refs;  // sorted by name, as rosidl sorts them
   referenced(type_name, refs);
-  std::string repr = "{\"type_description\": " + json(types().at(type_name)) + ",\"referenced_type_descriptions\": [";
+  std::string repr = "{\"type_description\": " + json(types().at(type_name)) + ", \"referenced_type_descriptions\": [";
   bool first = true;
   for (const auto& [name, t] : refs) {
-    repr += (first ? "" : ",") + json(*t);
+    repr += (first ? "" : ", ") + json(*t);
     first = false;
   }
   repr += "]}";

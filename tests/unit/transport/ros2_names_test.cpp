@@ -47,24 +47,31 @@ TEST(Ros2Stamps, TimesBeyondTheInt32SecondsSaturate) {
   EXPECT_EQ(to_stamp(std::numeric_limits<TimeNs>::min()).sec, std::numeric_limits<std::int32_t>::min());
 }
 
-// The hashes rosidl_generator_c writes into the generated headers of ROS 2 Jazzy (e.g.
-// builtin_interfaces/msg/detail/time__struct.h, TYPE_VERSION_HASH__INIT), as published in public
-// repositories that committed their build output: an independent check of the algorithm and of
-// the type descriptions mirrored from idl/ros2/.
+// Known answers from outside: the hashes rosidl_generator_c (ROS 2 Jazzy) wrote into generated
+// code that public repositories committed with their build output, the *_EXPECTED_HASH arrays
+// of *__description.c:
+// - zarev/helmholtz_os @ 405fd77e, install/moveit_task_constructor_msgs/include/
+//   moveit_task_constructor_msgs/moveit_task_constructor_msgs/msg/detail/sub_trajectory__description.c:
+//   sensor_msgs/msg/JointState, std_msgs/msg/Header, trajectory_msgs/msg/JointTrajectory and
+//   JointTrajectoryPoint;
+// - orka375/moveit2, install/moveit_msgs/include/moveit_msgs/moveit_msgs/msg/detail/
+//   robot_trajectory__description.c: builtin_interfaces/msg/Time and Duration (the same values
+//   recur in every generated file that references them).
+// An earlier version of this test held values computed by robosync's own code with the wrong
+// JSON separators (',' instead of ', '): it checked the code against itself, and the JointState
+// hash robosync announced was not ROS 2's.
 TEST(Ros2TypeHash, TheHashesAreThoseRosidlGenerates) {
-  EXPECT_EQ(type_hash("builtin_interfaces/msg/Time"), "RIHS01_4c96d2ebfcea42c6d7af451d2259fb4baacc70dd7961707ff8cc63f1c80195bc");
+  EXPECT_EQ(type_hash("builtin_interfaces/msg/Time"), "RIHS01_b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197");
   EXPECT_EQ(type_hash("builtin_interfaces/msg/Duration"),
-            "RIHS01_3bf182f9a4e9d893fd68ebf25aa71cc5ddd9a7bbbe5c839da10a2d10ab9d749e");
-  EXPECT_EQ(type_hash("std_msgs/msg/Header"), "RIHS01_eccaecc65bbb0752470fcd4f5a182e3f9a687ddbb125d9a9f06997477746cc89");
+            "RIHS01_e8d009f659816f758b75334ee1a9ca5b5c0b859843261f14c7f937349599d93b");
+  EXPECT_EQ(type_hash("std_msgs/msg/Header"), "RIHS01_f49fb3ae2cf070f793645ff749683ac6b06203e41c891e17701b1cb597ce6a01");
+  EXPECT_EQ(type_hash("sensor_msgs/msg/JointState"),
+            "RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e");
   EXPECT_EQ(type_hash("trajectory_msgs/msg/JointTrajectoryPoint"),
-            "RIHS01_d0f0ed7d161f070451686962f95cb4b6d73d57988b6d99afa03ca622ebf00b89");
+            "RIHS01_de8907036d8bd45aac6f30cc9044a3d4a329c42cbf719aff7d95a584cfa532d7");
   EXPECT_EQ(type_hash("trajectory_msgs/msg/JointTrajectory"),
-            "RIHS01_024a6fe92aa675091b8708148b84cdb05ac4453405b5d0b9f82f138fb3280a1b");
-  // No generated header of it was found to compare with; same algorithm and descriptions.
-  const std::string js = type_hash("sensor_msgs/msg/JointState");
-  EXPECT_EQ(js.size(), 7U + 64U);
-  EXPECT_EQ(js.rfind("RIHS01_", 0), 0U);
-  EXPECT_EQ(type_hash_user_data("sensor_msgs/msg/JointState"), "typehash=" + js + ";");
+            "RIHS01_179b33eba59d676f6d967ac71fe35e7ca2f64b2f3928f4a018cec115e213796e");
+  EXPECT_EQ(type_hash_user_data("sensor_msgs/msg/JointState"), "typehash=" + type_hash("sensor_msgs/msg/JointState") + ";");
   EXPECT_THROW((void)type_hash("geometry_msgs/msg/Pose"), std::invalid_argument);
 }
 
