@@ -336,15 +336,16 @@ std::string death_message(const fs::path& log) {
   for (std::string line; std::getline(in, line);) {
     if (!line.empty()) lines.push_back(line);
   }
-  // What glibc's assert, the C++ runtime and the vendors' loggers print before an abort.
-  static const char* const kCauses[] = {"Assertion", "terminate called", "what():", "Aborted", "abort", "Segmentation",
-                                        "[ERROR]", "error", "Error", "fatal", "FATAL"};
+  // What glibc's assert, the C++ runtime, robosync's logger (spdlog's levels) and Fast DDS's
+  // ("[RTPS_... Error]") print before a death; a bare abort() prints nothing.
+  static const char* const kCauses[] = {"Assertion `", "Assertion '", "terminate called", "what():", "[error]",
+                                        "[critical]", " Error]", "Segmentation fault", "stack smashing"};
   for (auto it = lines.rbegin(); it != lines.rend(); ++it) {
     for (const char* cause : kCauses) {
       if (it->find(cause) != std::string::npos) return *it;
     }
   }
-  return lines.empty() ? std::string() : lines.back();
+  return {};
 }
 
 }  // namespace robosync::deploy

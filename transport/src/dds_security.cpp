@@ -111,7 +111,18 @@ std::string verify_signed(const std::string& what, const std::string& file, cons
   if (!p7) fail(what, file, "not an S/MIME signed document (" + openssl_error("unreadable") + ")");
   Store store = store_of(ca);
   Bio out(BIO_new(BIO_s_mem()));
-  if (PKCS7_verify(p7.get(), nullptr, store.get(), content, out.get(), PKCS7_TEXT) != 1) {
+  // The content is read through a buffering filter, not handed over as the memory BIO it is:
+  // given a memory BIO, OpenSSL 3.0's PKCS7_verify copies it into a BIO of its own that it leaks
+  // when the document's digest cannot be set up (found by fuzz_security_files, replayed from
+  // tests/fuzz/regressions/security_files/; the leak is in Debian's libssl3 3.0).
+  Bio buffered(content != nullptr ? BIO_new(BIO_f_buffer()) : nullptr);
+  if (content != nullptr && (!buffered || BIO_push(buffered.get(), content) == nullptr)) {
+    throw std::runtime_error("DDS Security: cannot set up a buffer to read " + file + " (" + openssl_error("out of memory") + ")");
+  }
+  const int verified = PKCS7_verify(p7.get(), nullptr, store.get(), content != nullptr ? buffered.get() : nullptr, out.get(),
+                                    PKCS7_TEXT);
+  if (buffered) BIO_pop(buffered.get());  // content stays content_owner's
+  if (verified != 1) {
     fail(what, file, "its signature does not verify against the permissions CA " + ca_file + " (" +
                          openssl_error("bad signature") + ")");
   }

@@ -66,8 +66,10 @@ TEST(DeathMessage, AVendorsAssertionIsTheCauseReportedNotTheLogsLastLine) {
                         "Assertion `GUID_t::unknown() != remote_participant->m_guid' failed.\n"
                         "\n";
   EXPECT_NE(death_message(log).find("PDP.cpp:1140"), std::string::npos) << death_message(log);
-  std::ofstream(log) << "[info] agent arm2: t = 1.00 s\n[info] agent arm2: t = 2.00 s\n";
-  EXPECT_EQ(death_message(log), "[info] agent arm2: t = 2.00 s") << "no cause: the last line";
+  std::ofstream(log) << "[robosync] [error] agent arm2: cannot create the DDS participant\n[info] agent arm2: abort-test swarm\n";
+  EXPECT_EQ(death_message(log), "[robosync] [error] agent arm2: cannot create the DDS participant");
+  std::ofstream(log) << "[info] agent arm2: swarm 'abort-restart', t = 1.00 s\n[info] agent arm2: t = 2.00 s\n";
+  EXPECT_EQ(death_message(log), "") << "no line reads like a cause (a word such as abort in a name is none)";
   std::filesystem::remove(log);
   EXPECT_EQ(death_message(log), "") << "no log";
 }

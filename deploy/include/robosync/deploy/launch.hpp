@@ -46,9 +46,10 @@ struct LaunchResult {
 };
 LaunchResult launch(const LaunchOptions& options);
 
-/// What a dead process's log says of its death: the last line that reads like a cause (an
-/// assertion, an uncaught exception, an abort, an error), else its last line; empty for an
-/// empty or missing log. A vendor's abort (Fast DDS 2.9.1's PDP.cpp assertion) is reported with it.
+/// What a dead process's log says of its death: the last line that reads like a cause (a failed
+/// assertion, an uncaught exception, an error logged by robosync or Fast DDS); empty when none
+/// does (a bare abort() or a signal from outside prints nothing). A vendor's abort (Fast DDS
+/// 2.9.1's PDP.cpp assertion) is reported with it.
 [[nodiscard]] std::string death_message(const std::filesystem::path& log);
 
 }  // namespace robosync::deploy
