@@ -109,7 +109,7 @@ void BM_Ros2MirrorPublish(benchmark::State& state) {
   const bool with_reader = state.range(0) != 0;
   const auto c = config();
   const std::string topic = rt::ros2::dds_topic(rt::ros2::joint_states_topic("bench_" + std::to_string(::getpid()), "a"));
-  auto writer = rt::ros2::make_joint_state_writer(rt::Middleware::FastDds, c, "bench", topic, {"joint1", "joint2"});
+  auto writer = rt::ros2::make_joint_state_writer(rt::Middleware::FastDds, c, "bench", {"/", "bench"}, topic, {"joint1", "joint2"});
   std::unique_ptr<CycloneJointStateReader> reader;
   if (with_reader) {
     reader = std::make_unique<CycloneJointStateReader>(topic);

@@ -8,4 +8,7 @@ set(ROBOSYNC_ROS2_IDL
   std_msgs/msg/Header
   sensor_msgs/msg/JointState
   trajectory_msgs/msg/JointTrajectoryPoint
-  trajectory_msgs/msg/JointTrajectory)
+  trajectory_msgs/msg/JointTrajectory
+  rmw_dds_common/msg/Gid
+  rmw_dds_common/msg/NodeEntitiesInfo
+  rmw_dds_common/msg/ParticipantEntitiesInfo)

@@ -114,6 +114,7 @@ std::string permissions_xml(const SwarmSpec& spec, const std::string& participan
     rules += criterion("publish", {kDesired, kCommand, kClockProbe}, {swarm});
     rules += criterion("subscribe", {kStatus, kClockAnswer}, all_robots);
     rules += criterion("subscribe", {ros2_dds_topic(transport::ros2::desired_trajectory_topic(swarm))}, {});
+    rules += criterion("publish", {transport::ros2::kDiscoveryInfoTopic}, {});  // its ROS 2 node in the graph
   } else if (participant == kRos2Participant) {
     std::vector<std::string> mirrors;
     for (const auto& r : spec.robots) mirrors.push_back(ros2_dds_topic(transport::ros2::joint_states_topic(swarm, r.id)));
@@ -134,6 +135,7 @@ std::string permissions_xml(const SwarmSpec& spec, const std::string& participan
     if (!others.empty()) rules += criterion("subscribe", {kState}, others);
     rules += criterion("subscribe", {kDesired, kCommand, kClockProbe}, {swarm});
     rules += criterion("publish", {ros2_dds_topic(transport::ros2::joint_states_topic(swarm, participant))}, {});
+    rules += criterion("publish", {transport::ros2::kDiscoveryInfoTopic}, {});  // its mirror's node in the graph
   }
   std::string x =
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"

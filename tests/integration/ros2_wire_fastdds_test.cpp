@@ -196,7 +196,7 @@ TEST(Ros2TrajectoryOnCyclone, TheCycloneReaderDecodesAPlainFastDdsJointTrajector
   c.domain_id = domain;
   c.partition = "ignored-" + std::to_string(::getpid());  // ROS 2 endpoints use no partition
   const std::string name = "rt/ros2_cyclone_reader_" + std::to_string(::getpid()) + "/desired_trajectory";
-  auto sut = transport::ros2::make_joint_trajectory_reader(transport::Middleware::CycloneDds, c, "test", name);
+  auto sut = transport::ros2::make_joint_trajectory_reader(transport::Middleware::CycloneDds, c, "test", {"/", "test"}, name);
   FastDdsParticipant dp(domain);
   ASSERT_TRUE(dp.ok());
   dds::Topic* topic = dp.topic<trajectory_msgs::msg::dds_::JointTrajectory_PubSubType>(

@@ -33,6 +33,10 @@ std::string desired_trajectory_topic(std::string_view swarm) { return "/" + ros_
 
 std::string dds_topic(std::string_view ros_topic) { return "rt" + std::string(ros_topic); }
 
+NodeName swarm_node(std::string_view swarm, std::string_view participant) {
+  return {"/" + ros_token(swarm), ros_token(participant)};
+}
+
 Stamp to_stamp(TimeNs t) noexcept {
   constexpr TimeNs kSecond = 1'000'000'000;
   TimeNs sec = t / kSecond;

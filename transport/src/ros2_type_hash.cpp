@@ -15,18 +15,24 @@
 namespace robosync::transport::ros2 {
 namespace {
 
-// type_description_interfaces/msg/FieldType: scalars, and + 144 for an unbounded sequence of them.
+// type_description_interfaces/msg/FieldType: scalars, + 48 for a fixed array of them, + 144 for
+// an unbounded sequence.
 constexpr int kNested = 1;
+constexpr int kUint8 = 3;
 constexpr int kInt32 = 6;
 constexpr int kUint32 = 7;
 constexpr int kFloat64 = 11;
 constexpr int kString = 17;
+constexpr int kBoundedString = 21;
+constexpr int kArray = 48;
 constexpr int kUnboundedSequence = 144;
 
 struct Field {
   const char* name;
   int type_id;
   const char* nested = "";
+  int capacity = 0;         // of an array
+  int string_capacity = 0;  // of a bounded string
 };
 struct Type {
   const char* name;
@@ -60,6 +66,18 @@ const std::map<std::string, Type>& types() {
         {{"header", kNested, "std_msgs/msg/Header"},
          {"joint_names", kString + kUnboundedSequence},
          {"points", kNested + kUnboundedSequence, "trajectory_msgs/msg/JointTrajectoryPoint"}}}},
+      // The ROS graph (ros_discovery_info); a .msg char is a uint8 to rosidl.
+      {"rmw_dds_common/msg/Gid", {"rmw_dds_common/msg/Gid", {{"data", kUint8 + kArray, "", 16}}}},
+      {"rmw_dds_common/msg/NodeEntitiesInfo",
+       {"rmw_dds_common/msg/NodeEntitiesInfo",
+        {{"node_namespace", kBoundedString, "", 0, 256},
+         {"node_name", kBoundedString, "", 0, 256},
+         {"reader_gid_seq", kNested + kUnboundedSequence, "rmw_dds_common/msg/Gid"},
+         {"writer_gid_seq", kNested + kUnboundedSequence, "rmw_dds_common/msg/Gid"}}}},
+      {"rmw_dds_common/msg/ParticipantEntitiesInfo",
+       {"rmw_dds_common/msg/ParticipantEntitiesInfo",
+        {{"gid", kNested, "rmw_dds_common/msg/Gid"},
+         {"node_entities_info_seq", kNested + kUnboundedSequence, "rmw_dds_common/msg/NodeEntitiesInfo"}}}},
   };
   return t;
 }
@@ -82,8 +100,8 @@ std::string json(const Type& t) {
   for (std::size_t i = 0; i < t.fields.size(); ++i) {
     const auto& f = t.fields[i];
     s += (i > 0 ? ", " : "") + std::string("{\"name\": \"") + f.name + "\", \"type\": {\"type_id\": " +
-         std::to_string(f.type_id) + ", \"capacity\": 0, \"string_capacity\": 0, \"nested_type_name\": \"" + f.nested +
-         "\"}}";
+         std::to_string(f.type_id) + ", \"capacity\": " + std::to_string(f.capacity) + ", \"string_capacity\": " +
+         std::to_string(f.string_capacity) + ", \"nested_type_name\": \"" + f.nested + "\"}}";
   }
   return s + "]}";
 }

@@ -71,6 +71,14 @@ TEST(Ros2TypeHash, TheHashesAreThoseRosidlGenerates) {
             "RIHS01_de8907036d8bd45aac6f30cc9044a3d4a329c42cbf719aff7d95a584cfa532d7");
   EXPECT_EQ(type_hash("trajectory_msgs/msg/JointTrajectory"),
             "RIHS01_179b33eba59d676f6d967ac71fe35e7ca2f64b2f3928f4a018cec115e213796e");
+  // The ROS graph's types: rmw_dds_common's participant_entities_info__description.c, a Windows
+  // build of Jazzy's rosidl_generator_c output found in a public repository ("with input from
+  // rmw_dds_common:msg\ParticipantEntitiesInfo.idl"), its own hash and its two EXPECTED_HASHes.
+  EXPECT_EQ(type_hash("rmw_dds_common/msg/Gid"), "RIHS01_ab6f21cfbb0a6dbb837161e1110c2051a2850ed9f9c53944d7115d9bcebedf71");
+  EXPECT_EQ(type_hash("rmw_dds_common/msg/NodeEntitiesInfo"),
+            "RIHS01_8ffef65ee2d088c63b1e8fcd31e800ba9fc8dbe0ee15ca60d1676de5218087a7");
+  EXPECT_EQ(type_hash("rmw_dds_common/msg/ParticipantEntitiesInfo"),
+            "RIHS01_91a0593bacdcc50ea9bdcf849a938b128412cc1ea821245c663bcd26f83c295e");
   EXPECT_EQ(type_hash_user_data("sensor_msgs/msg/JointState"), "typehash=" + type_hash("sensor_msgs/msg/JointState") + ";");
   EXPECT_THROW((void)type_hash("geometry_msgs/msg/Pose"), std::invalid_argument);
 }

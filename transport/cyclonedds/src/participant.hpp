@@ -114,6 +114,7 @@ class Participant {
     Domains::acquire(c);
     Qos pq;
     if (secured_) security_qos(pq.q, c.security);
+    if (!c.participant_user_data.empty()) dds_qset_userdata(pq.q, c.participant_user_data.data(), c.participant_user_data.size());
     participant_ = dds_create_participant(static_cast<dds_domainid_t>(c.domain_id), pq.q, nullptr);
     if (participant_ < 0) {
       Domains::release(domain_id_);
@@ -137,6 +138,8 @@ class Participant {
   }
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
+
+  [[nodiscard]] dds_entity_t entity() const { return participant_; }
 
   dds_entity_t topic(const dds_topic_descriptor_t& desc, const char* name) {
     const dds_entity_t t = dds_create_topic(participant_, &desc, name, nullptr, nullptr);

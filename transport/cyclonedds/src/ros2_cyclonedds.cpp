@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "participant.hpp"
+#include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "robosync/transport/ros2.hpp"
 #include "robosync/transport/ros2_cyclonedds.hpp"
 #include "sensor_msgs/msg/JointState.h"
@@ -18,11 +19,6 @@ using cyclonedds_detail::check;
 using cyclonedds_detail::Participant;
 using cyclonedds_detail::Qos;
 
-DdsConfig without_partition(DdsConfig c) {
-  c.partition.clear();
-  return c;
-}
-
 /// rmw_qos_profile_default: reliable (ROS 2's max blocking time 100 ms), volatile, keep last N;
 /// USER_DATA the type hash of ROS 2 type `type`, as Iron and later announce it.
 void ros2_default_qos(dds_qos_t* q, int depth, const char* type) {
@@ -31,6 +27,36 @@ void ros2_default_qos(dds_qos_t* q, int depth, const char* type) {
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
+}
+
+Gid gid_of(dds_entity_t e) {
+  dds_guid_t g{};
+  check(dds_get_guid(e, &g), "the GUID of an entity");
+  Gid out{};
+  std::memcpy(out.data(), g.v, 16);
+  return out;
+}
+
+/// Announces `e` on ros_discovery_info as rmw_cyclonedds does: reliable, transient local (a ROS 2
+/// tool started later reads it too), keep last 1. Once: robosync's nodes never change.
+void announce(Participant& dds, const ParticipantEntities& e) {
+  const dds_entity_t t = dds.topic(rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc, kDiscoveryInfoTopic);
+  Qos q;
+  ros2_default_qos(q.q, 1, "rmw_dds_common/msg/ParticipantEntitiesInfo");
+  dds_qset_durability(q.q, DDS_DURABILITY_TRANSIENT_LOCAL);
+  const dds_entity_t w = dds.writer(t, q.q, kDiscoveryInfoTopic);
+  std::vector<rmw_dds_common_msg_dds__Gid_> readers(e.readers.size()), writers(e.writers.size());
+  for (std::size_t i = 0; i < e.readers.size(); ++i) std::memcpy(readers[i].data, e.readers[i].data(), 16);
+  for (std::size_t i = 0; i < e.writers.size(); ++i) std::memcpy(writers[i].data, e.writers[i].data(), 16);
+  rmw_dds_common_msg_dds__NodeEntitiesInfo_ node{};  // bounded strings: char[257], zero-filled
+  std::strncpy(node.node_namespace, e.node.ns.c_str(), sizeof node.node_namespace - 1);
+  std::strncpy(node.node_name, e.node.name.c_str(), sizeof node.node_name - 1);
+  node.reader_gid_seq = {static_cast<std::uint32_t>(readers.size()), static_cast<std::uint32_t>(readers.size()), readers.data(), false};
+  node.writer_gid_seq = {static_cast<std::uint32_t>(writers.size()), static_cast<std::uint32_t>(writers.size()), writers.data(), false};
+  rmw_dds_common_msg_dds__ParticipantEntitiesInfo_ sample{};
+  std::memcpy(sample.gid.data, e.participant.data(), 16);
+  sample.node_entities_info_seq = {1, 1, &node, false};
+  check(dds_write(w, &sample), "the ROS graph sample on ros_discovery_info");
 }
 
 /// Points the wire sequence at the vector's storage: dds_write serializes from it, no copy.
@@ -45,14 +71,15 @@ void copy(const dds_sequence_double& in, Vector& out) {
 
 class CycloneJointStateWriter final : public JointStateWriter {
  public:
-  CycloneJointStateWriter(const DdsConfig& c, const std::string& participant_name, const std::string& topic,
+  CycloneJointStateWriter(const DdsConfig& c, const std::string& participant_name, const NodeName& node, const std::string& topic,
                           std::vector<std::string> names)
-      : names_(std::move(names)), dds_(without_partition(c), participant_name) {
+      : names_(std::move(names)), dds_(ros2_participant_config(c), participant_name) {
     for (auto& n : names_) name_ptrs_.push_back(n.data());
     const dds_entity_t t = dds_.topic(sensor_msgs_msg_dds__JointState__desc, topic.c_str());
     Qos q;
     ros2_default_qos(q.q, kHistoryDepth, "sensor_msgs/msg/JointState");
     writer_ = dds_.writer(t, q.q, topic.c_str());
+    announce(dds_, {gid_of(dds_.entity()), node, {}, {gid_of(writer_)}});
   }
 
   void publish(TimeNs stamp, const Vector& position, const Vector& velocity, const Vector& effort) noexcept override {
@@ -88,12 +115,13 @@ class CycloneJointStateWriter final : public JointStateWriter {
 
 class CycloneJointTrajectoryReader final : public JointTrajectoryReader {
  public:
-  CycloneJointTrajectoryReader(const DdsConfig& c, const std::string& participant_name, const std::string& topic)
-      : dds_(without_partition(c), participant_name) {
+  CycloneJointTrajectoryReader(const DdsConfig& c, const std::string& participant_name, const NodeName& node, const std::string& topic)
+      : dds_(ros2_participant_config(c), participant_name) {
     const dds_entity_t t = dds_.topic(trajectory_msgs_msg_dds__JointTrajectory__desc, topic.c_str());
     Qos q;
     ros2_default_qos(q.q, kHistoryDepth, "trajectory_msgs/msg/JointTrajectory");
     reader_ = dds_.reader(t, q.q, nullptr, topic.c_str());
+    announce(dds_, {gid_of(dds_.entity()), node, {gid_of(reader_)}, {}});
   }
 
   bool take(JointTrajectoryMessage& out) override {
@@ -137,14 +165,16 @@ class CycloneJointTrajectoryReader final : public JointTrajectoryReader {
 }  // namespace
 
 std::unique_ptr<JointStateWriter> make_cyclonedds_joint_state_writer(const DdsConfig& config, const std::string& participant_name,
+                                                                     const NodeName& node,
                                                                      const std::string& topic, std::vector<std::string> joint_names) {
-  return std::make_unique<CycloneJointStateWriter>(config, participant_name, topic, std::move(joint_names));
+  return std::make_unique<CycloneJointStateWriter>(config, participant_name, node, topic, std::move(joint_names));
 }
 
 std::unique_ptr<JointTrajectoryReader> make_cyclonedds_joint_trajectory_reader(const DdsConfig& config,
                                                                                const std::string& participant_name,
+                                                                               const NodeName& node,
                                                                                const std::string& topic) {
-  return std::make_unique<CycloneJointTrajectoryReader>(config, participant_name, topic);
+  return std::make_unique<CycloneJointTrajectoryReader>(config, participant_name, node, topic);
 }
 
 }  // namespace robosync::transport::ros2

@@ -18,30 +18,31 @@ namespace {
 }  // namespace
 
 std::unique_ptr<JointStateWriter> make_joint_state_writer(Middleware m, const DdsConfig& config,
-                                                          const std::string& participant_name, const std::string& topic,
+                                                          const std::string& participant_name, const NodeName& node, const std::string& topic,
                                                           std::vector<std::string> joint_names) {
 #ifdef ROBOSYNC_HAVE_FASTDDS
-  if (m == Middleware::FastDds) return make_fastdds_joint_state_writer(config, participant_name, topic, std::move(joint_names));
+  if (m == Middleware::FastDds) return make_fastdds_joint_state_writer(config, participant_name, node, topic, std::move(joint_names));
 #endif
 #ifdef ROBOSYNC_HAVE_CYCLONEDDS
   if (m == Middleware::CycloneDds) {
-    return make_cyclonedds_joint_state_writer(config, participant_name, topic, std::move(joint_names));
+    return make_cyclonedds_joint_state_writer(config, participant_name, node, topic, std::move(joint_names));
   }
 #endif
-  (void)config, (void)participant_name, (void)topic, (void)joint_names;
+  (void)config, (void)participant_name, (void)node, (void)topic, (void)joint_names;
   missing(m);
 }
 
 std::unique_ptr<JointTrajectoryReader> make_joint_trajectory_reader(Middleware m, const DdsConfig& config,
                                                                     const std::string& participant_name,
+                                                                    const NodeName& node,
                                                                     const std::string& topic) {
 #ifdef ROBOSYNC_HAVE_FASTDDS
-  if (m == Middleware::FastDds) return make_fastdds_joint_trajectory_reader(config, participant_name, topic);
+  if (m == Middleware::FastDds) return make_fastdds_joint_trajectory_reader(config, participant_name, node, topic);
 #endif
 #ifdef ROBOSYNC_HAVE_CYCLONEDDS
-  if (m == Middleware::CycloneDds) return make_cyclonedds_joint_trajectory_reader(config, participant_name, topic);
+  if (m == Middleware::CycloneDds) return make_cyclonedds_joint_trajectory_reader(config, participant_name, node, topic);
 #endif
-  (void)config, (void)participant_name, (void)topic;
+  (void)config, (void)participant_name, (void)node, (void)topic;
   missing(m);
 }
 

@@ -129,6 +129,9 @@ inline dds::DomainParticipantQos participant_qos(const DdsConfig& c, const std::
   dds::DomainParticipantQos pqos;
   factory->get_default_participant_qos(pqos);
   pqos.name(name);
+  if (!c.participant_user_data.empty()) {
+    pqos.user_data().setValue(std::vector<eprosima::fastrtps::rtps::octet>(c.participant_user_data.begin(), c.participant_user_data.end()));
+  }
   auto& builtin = pqos.wire_protocol().builtin;
   // A killed process is unmatched after a few leases, not after Fast DDS's default 20 s. Not
   // after one lease: Fast DDS 2.9.1 aborts (PDP.cpp check_remote_participant_liveliness) under

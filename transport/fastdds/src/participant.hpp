@@ -58,6 +58,8 @@ class Participant {
     return t;
   }
 
+  [[nodiscard]] eprosima::fastrtps::rtps::GUID_t guid() const { return participant_->guid(); }
+
   /// The publisher's and subscriber's defaults: the XML profile's when there is one.
   [[nodiscard]] dds::DataWriterQos default_writer_qos() const { return publisher_->get_default_datawriter_qos(); }
   [[nodiscard]] dds::DataReaderQos default_reader_qos() const { return subscriber_->get_default_datareader_qos(); }

@@ -9,9 +9,12 @@
 // carries the type hash as Iron and later do ("typehash=RIHS01_...;").
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include <cstring>
 #include <stdexcept>
 
 #include "participant.hpp"
+#include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
+#include "rmw_dds_common/msg/ParticipantEntitiesInfoPubSubTypes.h"
 #include "robosync/transport/ros2.hpp"
 #include "robosync/transport/ros2_fastdds.hpp"
 #include "sensor_msgs/msg/JointState.h"
@@ -31,12 +34,6 @@ using fastdds_detail::Participant;
 constexpr std::size_t kMaxSequence = 100;
 constexpr std::size_t kMaxString = 255;
 
-/// The participant's configuration without the swarm's partition: ROS 2 uses none.
-DdsConfig without_partition(DdsConfig c) {
-  c.partition.clear();
-  return c;
-}
-
 /// rmw_qos_profile_default, on a writer or a reader of ROS 2 type `type` (its type hash goes in
 /// USER_DATA, as Iron and later announce it).
 template <class Qos>
@@ -52,6 +49,37 @@ Qos ros2_default_qos(Qos q, const DdsConfig& c, int depth, const char* type) {
   return q;
 }
 
+Gid gid_of(const eprosima::fastrtps::rtps::GUID_t& g) {
+  Gid out{};
+  std::memcpy(out.data(), g.guidPrefix.value, 12);
+  std::memcpy(out.data() + 12, g.entityId.value, 4);
+  return out;
+}
+
+/// Announces `e` on ros_discovery_info as rmw_fastrtps does: reliable, transient local (a ROS 2
+/// tool started later reads it too), keep last 1. Once: robosync's nodes never change.
+void announce(Participant& dds, const DdsConfig& c, const ParticipantEntities& e) {
+  using namespace rmw_dds_common::msg::dds_;  // NOLINT: the generated types
+  dds::Topic* t = dds.topic<ParticipantEntitiesInfo_PubSubType>(kDiscoveryInfoTopic);
+  auto q = ros2_default_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c, 1, "rmw_dds_common/msg/ParticipantEntitiesInfo");
+  q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  dds::DataWriter* w = dds.writer(t, q);
+  auto gid = [](const Gid& g) {
+    Gid_ out;
+    std::copy(g.begin(), g.end(), out.data().begin());
+    return out;
+  };
+  ParticipantEntitiesInfo_ sample;
+  sample.gid(gid(e.participant));
+  NodeEntitiesInfo_ node;
+  node.node_namespace(e.node.ns);
+  node.node_name(e.node.name);
+  for (const auto& r : e.readers) node.reader_gid_seq().push_back(gid(r));
+  for (const auto& x : e.writers) node.writer_gid_seq().push_back(gid(x));
+  sample.node_entities_info_seq().push_back(node);
+  w->write(&sample);
+}
+
 void copy_vector(const Vector& in, std::vector<double>& out) {
   // Same size as last time (the joints do not change): no allocation.
   out.resize(static_cast<std::size_t>(in.size()));
@@ -65,9 +93,9 @@ void copy_vector(const std::vector<double>& in, Vector& out) {
 
 class FastDdsJointStateWriter final : public JointStateWriter {
  public:
-  FastDdsJointStateWriter(const DdsConfig& c, const std::string& participant_name, const std::string& topic,
+  FastDdsJointStateWriter(const DdsConfig& c, const std::string& participant_name, const NodeName& node, const std::string& topic,
                           std::vector<std::string> names)
-      : dds_(without_partition(c), participant_name) {
+      : dds_(ros2_participant_config(c), participant_name) {
     if (names.size() > kMaxSequence) throw std::invalid_argument("a JointState carries at most 100 joints here");
     for (const auto& n : names) {
       if (n.size() > kMaxString) throw std::invalid_argument("joint name '" + n + "' is over 255 characters");
@@ -76,6 +104,7 @@ class FastDdsJointStateWriter final : public JointStateWriter {
     dds::Topic* t = dds_.topic<sensor_msgs::msg::dds_::JointState_PubSubType>(topic.c_str());
     writer_ = dds_.writer(t, ros2_default_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c, kHistoryDepth,
                                               "sensor_msgs/msg/JointState"));
+    announce(dds_, c, {gid_of(dds_.guid()), node, {}, {gid_of(writer_->guid())}});
   }
 
   void publish(TimeNs stamp, const Vector& position, const Vector& velocity, const Vector& effort) noexcept override {
@@ -110,11 +139,12 @@ class FastDdsJointStateWriter final : public JointStateWriter {
 
 class FastDdsJointTrajectoryReader final : public JointTrajectoryReader {
  public:
-  FastDdsJointTrajectoryReader(const DdsConfig& c, const std::string& participant_name, const std::string& topic)
-      : dds_(without_partition(c), participant_name) {
+  FastDdsJointTrajectoryReader(const DdsConfig& c, const std::string& participant_name, const NodeName& node, const std::string& topic)
+      : dds_(ros2_participant_config(c), participant_name) {
     dds::Topic* t = dds_.topic<trajectory_msgs::msg::dds_::JointTrajectory_PubSubType>(topic.c_str());
     reader_ = dds_.reader(t, ros2_default_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT), c, kHistoryDepth,
                                                  "trajectory_msgs/msg/JointTrajectory"), nullptr);
+    announce(dds_, c, {gid_of(dds_.guid()), node, {gid_of(reader_->guid())}, {}});
   }
 
   bool take(JointTrajectoryMessage& out) override {
@@ -154,14 +184,16 @@ class FastDdsJointTrajectoryReader final : public JointTrajectoryReader {
 }  // namespace
 
 std::unique_ptr<JointStateWriter> make_fastdds_joint_state_writer(const DdsConfig& config, const std::string& participant_name,
+                                                                  const NodeName& node,
                                                                   const std::string& topic, std::vector<std::string> joint_names) {
-  return std::make_unique<FastDdsJointStateWriter>(config, participant_name, topic, std::move(joint_names));
+  return std::make_unique<FastDdsJointStateWriter>(config, participant_name, node, topic, std::move(joint_names));
 }
 
 std::unique_ptr<JointTrajectoryReader> make_fastdds_joint_trajectory_reader(const DdsConfig& config,
                                                                             const std::string& participant_name,
+                                                                            const NodeName& node,
                                                                             const std::string& topic) {
-  return std::make_unique<FastDdsJointTrajectoryReader>(config, participant_name, topic);
+  return std::make_unique<FastDdsJointTrajectoryReader>(config, participant_name, node, topic);
 }
 
 }  // namespace robosync::transport::ros2

@@ -30,7 +30,8 @@ class Ros2Mirror {
     const auto& r = spec.robots[static_cast<std::size_t>(robot)];
     const std::string topic = transport::ros2::joint_states_topic(spec.name, r.id);
     return std::unique_ptr<Ros2Mirror>(new Ros2Mirror(
-        transport::ros2::make_joint_state_writer(m, dds, "robosync-ros2-" + r.id, transport::ros2::dds_topic(topic),
+        transport::ros2::make_joint_state_writer(m, dds, "robosync-ros2-" + r.id, transport::ros2::swarm_node(spec.name, r.id),
+                                                 transport::ros2::dds_topic(topic),
                                                  spec.ros2_joint_names(robot)),
         topic, spec.ros2_mirror_every(), spec.ros2.realtime_stamp ? 0 : -clock.offset(), expected_samples));
   }

@@ -28,7 +28,9 @@ class Ros2TrajectoryInput {
     if (!spec.ros2.desired_trajectory) return nullptr;
     const std::string topic = transport::ros2::desired_trajectory_topic(spec.name);
     return std::unique_ptr<Ros2TrajectoryInput>(new Ros2TrajectoryInput(
-        transport::ros2::make_joint_trajectory_reader(m, dds, "robosync-ros2-coordinator", transport::ros2::dds_topic(topic)),
+        transport::ros2::make_joint_trajectory_reader(m, dds, "robosync-ros2-coordinator",
+                                                     transport::ros2::swarm_node(spec.name, "coordinator"),
+                                                     transport::ros2::dds_topic(topic)),
         topic, swarm_joint_names(spec), clock));
   }
 

@@ -100,6 +100,8 @@ struct DdsConfig {
   /// The swarm's robot ids: the coordinator's status reader subscribes to each one's partition
   /// when robot_partitions is on.
   std::vector<std::string> robots;
+  /// The participant's USER_DATA QoS (empty: none); a ROS 2 participant's says its enclave.
+  std::string participant_user_data;
 };
 
 /// Throws std::invalid_argument naming the field when a value is out of range.

@@ -6,6 +6,7 @@
 // desired trajectory into the coordinator). The wire types are generated from idl/ros2/ at
 // build time; no vendor header and no ROS 2 header leaks through here (docs/ros2.md).
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -36,6 +37,38 @@ inline constexpr const char* kJointTrajectoryType = "trajectory_msgs::msg::dds_:
 [[nodiscard]] std::string desired_trajectory_topic(std::string_view swarm);
 /// The DDS topic of ROS 2 topic `ros_topic` (absolute): "rt" + ros_topic, as every ROS 2 rmw names it.
 [[nodiscard]] std::string dds_topic(std::string_view ros_topic);
+
+/// A ROS 2 node as ROS 2's graph holds it: `ros2 node list` prints `ns` + "/" + `name`.
+struct NodeName {
+  std::string ns;  ///< absolute
+  std::string name;
+};
+/// The node of swarm `swarm`'s participant `participant` (a robot id, or "coordinator"):
+/// /<swarm>/<participant>, mapped tokens.
+[[nodiscard]] NodeName swarm_node(std::string_view swarm, std::string_view participant);
+
+/// The ROS graph (rmw_dds_common, ros2/design "Node to Participant mapping"): every ROS 2
+/// participant says in its USER_DATA which security enclave it is in ("/" without SROS2), and
+/// publishes on `ros_discovery_info` (no "rt" prefix: not a ROS topic) the nodes it holds with
+/// the GIDs of their readers and writers: a DDS GUID, 12 bytes of prefix then 4 of entity id.
+inline constexpr const char* kEnclaveUserData = "enclave=/;";
+inline constexpr const char* kDiscoveryInfoTopic = "ros_discovery_info";
+inline constexpr const char* kParticipantEntitiesInfoType = "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_";
+using Gid = std::array<std::uint8_t, 16>;
+/// The one sample a robosync ROS 2 participant publishes on ros_discovery_info.
+struct ParticipantEntities {
+  Gid participant{};
+  NodeName node;
+  std::vector<Gid> readers, writers;
+};
+
+/// The configuration of a ROS 2 endpoint's participant: the swarm's domain and transports, no
+/// partition (ROS 2 uses none), the enclave in USER_DATA as rmw announces it.
+inline DdsConfig ros2_participant_config(DdsConfig c) {
+  c.partition.clear();
+  c.participant_user_data = kEnclaveUserData;
+  return c;
+}
 
 /// The RIHS01 type hash ROS 2 Iron and later compute for `type_name` ("sensor_msgs/msg/JointState",
 /// any type in idl/ros2/): "RIHS01_" and 64 hex digits. Throws std::invalid_argument for another type.

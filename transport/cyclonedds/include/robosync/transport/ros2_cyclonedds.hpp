@@ -12,10 +12,12 @@ namespace robosync::transport::ros2 {
 
 [[nodiscard]] std::unique_ptr<JointStateWriter> make_cyclonedds_joint_state_writer(const DdsConfig& config,
                                                                                 const std::string& participant_name,
+                                                                                const NodeName& node,
                                                                                 const std::string& topic,
                                                                                 std::vector<std::string> joint_names);
 [[nodiscard]] std::unique_ptr<JointTrajectoryReader> make_cyclonedds_joint_trajectory_reader(const DdsConfig& config,
                                                                                           const std::string& participant_name,
+                                                                                          const NodeName& node,
                                                                                           const std::string& topic);
 
 }  // namespace robosync::transport::ros2

@@ -30,16 +30,19 @@ namespace ros2 {
 
 /// A participant of its own on `config`'s domain and transports (its partition is ignored: ROS
 /// 2 uses none) with a JointState writer on DDS topic `topic`. `participant_name` is what DDS
-/// tools show. Throws std::runtime_error when the vendor refuses an entity or the backend is not
+/// tools show; the participant announces ROS 2 node `node` with that writer in the ROS graph
+/// (ros_discovery_info), so `ros2 node list` and `ros2 node info` show it. Throws std::runtime_error when the vendor refuses an entity or the backend is not
 /// in this build, std::invalid_argument for more than 100 joints or a name over 255 characters
 /// (the sizes the generated Fast DDS type preallocates).
 [[nodiscard]] std::unique_ptr<JointStateWriter> make_joint_state_writer(Middleware m, const DdsConfig& config,
                                                                         const std::string& participant_name,
+                                                                        const NodeName& node,
                                                                         const std::string& topic,
                                                                         std::vector<std::string> joint_names);
 /// A participant of its own with a JointTrajectory reader on DDS topic `topic`.
 [[nodiscard]] std::unique_ptr<JointTrajectoryReader> make_joint_trajectory_reader(Middleware m, const DdsConfig& config,
                                                                                   const std::string& participant_name,
+                                                                                  const NodeName& node,
                                                                                   const std::string& topic);
 
 }  // namespace ros2
