@@ -5,6 +5,8 @@
 // (tests/fuzz/corpus/<target>/), read from the source tree and fed to the target's property
 // under the normal build.
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
@@ -46,6 +48,18 @@ template <class Check>
 void replay(const std::filesystem::path& f, Check check) {
   const std::string bytes = fuzz_input_text(f);
   check(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
+}
+
+/// A regression test's body: every past finding and every seed of `target` through `check`,
+/// each named in the failure it causes.
+template <class Check>
+void replay_all(const std::string& target, Check check) {
+  const auto all = regressions_and_seeds(target);
+  ASSERT_FALSE(all.empty()) << "no seeds in tests/fuzz/corpus/" << target;
+  for (const auto& f : all) {
+    SCOPED_TRACE(f.string());
+    replay(f, check);
+  }
 }
 
 }  // namespace robosync::fuzz

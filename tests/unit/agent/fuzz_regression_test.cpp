@@ -9,12 +9,7 @@ namespace robosync::agent {
 namespace {
 
 TEST(PeerSampleFuzzRegressions, EveryPastFindingAndSeedKeepsTheCommandFiniteAndBounded) {
-  const auto all = fuzz::regressions_and_seeds("peer_samples");
-  ASSERT_FALSE(all.empty());
-  for (const auto& f : all) {
-    SCOPED_TRACE(f.string());
-    fuzz::replay(f, fuzz::check_peer_samples);
-  }
+  fuzz::replay_all("peer_samples", fuzz::check_peer_samples);
 }
 
 }  // namespace

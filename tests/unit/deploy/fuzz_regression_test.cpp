@@ -9,12 +9,7 @@ namespace robosync::deploy {
 namespace {
 
 TEST(SecurityFilesFuzzRegressions, EveryPastFindingAndSeedIsAcceptedOrRefusedWithAReason) {
-  const auto all = fuzz::regressions_and_seeds("security_files");
-  ASSERT_FALSE(all.empty());
-  for (const auto& f : all) {
-    SCOPED_TRACE(f.string());
-    fuzz::replay(f, fuzz::check_security_files);
-  }
+  fuzz::replay_all("security_files", fuzz::check_security_files);
 }
 
 }  // namespace

@@ -9,12 +9,7 @@ namespace robosync::ros2 {
 namespace {
 
 TEST(Ros2TrajectoryFuzzRegressions, EveryPastFindingAndSeedIsRefusedOrPlannedWithoutAJumpOrANonFiniteValue) {
-  const auto all = fuzz::regressions_and_seeds("ros2_trajectory");
-  ASSERT_FALSE(all.empty());
-  for (const auto& f : all) {
-    SCOPED_TRACE(f.string());
-    fuzz::replay(f, fuzz::check_ros2_trajectory);
-  }
+  fuzz::replay_all("ros2_trajectory", fuzz::check_ros2_trajectory);
 }
 
 }  // namespace
