@@ -8,7 +8,10 @@
 # Targets (tests/fuzz/fuzz_<T>.cpp): swarm_loader, peer_samples, ros2_trajectory, security_files.
 # --seconds   per target (default 30)
 # --runs      instead: this many executions per target (a campaign: --runs 1000000), with a
-#             progress line a minute
+#             progress line a minute. A campaign checks for leaks once at the end, replaying
+#             the grown corpus with LeakSanitizer on, not after every input: LSan's scan after
+#             each input whose allocations do not balance (OpenSSL's caches) made
+#             security_files four times slower
 # --build-dir where the fuzz project is built (default build/fuzz; configured with clang++-14
 #             and built here when it has no fuzzers yet; the ci preset builds it as well)
 # --keep      keep the grown corpus in DIR/<target>/ (e.g. to add interesting inputs to the seeds)
@@ -61,7 +64,7 @@ for t in "${targets[@]}"; do
       { echo "fuzz: $t: a past finding in tests/fuzz/regressions/$t/ fails again:"; tail -30 "$scratch/$t.replay.log"; status=1; continue; }
   fi
   # -timeout: one input taking 10 s is a finding too (a hang); -rss_limit_mb: so is a blow-up.
-  if [[ -n $runs ]]; then budget=(-runs="$runs"); else budget=(-max_total_time="$seconds"); fi
+  if [[ -n $runs ]]; then budget=(-runs="$runs" -detect_leaks=0); else budget=(-max_total_time="$seconds"); fi
   started=$(date +%s)
   "$bin" "$scratch/$t" "tests/fuzz/corpus/$t" "${budget[@]}" -max_len="${max_len[$t]}" -timeout=10 \
       -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$artifacts/" >"$scratch/$t.log" 2>&1 &
@@ -75,8 +78,18 @@ for t in "${targets[@]}"; do
       echo "fuzz: $t: $(( $(date +%s) - started )) s: ${last:-starting}"
     done
   fi
-  if wait $pid; then
-    elapsed=$(( $(date +%s) - started ))
+  ok=0
+  wait $pid && ok=1
+  elapsed=$(( $(date +%s) - started ))  # the fuzzing, not the leak check after it
+  if ((ok)) && [[ -n $runs ]]; then
+    # The deferred leak check: every input of the grown corpus and the seeds, once, LSan on.
+    mapfile -t inputs < <(find "$scratch/$t" "tests/fuzz/corpus/$t" -type f)
+    if ! "$bin" -detect_leaks=1 -artifact_prefix="$artifacts/" "${inputs[@]}" >"$scratch/$t.leaks.log" 2>&1; then
+      ok=0
+      cat "$scratch/$t.leaks.log" >>"$scratch/$t.log"
+    fi
+  fi
+  if ((ok)); then
     done_runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$scratch/$t.log")
     cov=$(grep -o 'cov: [0-9]*' "$scratch/$t.log" | tail -1 | cut -d' ' -f2)
     files=$(find "$scratch/$t" -type f | wc -l)
