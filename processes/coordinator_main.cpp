@@ -57,9 +57,17 @@ struct Args {
 std::optional<rs::transport::AgentStatus> run_in_progress(rs::transport::CoordinatorChannel& channel, double timeout_s) {
   const TimeNs end = rs::agent::steady_now() + rs::transport::from_seconds(timeout_s);
   while (!rs::swarm::g_stop_requested && rs::agent::steady_now() < end) {
+    // An agent in a safe stop (Failed) is still in the run, holding its arm until the run's end:
+    // a swarm whose agents all stopped themselves is still one to take over (or stop). Found by
+    // scripts/soak.sh: after a safe stop, every coordinator restart refused, and agents that
+    // were restarted meanwhile waited for a start command that never came.
+    std::optional<rs::transport::AgentStatus> stopped;
     for (const auto& s : channel.statuses()) {
-      if (s.phase == rs::transport::AgentPhase::Running && s.run_id != 0) return s;
+      if (s.run_id == 0) continue;
+      if (s.phase == rs::transport::AgentPhase::Running) return s;
+      if (s.phase == rs::transport::AgentPhase::Failed) stopped = s;
     }
+    if (stopped) return stopped;
     rs::agent::sleep_until(rs::agent::steady_now() + 50'000'000, &rs::swarm::g_stop_requested);
   }
   return std::nullopt;

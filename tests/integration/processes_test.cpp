@@ -209,6 +209,31 @@ TEST(Processes, ARestartedCoordinatorResumesTheRunAndAnotherStopsIt) {
   EXPECT_EQ(resumed.wait(20), 0) << resumed.output();
 }
 
+TEST(Processes, ARestartedCoordinatorResumesARunWhoseAgentsAllMadeASafeStop) {
+  // Every arm may not pass q1 = 0.45 rad, which the demo trajectory exceeds: each stops itself and
+  // holds its arm until the run's end. It is still in the run: a coordinator restarted then must
+  // take it over (and the agent restarted later must get its start command from it).
+  const auto out = fresh_dir("resume-stopped");
+  auto file = test_swarm(out, "resume-stopped", 69, 8.0);
+  std::string text = slurp(file);
+  const auto at = text.find("defaults:\n") + 10;
+  text.insert(at, "  limits: {q_max: [0.45, .inf]}\n");
+  std::ofstream(file) << text;
+  Swarm swarm(file, out, {"arm1", "arm2", "arm3"});
+  for (auto& a : swarm.agents) ASSERT_TRUE(a->wait_for_output("holding the arm at rest", 40)) << a->output();
+  swarm.coordinator->kill(SIGKILL);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+
+  Process resumed(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string(), "--resume"}, out / "resumed.log");
+  ASSERT_TRUE(resumed.wait_for_output("resuming run", 20)) << resumed.output();
+  EXPECT_EQ(resumed.wait(30), 0) << resumed.output();
+  for (std::size_t i = 0; i < 3; ++i) {
+    ASSERT_EQ(swarm.agents[i]->wait(20), 0) << swarm.agents[i]->output();
+    const auto r = read_json(out / ("arm" + std::to_string(i + 1) + ".json"));
+    EXPECT_TRUE(r["completed"].get<bool>()) << "held until the run ended";
+  }
+}
+
 TEST(Processes, CtrlCOnLaunchStopsEveryProcessWithItsFilesWritten) {
   const auto out = fresh_dir("sigint");
   const auto file = test_swarm(out, "sigint", 68, 30.0);
