@@ -142,14 +142,25 @@ inline dds::DomainParticipantQos participant_qos(const DdsConfig& c, const std::
   builtin.discovery_config.leaseDuration_announcementperiod = duration(participant_lease / 3.0);
   if (c.transports != DdsTransports::Builtin) {
     pqos.transport().use_builtin_transports = false;
-    if (c.transports == DdsTransports::Udp) {
+    // Non-blocking sends: a datagram that does not fit the socket's buffer is dropped, not
+    // waited for. While a peer's host is cut off, Linux queues the datagrams for it awaiting an
+    // ARP answer (about 3 s) and charges them to the socket: a blocking sendto then held a Fast
+    // DDS lock the control thread waits on, and the loop froze for the partition's length
+    // (found by scripts/soak.sh, docs/hardening.md "A long soak"). A state is stale a period
+    // later anyway; reliable topics resend what was dropped.
+    auto udp_descriptor = [] {
       auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+      udp->non_blocking_send = true;
+      return udp;
+    };
+    if (c.transports == DdsTransports::Udp) {
+      auto udp = udp_descriptor();
       if (c.loopback_only) udp->interfaceWhiteList.emplace_back("127.0.0.1");
       pqos.transport().user_transports.push_back(udp);
     } else {
       pqos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
       // Discovery still needs a UDP path; keep it on loopback.
-      auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+      auto udp = udp_descriptor();
       udp->interfaceWhiteList.emplace_back("127.0.0.1");
       pqos.transport().user_transports.push_back(udp);
     }
