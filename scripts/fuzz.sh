@@ -63,10 +63,12 @@ for t in "${targets[@]}"; do
     "$bin" "${regressions[@]}" >"$scratch/$t.replay.log" 2>&1 ||
       { echo "fuzz: $t: a past finding in tests/fuzz/regressions/$t/ fails again:"; tail -30 "$scratch/$t.replay.log"; status=1; continue; }
   fi
-  # -timeout: one input taking 10 s is a finding too (a hang); -rss_limit_mb: so is a blow-up.
-  if [[ -n $runs ]]; then budget=(-runs="$runs" -detect_leaks=0); else budget=(-max_total_time="$seconds"); fi
+  # -timeout: one input taking that long is a finding too (a hang); -rss_limit_mb: so is a blow-up.
+  # A campaign's hang limit is 60 s, not 10: libFuzzer's alarm is wall-clock, and a campaign runs
+  # niced beside other work (a 0.6 s input was once reported as a 10 s hang at load 15).
+  if [[ -n $runs ]]; then budget=(-runs="$runs" -detect_leaks=0 -timeout=60); else budget=(-max_total_time="$seconds" -timeout=10); fi
   started=$(date +%s)
-  "$bin" "$scratch/$t" "tests/fuzz/corpus/$t" "${budget[@]}" -max_len="${max_len[$t]}" -timeout=10 \
+  "$bin" "$scratch/$t" "tests/fuzz/corpus/$t" "${budget[@]}" -max_len="${max_len[$t]}" \
       -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$artifacts/" >"$scratch/$t.log" 2>&1 &
   pid=$!
   if [[ -n $runs ]]; then
