@@ -199,10 +199,7 @@ TEST(Hardening, ARobotLeavingItsLimitsStopsItselfAndLaunchSaysWhichAndWhy) {
   const auto out = fresh_dir("safe-stop");
   auto file = swarm_file(out, "safe-stop", 182, 4.0);
   // arm2 may not pass q1 = 0.35 rad; the demo trajectory takes every arm beyond it.
-  std::string text = slurp(file);
-  const auto at = text.find("  - id: arm2\n") + 13;
-  text.insert(at, "    limits: {q_max: [0.35, .inf]}\n");
-  std::ofstream(file) << text;
+  insert_after(file, "  - id: arm2\n", "    limits: {q_max: [0.35, .inf]}\n");
   Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", (out / "run").string(), "--no-plots"}, out / "launch.log");
 
   ASSERT_EQ(launch.wait(60), 0) << "a safe stop is not a crash:\n" << launch.output();

@@ -146,6 +146,16 @@ inline std::string slurp(const fs::path& f) {
   return ss.str();
 }
 
+/// Inserts `text` into swarm file `file` right after the first `anchor` (a line of it, with its
+/// newline): a key the test needs where the shared test swarm has none.
+inline void insert_after(const fs::path& file, const std::string& anchor, const std::string& text) {
+  std::string s = slurp(file);
+  const auto at = s.find(anchor);
+  ASSERT_NE(at, std::string::npos) << anchor << " not in " << file;
+  s.insert(at + anchor.size(), text);
+  std::ofstream(file) << s;
+}
+
 inline fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("robosync-proc-" + std::to_string(::getpid()) + "-" + name);
   fs::remove_all(d);
