@@ -8,7 +8,12 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake --preset ci
 cmake --build --preset ci -j "$(nproc)"
-ctest --preset ci -j "$(nproc)" "$@"
+if ! ctest --preset ci -j "$(nproc)" "$@"; then
+  # Why each failed, last, where a log seen only in its tail still shows it.
+  echo "test.sh: the failed tests' assertions:"
+  bash scripts/ctest_failures.sh build/ci || true
+  exit 8
+fi
 
 if [[ ${ROBOSYNC_SANITIZERS:-1} != 0 ]]; then
   # Only the unit-test executables (and what they link): the process tests would also work, but
@@ -21,7 +26,11 @@ if [[ ${ROBOSYNC_SANITIZERS:-1} != 0 ]]; then
   started=$(date +%s)
   cmake --preset debug
   cmake --build --preset debug -j "$(nproc)" --target plants_test control_test transport_test agent_test
-  ctest --preset debug -L unit -j "$(nproc)"
+  if ! ctest --preset debug -L unit -j "$(nproc)"; then
+    echo "test.sh: the failed tests' assertions (ASan + UBSan):"
+    bash scripts/ctest_failures.sh build/debug || true
+    exit 8
+  fi
 
   echo "test.sh: ASan + UBSan unit tests passed in $(( $(date +%s) - started )) s"
 fi

@@ -33,7 +33,10 @@ endif()
 # temporary prefix, find_package(robosync) there, a PD+ step through the imported targets.
 add_test(NAME Package.AnInstalledRobosyncIsFoundByFindPackageAndRunsAPdPlusStep
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package/run.sh ${CMAKE_BINARY_DIR})
-set_tests_properties(Package.AnInstalledRobosyncIsFoundByFindPackageAndRunsAPdPlusStep PROPERTIES LABELS package TIMEOUT 300)
+# The lock: it compiles, and a process test's 500 Hz loops beside it would test the machine's load
+# rather than robosync; it runs while the unit tests do (they take no lock).
+set_tests_properties(Package.AnInstalledRobosyncIsFoundByFindPackageAndRunsAPdPlusStep PROPERTIES LABELS package TIMEOUT 300
+  RESOURCE_LOCK dds_processes)
 
 # libFuzzer targets (tests/fuzz/): a clang-built project of their own (libFuzzer needs clang),
 # built with the rest and run for a bounded time by scripts/fuzz.sh as one test (label fuzz).
@@ -52,7 +55,8 @@ if(ROBOSYNC_FUZZ AND ROBOSYNC_CLANGXX AND NOT ROBOSYNC_CORE_ONLY)
   # run on every change; the campaign at depth is docs/hardening.md's.
   add_test(NAME Fuzz.EveryTargetSurvivesABoundedRun
     COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --build-dir ${CMAKE_BINARY_DIR}/fuzz --seconds 12)
-  set_tests_properties(Fuzz.EveryTargetSurvivesABoundedRun PROPERTIES LABELS fuzz TIMEOUT 300)
+  # A core busy for a minute: like the package test, never beside the process tests.
+  set_tests_properties(Fuzz.EveryTargetSurvivesABoundedRun PROPERTIES LABELS fuzz TIMEOUT 300 RESOURCE_LOCK dds_processes)
 elseif(ROBOSYNC_FUZZ AND NOT ROBOSYNC_CORE_ONLY)
   message(STATUS "robosync: clang++-14 not found: no fuzz targets (scripts/setup.sh installs clang-14)")
 endif()

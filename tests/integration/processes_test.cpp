@@ -214,7 +214,7 @@ TEST(Processes, ARestartedCoordinatorResumesARunWhoseAgentsAllMadeASafeStop) {
   // holds its arm until the run's end. It is still in the run: a coordinator restarted then must
   // take it over (and the agent restarted later must get its start command from it).
   const auto out = fresh_dir("resume-stopped");
-  auto file = test_swarm(out, "resume-stopped", 69, 8.0);
+  auto file = test_swarm(out, "resume-stopped", 71, 8.0);
   insert_after(file, "defaults:\n", "  limits: {q_max: [0.45, .inf]}\n");
   Swarm swarm(file, out, {"arm1", "arm2", "arm3"});
   for (auto& a : swarm.agents) ASSERT_TRUE(a->wait_for_output("holding the arm at rest", 40)) << a->output();

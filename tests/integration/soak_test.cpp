@@ -91,7 +91,7 @@ TEST(Soak, ASwarmUnderChurnKeepsEveryLogRowAndItsResourcesFlat) {
   std::mt19937 rng(seed);
   const auto out = fresh_dir("soak");
   const double period = kTestPeriod;
-  const auto file = test_swarm(out, "soak", 183, duration);
+  const auto file = test_swarm(out, "soak", 185, duration);
   {
     std::string text = slurp(file);
     text.replace(text.find("log_every: 10"), 13, "log_every: 1");  // every step a row: every gap shows

@@ -12,6 +12,7 @@
 #include <string>
 #include <thread>
 #include <chrono>
+#include <cstdint>
 
 #include "robosync/swarm/log_writer.hpp"
 
@@ -42,11 +43,19 @@ TEST(LogWriter, BackgroundWritesEveryRowInOrderWhenTheDiskTakesThem) {
   {
     LogWriter w(f, LogWriter::Mode::Background, 4096);  // many hand-overs
     w.append("header\n", false);
-    // Paced like a control loop (a row every 50 µs): the writer keeps up, nothing is dropped.
+    // Every tenth row, the test waits until the writer has taken what was handed over (a disk
+    // that keeps up), so that no row is dropped whatever the machine's load: a fixed pace is not
+    // enough on a loaded 2-core machine, where the writer thread can go unscheduled for
+    // milliseconds (28 rows lost in CI). The burst test below covers a writer that does not.
     for (int k = 0; k < 5000; ++k) {
       w.append(row(k));
-      if (k % 10 == 0) w.flush();
-      std::this_thread::sleep_for(std::chrono::microseconds(50));
+      if (k % 10 != 9) continue;
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (w.health().rows_written < static_cast<std::uint64_t>(k + 1) &&
+             std::chrono::steady_clock::now() < deadline) {
+        w.flush();  // a busy writer leaves the rows in front: hand them over again
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
+      }
     }
     w.close();
     EXPECT_EQ(w.health().rows_written, 5000U);
