@@ -16,30 +16,6 @@
 namespace robosync::testing {
 namespace {
 
-/// The seconds this host has been up (a time namespace's monotonic clock cannot go below 0).
-double uptime_s() {
-  std::ifstream in("/proc/uptime");
-  double up = 0.0;
-  in >> up;
-  return up;
-}
-
-/// Whether this process may make time namespaces (root or CAP_SYS_ADMIN, a kernel with them).
-bool time_namespaces_work() {
-  return run_command("unshare --time --fork --monotonic 5 true").exit_code == 0;
-}
-
-/// robosync-agent in a time namespace whose CLOCK_MONOTONIC reads `monotonic_offset_s` more than
-/// this host's; the agent dies with the unshare process.
-std::unique_ptr<Process> agent_on_a_host_booted_apart(const fs::path& file, const fs::path& out, const std::string& robot,
-                                                     int monotonic_offset_s) {
-  return std::make_unique<Process>(
-      "/usr/bin/unshare",
-      std::vector<std::string>{"--time", "--fork", "--kill-child", "--monotonic", std::to_string(monotonic_offset_s),
-                               ROBOSYNC_AGENT_BIN, "--swarm", file.string(), "--robot", robot, "--out", out.string()},
-      out / (robot + ".log"));
-}
-
 TEST(Hosts, AgentsWhoseMonotonicClocksDifferByTensOfSecondsStartTogetherAndConverge) {
   if (!time_namespaces_work()) GTEST_SKIP() << "no time namespaces here (unshare --time needs CAP_SYS_ADMIN)";
   if (uptime_s() < 60.0) GTEST_SKIP() << "the host booted less than 60 s ago: no room for a clock 40 s behind";

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -286,5 +287,34 @@ inline fs::path test_swarm(const fs::path& dir, const std::string& name, int dom
 }
 
 #endif  // ROBOSYNC_SOURCE_DIR
+
+#ifdef ROBOSYNC_AGENT_BIN
+/// Hosts booted at different times, on one machine: time namespaces (unshare --time).
+
+/// The seconds this host has been up (a time namespace's monotonic clock cannot go below 0).
+inline double uptime_s() {
+  std::ifstream in("/proc/uptime");
+  double up = 0.0;
+  in >> up;
+  return up;
+}
+
+/// Whether this process may make time namespaces (root or CAP_SYS_ADMIN, a kernel with them).
+inline bool time_namespaces_work() {
+  return run_command("unshare --time --fork --monotonic 5 true").exit_code == 0;
+}
+
+/// robosync-agent in a time namespace whose CLOCK_MONOTONIC reads `monotonic_offset_s` more than
+/// this host's; the agent dies with the unshare process.
+inline std::unique_ptr<Process> agent_on_a_host_booted_apart(const fs::path& file, const fs::path& out, const std::string& robot,
+                                                            int monotonic_offset_s) {
+  return std::make_unique<Process>(
+      "/usr/bin/unshare",
+      std::vector<std::string>{"--time", "--fork", "--kill-child", "--monotonic", std::to_string(monotonic_offset_s),
+                               ROBOSYNC_AGENT_BIN, "--swarm", file.string(), "--robot", robot, "--out", out.string()},
+      out / (robot + ".log"));
+}
+
+#endif  // ROBOSYNC_AGENT_BIN
 
 }  // namespace robosync::testing

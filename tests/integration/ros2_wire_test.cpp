@@ -7,8 +7,10 @@
 #include <dds/dds.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <optional>
@@ -185,6 +187,95 @@ TEST(Ros2Mirror, APlainCycloneReaderWithRos2DefaultQosDecodesAnAgentsJointStateF
   EXPECT_EQ(matched_publications(reader3), 0) << "arm3 has ros2.mirror: false";
 
   expect_mirror_is_the_log(got, out, "arm1", ros_topic, {"shoulder", "elbow"});
+}
+
+/// One JointState as a ROS 2 subscriber on this host would judge its time: header.stamp, the
+/// DDS source timestamp its writer put on it (the vendor's own reading of the wall clock at
+/// write()), and this process's CLOCK_REALTIME when it was taken.
+struct StampSeen {
+  std::int64_t stamp_ns = 0, source_ns = 0, taken_ns = 0;
+};
+
+void take_stamps(dds_entity_t reader, std::vector<StampSeen>& out) {
+  void* buf[16] = {};
+  dds_sample_info_t info[16];
+  while (true) {
+    const dds_return_t n = dds_take(reader, buf, info, 16, 16);
+    if (n <= 0) return;
+    const std::int64_t taken = swarm_time_ns();  // CLOCK_REALTIME
+    for (int i = 0; i < n; ++i) {
+      if (!info[i].valid_data) continue;
+      const auto* w = static_cast<const sensor_msgs_msg_dds__JointState_*>(buf[i]);
+      out.push_back({static_cast<std::int64_t>(w->header.stamp.sec) * 1'000'000'000 + w->header.stamp.nanosec,
+                     info[i].source_timestamp, taken});
+    }
+    dds_return_loan(reader, buf, n);
+  }
+}
+
+// Issue 17, item 4: header.stamp is ROS time, what a ROS 2 node's clock reads (RCL_ROS_TIME
+// without /clock is RCL_SYSTEM_TIME, CLOCK_REALTIME: rcutils_system_time_now), also from an agent
+// whose host booted at another time: its CLOCK_MONOTONIC 40 s ahead of this one (a time
+// namespace). A stamp taken from the monotonic clock would be off by days; one from a swarm time
+// that did not follow the wall clock, by 40 s.
+TEST(Ros2Mirror, StampsAreRosTimeAlsoFromAnAgentWhoseHostBootedAtAnotherTime) {
+  if (!time_namespaces_work()) GTEST_SKIP() << "no time namespaces here (unshare --time needs CAP_SYS_ADMIN)";
+  const auto out = fresh_dir("ros2-stamps");
+  const int domain = 107;
+  const auto file = ros2_swarm(out, "ros2-stamps", domain, 2.0, "ros2: {mirror: true, period: 0.01}\n");
+  const std::string ros_topic = transport::ros2::joint_states_topic(unique_name("ros2-stamps"), "arm1");
+
+  CycloneParticipant dp(domain);
+  ASSERT_GT(dp.get(), 0) << dds_strretcode(dp.get());
+  const dds_entity_t topic = dds_create_topic(dp.get(), &sensor_msgs_msg_dds__JointState__desc,
+                                              transport::ros2::dds_topic(ros_topic).c_str(), nullptr, nullptr);
+  ASSERT_GT(topic, 0) << dds_strretcode(topic);
+  dds_qos_t* qos = CycloneParticipant::ros2_default_qos();
+  const dds_entity_t reader = dds_create_reader(dp.get(), topic, qos, nullptr);
+  dds_delete_qos(qos);
+  ASSERT_GT(reader, 0) << dds_strretcode(reader);
+
+  std::vector<std::unique_ptr<Process>> agents;
+  agents.push_back(agent_on_a_host_booted_apart(file, out, "arm1", 40));
+  for (const std::string r : {"arm2", "arm3"}) {
+    agents.push_back(std::make_unique<Process>(
+        ROBOSYNC_AGENT_BIN, std::vector<std::string>{"--swarm", file.string(), "--robot", r, "--out", out.string()},
+        out / (r + ".log")));
+  }
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(40);
+  while (matched_publications(reader) == 0 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(matched_publications(reader), 1) << agents[0]->output();
+  Process coordinator(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string()}, out / "coordinator.log");
+  std::vector<StampSeen> seen;
+  while (agents[0]->running()) {
+    take_stamps(reader, seen);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  take_stamps(reader, seen);
+  for (auto& a : agents) ASSERT_EQ(a->wait(30), 0) << a->output();
+  EXPECT_EQ(coordinator.wait(30), 0) << coordinator.output();
+
+  // The agent's clock was another host's: its loop started 40 s later by its monotonic clock.
+  const auto arm1 = read_json(out / "arm1.json");
+  const double mono_ahead_s = static_cast<double>(arm1["start_time_ns"].get<std::int64_t>() -
+                                                  read_json(out / "arm2.json")["start_time_ns"].get<std::int64_t>()) * 1e-9;
+  EXPECT_NEAR(mono_ahead_s, 40.0, 0.05) << "arm1's monotonic clock was not 40 s ahead";
+  ASSERT_GE(seen.size(), 150U) << "2 s at 100 Hz, and the samples while waiting";
+  std::int64_t worst_age = 0, worst_source = 0;
+  for (const auto& s : seen) {
+    // Taken after it was stamped (one wall clock: a stamp from the future is a wrong time base)
+    // and soon after (loopback, a reader polling every millisecond).
+    EXPECT_LE(s.stamp_ns, s.taken_ns + 1'000'000) << "a stamp " << static_cast<double>(s.stamp_ns - s.taken_ns) * 1e-6 << " ms in the future";
+    worst_age = std::max(worst_age, s.taken_ns - s.stamp_ns);
+    // The vendor's source timestamp of the same write: the step samples, then publishes.
+    worst_source = std::max(worst_source, std::abs(s.source_ns - s.stamp_ns));
+  }
+  std::printf("%zu samples: header.stamp at most %.3f ms before the reader took it, %.3f ms from the DDS source timestamp\n",
+              seen.size(), static_cast<double>(worst_age) * 1e-6, static_cast<double>(worst_source) * 1e-6);
+  EXPECT_LT(worst_age, 100'000'000) << "a stamp 100 ms or more behind this host's ROS time";
+  EXPECT_LT(worst_source, 20'000'000) << "header.stamp and the writer's source timestamp disagree";
 }
 
 /// A JointTrajectory as a ROS 2 node would publish it; the sequences point at `storage`.
