@@ -12,6 +12,8 @@ PACKAGES=(
   libfastrtps-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
   libssl-dev
+  libtinyxml2-dev   # ros2/: the URDF made from a plant
+  liburdfdom-dev liburdfdom-tools  # tests: the URDF read back by ROS's own parser and check_urdf (urdfdom: what robot_state_publisher uses)
   iproute2 nftables
   mmdebstrap   # docker/build-base-image.sh: the base image from Debian's packages (no registry needed)
   dpkg-dev     # scripts/package.sh: dpkg-shlibdeps (the .deb's Depends) and dpkg-scanpackages (tests/package)

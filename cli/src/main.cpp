@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   cmd::add_compose(app, result);
   cmd::add_summarize(app, result);
   cmd::add_security(app, result);
+  cmd::add_urdf(app, result);
 
   try {
     app.parse(argc, argv);

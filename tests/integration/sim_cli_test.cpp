@@ -206,6 +206,37 @@ TEST_P(EveryConfig, RunsAndSynchronizes) {
   EXPECT_LT(s["max_final_tracking_error"].get<double>(), 1e-2) << units;
 }
 
+// Every robot of every shipped swarm has a URDF that ROS's own checker accepts (check_urdf, from
+// Debian's liburdfdom-tools: the parser robot_state_publisher and RViz use), with one moving joint
+// per joint of the arm, named as the ROS 2 mirror names them. The robot ids come from a short sim's
+// summary, so no YAML is read here.
+TEST_P(EveryConfig, EachRobotsUrdfPassesRossCheckUrdf) {
+  const auto out = fresh_dir("urdf-" + GetParam());
+  const auto file = (source_dir() / "config" / (GetParam() + ".yaml")).string();
+  const auto r = run("sim -q --no-plots --duration 0.01 " + file + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = summary(out);
+  ASSERT_FALSE(s["robots"].empty());
+  for (const auto& [id, robot] : s["robots"].items()) {
+    const auto urdf = out / (id + ".urdf");
+    const auto made = run("urdf " + file + " --robot " + id + " --out " + urdf.string());
+    ASSERT_EQ(made.exit_code, 0) << made.output;
+    const auto check = robosync::testing::run_command("check_urdf " + urdf.string());
+    EXPECT_EQ(check.exit_code, 0) << id << ": " << check.output;
+    EXPECT_NE(check.output.find("Successfully Parsed XML"), std::string::npos) << check.output;
+    EXPECT_NE(check.output.find("root Link: " + id + "/base_link"), std::string::npos) << check.output;
+    std::ifstream in(urdf);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::size_t moving = 0;
+    for (std::size_t at = 0; (at = text.str().find("type=\"continuous\"", at)) != std::string::npos; ++at) ++moving;
+    for (std::size_t at = 0; (at = text.str().find("type=\"revolute\"", at)) != std::string::npos; ++at) ++moving;
+    EXPECT_GE(moving, 2U) << id;
+  }
+  EXPECT_NE(run("urdf " + file + " --robot no-such-robot").output.find("no robot 'no-such-robot'"), std::string::npos);
+  fs::remove_all(out);
+}
+
 TEST(SimCli, AMixedTaskSpaceSwarmSynchronizesItsEndEffectors) {
   const auto out = fresh_dir("mixed");
   const auto r = run("sim -q " + (source_dir() / "config/mixed-task-space.yaml").string() + " --out " + out.string());

@@ -37,5 +37,7 @@ void add_compose(CLI::App& app, Result& result);
 void add_summarize(CLI::App& app, Result& result);
 /// `robosync security init` (docs/security.md).
 void add_security(CLI::App& app, Result& result);
+/// `robosync urdf SWARM --robot ID` (docs/ros2.md).
+void add_urdf(CLI::App& app, Result& result);
 
 }  // namespace robosync::cli::commands
