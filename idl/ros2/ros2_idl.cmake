@@ -11,4 +11,10 @@ set(ROBOSYNC_ROS2_IDL
   trajectory_msgs/msg/JointTrajectory
   rmw_dds_common/msg/Gid
   rmw_dds_common/msg/NodeEntitiesInfo
-  rmw_dds_common/msg/ParticipantEntitiesInfo)
+  rmw_dds_common/msg/ParticipantEntitiesInfo
+  std_msgs/msg/String
+  geometry_msgs/msg/Vector3
+  geometry_msgs/msg/Quaternion
+  geometry_msgs/msg/Transform
+  geometry_msgs/msg/TransformStamped
+  tf2_msgs/msg/TFMessage)

@@ -78,6 +78,20 @@ const std::map<std::string, Type>& types() {
        {"rmw_dds_common/msg/ParticipantEntitiesInfo",
         {{"gid", kNested, "rmw_dds_common/msg/Gid"},
          {"node_entities_info_seq", kNested + kUnboundedSequence, "rmw_dds_common/msg/NodeEntitiesInfo"}}}},
+      {"std_msgs/msg/String", {"std_msgs/msg/String", {{"data", kString}}}},
+      {"geometry_msgs/msg/Vector3", {"geometry_msgs/msg/Vector3", {{"x", kFloat64}, {"y", kFloat64}, {"z", kFloat64}}}},
+      {"geometry_msgs/msg/Quaternion",
+       {"geometry_msgs/msg/Quaternion", {{"x", kFloat64}, {"y", kFloat64}, {"z", kFloat64}, {"w", kFloat64}}}},
+      {"geometry_msgs/msg/Transform",
+       {"geometry_msgs/msg/Transform",
+        {{"translation", kNested, "geometry_msgs/msg/Vector3"}, {"rotation", kNested, "geometry_msgs/msg/Quaternion"}}}},
+      {"geometry_msgs/msg/TransformStamped",
+       {"geometry_msgs/msg/TransformStamped",
+        {{"header", kNested, "std_msgs/msg/Header"},
+         {"child_frame_id", kString},
+         {"transform", kNested, "geometry_msgs/msg/Transform"}}}},
+      {"tf2_msgs/msg/TFMessage",
+       {"tf2_msgs/msg/TFMessage", {{"transforms", kNested + kUnboundedSequence, "geometry_msgs/msg/TransformStamped"}}}},
   };
   return t;
 }

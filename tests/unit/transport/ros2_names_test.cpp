@@ -79,6 +79,14 @@ TEST(Ros2TypeHash, TheHashesAreThoseRosidlGenerates) {
             "RIHS01_8ffef65ee2d088c63b1e8fcd31e800ba9fc8dbe0ee15ca60d1676de5218087a7");
   EXPECT_EQ(type_hash("rmw_dds_common/msg/ParticipantEntitiesInfo"),
             "RIHS01_91a0593bacdcc50ea9bdcf849a938b128412cc1ea821245c663bcd26f83c295e");
+  // robot_description's and /tf's types: the hashes ROS 2 Jazzy's own nodes announced, captured
+  // from rmw_zenoh_cpp 0.2.13's liveliness tokens in xblick/xblick @ aa176c56, tests/test_ros.py:
+  // demo_nodes_cpp's talker (std_msgs/msg/String on /chatter) and tf2_ros's
+  // static_transform_publisher (tf2_msgs/msg/TFMessage on /tf_static); the same TFMessage hash is
+  // what `ros2 topic info -v /tf` printed for a robot_state_publisher in another public log.
+  EXPECT_EQ(type_hash("std_msgs/msg/String"), "RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18");
+  EXPECT_EQ(type_hash("tf2_msgs/msg/TFMessage"),
+            "RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087");
   EXPECT_EQ(type_hash_user_data("sensor_msgs/msg/JointState"), "typehash=" + type_hash("sensor_msgs/msg/JointState") + ";");
   EXPECT_THROW((void)type_hash("geometry_msgs/msg/Pose"), std::invalid_argument);
 }
