@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <optional>
 
@@ -89,6 +90,19 @@ int matched_publications(dds_entity_t reader) {
   dds_subscription_matched_status_t st{};
   dds_get_subscription_matched_status(reader, &st);
   return static_cast<int>(st.current_count);
+}
+
+/// Calls `take` every `every` while the first agent runs and once after it ended, then expects
+/// every agent and the coordinator to exit 0: a reader that misses nothing of a run.
+void read_through_the_run(const std::vector<std::unique_ptr<Process>>& agents, Process& coordinator,
+                          const std::function<void()>& take, std::chrono::milliseconds every) {
+  while (agents[0]->running()) {
+    take();
+    std::this_thread::sleep_for(every);
+  }
+  take();
+  for (const auto& a : agents) ASSERT_EQ(a->wait(30), 0) << a->output();
+  EXPECT_EQ(coordinator.wait(30), 0) << coordinator.output();
 }
 
 TEST(Ros2Mirror, APlainCycloneReaderWithRos2DefaultQosDecodesAnAgentsJointStateFieldByField) {
@@ -177,13 +191,8 @@ TEST(Ros2Mirror, APlainCycloneReaderWithRos2DefaultQosDecodesAnAgentsJointStateF
   dds_free(user_data);
   dds_builtintopic_free_endpoint(ep);
 
-  while (agents[0]->running()) {
-    take_joint_states(reader, got);
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  take_joint_states(reader, got);
-  for (auto& a : agents) ASSERT_EQ(a->wait(30), 0) << a->output();
-  EXPECT_EQ(coordinator.wait(30), 0) << coordinator.output();
+  read_through_the_run(agents, coordinator, [&] { take_joint_states(reader, got); }, std::chrono::milliseconds(5));
+  if (HasFatalFailure()) return;
   EXPECT_EQ(matched_publications(reader3), 0) << "arm3 has ros2.mirror: false";
 
   expect_mirror_is_the_log(got, out, "arm1", ros_topic, {"shoulder", "elbow"});
@@ -249,13 +258,8 @@ TEST(Ros2Mirror, StampsAreRosTimeAlsoFromAnAgentWhoseHostBootedAtAnotherTime) {
   ASSERT_EQ(matched_publications(reader), 1) << agents[0]->output();
   Process coordinator(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string()}, out / "coordinator.log");
   std::vector<StampSeen> seen;
-  while (agents[0]->running()) {
-    take_stamps(reader, seen);
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  take_stamps(reader, seen);
-  for (auto& a : agents) ASSERT_EQ(a->wait(30), 0) << a->output();
-  EXPECT_EQ(coordinator.wait(30), 0) << coordinator.output();
+  read_through_the_run(agents, coordinator, [&] { take_stamps(reader, seen); }, std::chrono::milliseconds(1));
+  if (HasFatalFailure()) return;
 
   // The agent's clock was another host's: its loop started 40 s later by its monotonic clock.
   const auto arm1 = read_json(out / "arm1.json");
