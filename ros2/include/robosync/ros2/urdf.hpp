@@ -17,8 +17,9 @@
 // moment of inertia about the joint axis through the centre of mass (izz; iyy the same, a thin
 // rod's, ixx 0: the planar model knows no other), the joint's viscous friction as URDF damping.
 // Limits from the robot's `limits:` (q_min/q_max: a revolute joint; none: continuous; qd_max the
-// velocity limit). URDF's effort limit is left 0 when unknown: robosync has no torque limit, and
-// robot_state_publisher and RViz do not read it.
+// velocity limit, 0 when the swarm gives none, since URDF's <limit> requires one). URDF's effort
+// limit is 0: robosync has no torque limit, and robot_state_publisher and RViz do not read it.
+// Not in URDF's vocabulary, so not here: a joint's armature (reflected rotor inertia) and input gain.
 
 #include <string>
 #include <vector>
