@@ -19,9 +19,10 @@ awk -v max="$per_test" '
     }
     name = ""; failed = 0; n = 0; after = 0
   }
-  / Testing: / { flush(); name = $0; sub(/^[0-9]+\/[0-9]+ Testing: /, "", name); next }
+  /^[0-9]+\/[0-9]+ Testing: / { flush(); name = $0; sub(/^[0-9]+\/[0-9]+ Testing: /, "", name); next }
   /^Test Failed|^Test Time Out|^Test Subprocess aborted|^Test Exception/ { failed = 1; next }
   /^"[^"]*" end time:/ { flush(); next }
+  /^<end of output>$/ { after = 0; next }
   name != "" {
     if ($0 ~ /: Failure$/ || $0 ~ /Timeout|timed out|Segmentation|Aborted|terminate called/) { buf[++n] = $0; after = 6; next }
     if (after > 0) { buf[++n] = $0; --after }
