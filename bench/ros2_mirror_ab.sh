@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The ROS 2 mirror's effect on the control loop, A/B in one go: the demo swarm (three arms,
 # 1 kHz) run by `robosync launch` in turn without the mirror (base), with `ros2: {mirror: true}`
-# (every control period, the worst case: mirror) and at 100 Hz (mirror100), ROUNDS times each, and per run the agents' wake-up lateness,
-# overruns and the mirror's publish time from their JSON. Compare only runs of one invocation
+# (every control period, the worst case: mirror) and at 100 Hz (mirror100), each with /tf (the
+# default) and without it (`ros2.tf: false`: JointState only, the -notf variants), ROUNDS times
+# each, and per run the agents' wake-up lateness, overruns and the mirror's publish time (JointState
+# and, with tf, /tf) from their JSON. Compare only runs of one invocation
 # (the machine's load drifts). DDS domain 106.
 #
 #   bench/ros2_mirror_ab.sh [BUILD_DIR] [ROUNDS] [DURATION_S]
@@ -19,6 +21,8 @@ sed -e "s/^name: three-arms-pdplus/name: ros2-ab-$$/" -e "s/^duration: 10.0/dura
   "$here/config/three-arms-pdplus.yaml" > "$base"
 { cat "$base"; echo "ros2: {mirror: true}"; } > "$work/mirror.yaml"
 { cat "$base"; echo "ros2: {mirror: true, period: 0.01}"; } > "$work/mirror100.yaml"
+{ cat "$base"; echo "ros2: {mirror: true, tf: false}"; } > "$work/mirror-notf.yaml"
+{ cat "$base"; echo "ros2: {mirror: true, period: 0.01, tf: false}"; } > "$work/mirror100-notf.yaml"
 
 summary() {  # DIR LABEL
   python3 - "$1" "$2" <<'EOF'
@@ -32,13 +36,13 @@ for f in sorted(d.glob("arm*.json")):
     if "ros2_mirror" in j:
         pub50.append(j["ros2_mirror"]["publish_us"]["p50"]); pub99.append(j["ros2_mirror"]["publish_us"]["p99"])
 mean = lambda v: sum(v) / len(v) if v else float("nan")
-print(f"{label:9s} wake-up lateness p50 {mean(late50):7.1f} us  p99 {mean(late99):7.1f} us  overruns {over:5d}"
+print(f"{label:14s} wake-up lateness p50 {mean(late50):7.1f} us  p99 {mean(late99):7.1f} us  overruns {over:5d}"
       + (f"  mirror publish p50 {mean(pub50):5.1f} us  p99 {mean(pub99):6.1f} us" if pub50 else ""))
 EOF
 }
 
 for ((r = 1; r <= rounds; ++r)); do
-  for variant in base mirror mirror100; do
+  for variant in base mirror mirror-notf mirror100 mirror100-notf; do
     out=$work/$variant-$r
     "$bin/robosync" launch "$work/$variant.yaml" --out "$out" --domain 106 --no-plots > "$out.log" 2>&1 ||
       { cat "$out.log"; exit 1; }

@@ -126,7 +126,10 @@ int run(const Args& a) {
   const auto mirror = rs::ros2::Ros2Mirror::create(spec, me, middleware, rs::swarm::dds_config(spec, robot.id),
                                                   static_cast<std::size_t>(std::lround(spec.duration_s / spec.control_period_s)) + 1,
                                                   clock);
-  if (mirror) spdlog::info("{}: mirrored to ROS 2 on {} every {} control period(s)", tag, mirror->topic(), mirror->every());
+  if (mirror) {
+    spdlog::info("{}: mirrored to ROS 2 on {} every {} control period(s){}", tag, mirror->topic(), mirror->every(),
+                 mirror->tf() ? ", with its robot_description, /tf_static and /tf" : "");
+  }
   const rs::agent::Vector no_torque = rs::agent::Vector::Zero(n);
 
   // Wait for the start command, announcing ourselves so peers hear us before the run.
@@ -448,6 +451,7 @@ int run(const Args& a) {
     out["ros2_mirror"] = {{"topic", mirror->topic()},
                           {"flushed", flushed},
                           {"every", mirror->every()},
+                          {"tf", mirror->tf()},
                           {"matched_at_end", mirror->matched()},
                           {"publish_us", distribution_us(mirror->publish_ns())}};
   }

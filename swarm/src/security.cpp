@@ -117,7 +117,12 @@ std::string permissions_xml(const SwarmSpec& spec, const std::string& participan
     rules += criterion("publish", {transport::ros2::kDiscoveryInfoTopic}, {});  // its ROS 2 node in the graph
   } else if (participant == kRos2Participant) {
     std::vector<std::string> mirrors;
-    for (const auto& r : spec.robots) mirrors.push_back(ros2_dds_topic(transport::ros2::joint_states_topic(swarm, r.id)));
+    for (const auto& r : spec.robots) {
+      mirrors.push_back(ros2_dds_topic(transport::ros2::joint_states_topic(swarm, r.id)));
+      mirrors.push_back(ros2_dds_topic(transport::ros2::robot_description_topic(swarm, r.id)));
+    }
+    mirrors.push_back(ros2_dds_topic(transport::ros2::kTfTopic));
+    mirrors.push_back(ros2_dds_topic(transport::ros2::kTfStaticTopic));
     rules += criterion("subscribe", mirrors, {});
     rules += criterion("publish", {ros2_dds_topic(transport::ros2::desired_trajectory_topic(swarm))}, {});
     // What a ROS 2 node needs besides: the graph topic, rosout, its parameter services.
@@ -134,7 +139,12 @@ std::string permissions_xml(const SwarmSpec& spec, const std::string& participan
     rules += criterion("publish", {kState, kStatus, kClockAnswer}, {transport::robot_partition(swarm, participant)});
     if (!others.empty()) rules += criterion("subscribe", {kState}, others);
     rules += criterion("subscribe", {kDesired, kCommand, kClockProbe}, {swarm});
-    rules += criterion("publish", {ros2_dds_topic(transport::ros2::joint_states_topic(swarm, participant))}, {});
+    // Its ROS 2 mirror: the joint state, the URDF and the frames, as robot_state_publisher would.
+    rules += criterion("publish",
+                       {ros2_dds_topic(transport::ros2::joint_states_topic(swarm, participant)),
+                        ros2_dds_topic(transport::ros2::robot_description_topic(swarm, participant)),
+                        ros2_dds_topic(transport::ros2::kTfTopic), ros2_dds_topic(transport::ros2::kTfStaticTopic)},
+                       {});
     rules += criterion("publish", {transport::ros2::kDiscoveryInfoTopic}, {});  // its mirror's node in the graph
   }
   std::string x =

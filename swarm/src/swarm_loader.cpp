@@ -422,6 +422,17 @@ void read_robot_ros2(const Reader& r, const YAML::Node& n, const std::string& ke
   }
 }
 
+/// `base: {x, y, yaw}`: each optional (0), finite; a yaw beyond a turn is allowed (it is an angle).
+BasePose read_base(const Reader& r, const YAML::Node& n, const std::string& key) {
+  if (!n.IsMap()) r.fail(n, key, "expected {x: metres, y: metres, yaw: radians}");
+  r.only_keys(n, key, {"x", "y", "yaw"});
+  BasePose b;
+  b.x = r.number_or(n, key, "x", 0.0, -1e6, 1e6);
+  b.y = r.number_or(n, key, "y", 0.0, -1e6, 1e6);
+  b.yaw = r.number_or(n, key, "yaw", 0.0, -1e3, 1e3);
+  return b;
+}
+
 /// `limits: {q_min, q_max, qd_max}`: each a list (one per joint) or one number for all; `.inf`
 /// leaves a joint unlimited. The initial state must lie inside them (else the agent would stop
 /// at its first step).
@@ -489,7 +500,7 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const std::string key = "robots[" + std::to_string(i) + "]";
     const YAML::Node n = robots[i];
-    r.only_keys(n, key, {"id", "plant", "controller", "initial", "limits", "middleware", "transport", "ros2", "host"});
+    r.only_keys(n, key, {"id", "plant", "controller", "initial", "limits", "middleware", "transport", "ros2", "host", "base"});
     RobotSpec robot;
     const YAML::Node idn = r.required(n, key, "id");
     robot.id = r.text(idn, key + ".id");
@@ -527,6 +538,7 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
       robot.limits = read_limits(r, ln, lk, robot, ik, in);
     }
     if (n["ros2"].IsDefined()) read_robot_ros2(r, n["ros2"], key + ".ros2", robot);
+    if (n["base"].IsDefined()) robot.base = read_base(r, n["base"], key + ".base");
     s.robots.push_back(std::move(robot));
   }
 }
@@ -841,8 +853,9 @@ void read_ros2(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const std::string key = "ros2";
   auto& o = s.ros2;
   if (n.IsDefined()) {
-    r.only_keys(n, key, {"mirror", "joint_names", "period", "stamp", "desired_trajectory"});
+    r.only_keys(n, key, {"mirror", "joint_names", "period", "stamp", "desired_trajectory", "tf"});
     if (n["mirror"].IsDefined()) o.mirror = r.boolean(n["mirror"], key + ".mirror");
+    if (n["tf"].IsDefined()) o.tf = r.boolean(n["tf"], key + ".tf");
     if (n["joint_names"].IsDefined()) {
       // Swarm-wide names fit every robot (joint space: one joint count) or, in a task-space swarm,
       // every robot that has none of its own.

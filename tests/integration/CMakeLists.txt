@@ -81,8 +81,11 @@ endif()
 # against real agents and coordinators whose ROS 2 endpoints are on Fast DDS (docs/ros2.md).
 if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
   add_executable(ros2_wire_test ros2_wire_test.cpp)
-  target_link_libraries(ros2_wire_test PRIVATE robosync::transport_dds robosync_cyclonedds_ros2_types
-                        nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
+  # urdfdom (Debian's liburdfdom-dev, ROS's URDF parser) reads the published robot_description;
+  # robosync::swarm reads the swarm file the plant is compared with. Neither is on the data path.
+  find_package(urdfdom REQUIRED)
+  target_link_libraries(ros2_wire_test PRIVATE robosync::transport_dds robosync::swarm robosync_cyclonedds_ros2_types
+                        urdfdom::urdfdom_model nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
   target_include_directories(ros2_wire_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(ros2_wire_test PRIVATE
     ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -96,7 +99,7 @@ endif()
 # own: the Fast DDS and the Cyclone generated ROS 2 headers have the same names.
 if(ROBOSYNC_WITH_FASTDDS AND ROBOSYNC_WITH_CYCLONEDDS)
   add_executable(ros2_wire_fastdds_test ros2_wire_fastdds_test.cpp)
-  target_link_libraries(ros2_wire_fastdds_test PRIVATE robosync::transport_dds robosync_fastdds_ros2_types
+  target_link_libraries(ros2_wire_fastdds_test PRIVATE robosync::transport_dds robosync::swarm robosync_fastdds_ros2_types
                         nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
   target_include_directories(ros2_wire_fastdds_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(ros2_wire_fastdds_test PRIVATE

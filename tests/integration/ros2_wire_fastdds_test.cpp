@@ -21,7 +21,9 @@
 #include "robosync/transport/ros2.hpp"
 #include "robosync/transport/dds_factory.hpp"
 #include "ros2_wire_util.hpp"
+#include "robosync/swarm/swarm_spec.hpp"
 #include "sensor_msgs/msg/JointStatePubSubTypes.h"
+#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "trajectory_msgs/msg/JointTrajectoryPubSubTypes.h"
 
 namespace robosync::testing {
@@ -112,6 +114,7 @@ class FastDdsParticipant {
     return pub_->create_datawriter(t, ros2_default(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT)));
   }
   [[nodiscard]] bool ok() const { return p_ != nullptr && sub_ != nullptr && pub_ != nullptr; }
+  [[nodiscard]] dds::Subscriber* subscriber() const { return sub_; }
 
   Discovery discovery;  // before p_: it outlives the participant
 
@@ -137,6 +140,21 @@ void take_joint_states(dds::DataReader* r, std::vector<JointStateSample>& out) {
   }
 }
 
+void take_tf(dds::DataReader* r, std::vector<TfSample>& out) {
+  tf2_msgs::msg::dds_::TFMessage_ m;
+  dds::SampleInfo info;
+  while (r->take_next_sample(&m, &info) == kOk) {
+    if (!info.valid_data) continue;
+    for (const auto& t : m.transforms()) {
+      const auto& tr = t.transform().translation();
+      const auto& q = t.transform().rotation();
+      out.push_back({static_cast<std::int64_t>(t.header().stamp().sec()) * 1'000'000'000 + t.header().stamp().nanosec(),
+                     t.header().frame_id(), t.child_frame_id(), {tr.x(), tr.y(), tr.z(), q.x(), q.y(), q.z(), q.w()}});
+    }
+  }
+}
+
+// The JointState, and (ros2.tf) the /tf, robot_description and /tf_static writers beside it.
 TEST(Ros2MirrorOnCyclone, APlainFastDdsReaderWithRos2DefaultQosDecodesAnAgentsJointStateFieldByField) {
   const auto out = fresh_dir("ros2-mirror-cyclone");
   const int domain = 103;
@@ -155,6 +173,13 @@ TEST(Ros2MirrorOnCyclone, APlainFastDdsReaderWithRos2DefaultQosDecodesAnAgentsJo
   ASSERT_NE(topic, nullptr);
   dds::DataReader* reader = dp.reader(topic);
   ASSERT_NE(reader, nullptr);
+  // /tf as tf2's listener takes it: reliable, volatile, keep last 100.
+  dds::Topic* tf_topic = dp.topic<tf2_msgs::msg::dds_::TFMessage_PubSubType>("rt/tf", "tf2_msgs::msg::dds_::TFMessage_");
+  ASSERT_NE(tf_topic, nullptr);
+  auto tf_qos = FastDdsParticipant::ros2_default(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT));
+  tf_qos.history().depth = 100;
+  dds::DataReader* tf_reader = dp.subscriber()->create_datareader(tf_topic, tf_qos);
+  ASSERT_NE(tf_reader, nullptr);
 
   std::vector<std::unique_ptr<Process>> agents;
   for (const std::string r : {"arm1", "arm2", "arm3"}) {
@@ -167,6 +192,13 @@ TEST(Ros2MirrorOnCyclone, APlainFastDdsReaderWithRos2DefaultQosDecodesAnAgentsJo
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_EQ(matched(reader), 1) << agents[0]->output();
+  // Matched here is not yet matched at the writer (discovery is per side): the first sample at
+  // rest says the writer sends to this reader, so nothing of the run can go before it.
+  std::vector<JointStateSample> got;
+  while (got.empty() && std::chrono::steady_clock::now() < give_up) {
+    take_joint_states(reader, got);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
   // The run starts once the reader is matched (discovery across vendors takes up to ~1 s; a
   // volatile reader gets nothing written before): from here on nothing may be missed.
   Process coordinator(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string()}, out / "coordinator.log");
@@ -179,15 +211,35 @@ TEST(Ros2MirrorOnCyclone, APlainFastDdsReaderWithRos2DefaultQosDecodesAnAgentsJo
   EXPECT_EQ(seen->partitions, 0U) << "the default partition, where ROS 2 nodes are";
   EXPECT_EQ(seen->user_data, transport::ros2::type_hash_user_data("sensor_msgs/msg/JointState"));
 
-  std::vector<JointStateSample> got;
+  std::vector<TfSample> moving;
   while (agents[0]->running()) {
     take_joint_states(reader, got);
+    take_tf(tf_reader, moving);
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   take_joint_states(reader, got);
+  take_tf(tf_reader, moving);
   for (auto& a : agents) ASSERT_EQ(a->wait(30), 0) << a->output();
   EXPECT_EQ(coordinator.wait(30), 0) << coordinator.output();
   expect_mirror_is_the_log(got, out, "arm1", ros_topic, {"shoulder", "elbow"});
+  const auto links = swarm::load_swarm_file(file).robots[0].plant.links;
+  expect_tf_is_the_log(moving, out, "arm1", links[0].length, links[1].length);
+  // What discovery said about the latched writers (read after the run: the samples above come first).
+  const std::string swarm = unique_name("ros2-cyclone");
+  for (const auto& [t, type] : std::vector<std::pair<std::string, std::string>>{
+           {"rt/tf_static", "tf2_msgs/msg/TFMessage"},
+           {"rt" + transport::ros2::robot_description_topic(swarm, "arm1"), "std_msgs/msg/String"}}) {
+    auto latched = dp.discovery.writer_on(t);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);  // discovery goes on
+    while (!latched && std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      latched = dp.discovery.writer_on(t);
+    }
+    ASSERT_TRUE(latched.has_value()) << "no writer on " << t;
+    EXPECT_TRUE(latched->reliable) << t;
+    EXPECT_FALSE(latched->volatile_) << t << ": transient local, as tf2 and robot_state_publisher latch it";
+    EXPECT_EQ(latched->user_data, transport::ros2::type_hash_user_data(type)) << t;
+  }
 }
 
 TEST(Ros2TrajectoryOnCyclone, TheCycloneReaderDecodesAPlainFastDdsJointTrajectoryFieldByField) {

@@ -14,6 +14,8 @@
 #include <cstring>
 #include <functional>
 #include <map>
+#include <numbers>
+#include <set>
 #include <optional>
 
 #include "ros2_wire_util.hpp"
@@ -22,7 +24,12 @@
 #include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "robosync/transport/dds_factory.hpp"
 #include "sensor_msgs/msg/JointState.h"
+#include "std_msgs/msg/String.h"
+#include "tf2_msgs/msg/TFMessage.h"
 #include "trajectory_msgs/msg/JointTrajectory.h"
+#include <urdf_parser/urdf_parser.h>
+
+#include "robosync/swarm/swarm_spec.hpp"
 
 namespace robosync::testing {
 namespace {
@@ -149,6 +156,12 @@ TEST(Ros2Mirror, APlainCycloneReaderWithRos2DefaultQosDecodesAnAgentsJointStateF
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_EQ(matched_publications(reader), 1) << agents[0]->output();
+  // Matched here is not yet matched at the writer (discovery is per side): the first sample at
+  // rest says the writer sends to this reader, so nothing of the run can go before it.
+  while (got.empty() && std::chrono::steady_clock::now() < give_up) {
+    take_joint_states(reader, got);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
   // The run starts once the reader is matched (discovery across vendors takes up to ~1 s; a
   // volatile reader gets nothing written before): from here on nothing may be missed.
   Process coordinator(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string()}, out / "coordinator.log");
@@ -455,13 +468,15 @@ bool find_builtin(dds_entity_t dp, dds_entity_t kind, double timeout_s, Each eac
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   bool found = false;
   while (!found && std::chrono::steady_clock::now() < until) {
-    void* buf[16] = {};
-    dds_sample_info_t info[16];
-    const dds_return_t n = dds_read(r, buf, info, 16, 16);
+    // Room for every endpoint of a few swarms' processes: a read of fewer sees the same first ones each time.
+    constexpr int kMax = 512;
+    std::vector<void*> buf(kMax, nullptr);
+    std::vector<dds_sample_info_t> info(kMax);
+    const dds_return_t n = dds_read(r, buf.data(), info.data(), kMax, kMax);
     for (int i = 0; i < n && !found; ++i) {
       if (info[i].valid_data) found = each(*static_cast<const Sample*>(buf[i]));
     }
-    if (n > 0) dds_return_loan(r, buf, n);
+    if (n > 0) dds_return_loan(r, buf.data(), n);
     if (!found) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   dds_delete(r);
@@ -550,6 +565,213 @@ TEST(Ros2Graph, APlainCycloneReaderSeesTheNodesOfFastDdsEndpointsWithTheirEndpoi
 
 TEST(Ros2Graph, APlainCycloneReaderSeesTheNodesOfCycloneEndpointsWithTheirEndpointsGids) {
   expect_the_graph_names_the_nodes(transport::Middleware::CycloneDds, 106);
+}
+
+// Issue 17, item 3: what robot_state_publisher would publish, from a running agent, read by plain
+// Cyclone readers built from the public definitions: each arm's URDF on its robot_description
+// (a URDF that ROS's parser reads, with the swarm file's lengths, masses and limits), its fixed
+// frames on /tf_static and its moving ones on /tf, all transient local where ROS 2 latches them
+// (read here by readers created after the agents wrote), and the node's four writers in the
+// ROS graph. The transforms are the plant's kinematics at the CSV's q, bit for bit.
+void take_tf(dds_entity_t reader, std::vector<TfSample>& out) {
+  void* buf[16] = {};
+  dds_sample_info_t info[16];
+  while (true) {
+    const dds_return_t n = dds_take(reader, buf, info, 16, 16);
+    if (n <= 0) return;
+    for (int i = 0; i < n; ++i) {
+      if (!info[i].valid_data) continue;
+      const auto* m = static_cast<const tf2_msgs_msg_dds__TFMessage_*>(buf[i]);
+      for (std::uint32_t k = 0; k < m->transforms._length; ++k) {
+        const auto& t = m->transforms._buffer[k];
+        const auto& tr = t.transform.translation;
+        const auto& r = t.transform.rotation;
+        out.push_back({static_cast<std::int64_t>(t.header.stamp.sec) * 1'000'000'000 + t.header.stamp.nanosec, t.header.frame_id,
+                       t.child_frame_id, {tr.x, tr.y, tr.z, r.x, r.y, r.z, r.w}});
+      }
+    }
+    dds_return_loan(reader, buf, n);
+  }
+}
+
+/// Calls `take` until `enough()` holds or `timeout_s` passed.
+template <class Take>
+void take_for(double timeout_s, const std::function<bool()>& enough, Take take) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!enough() && std::chrono::steady_clock::now() < until) {
+    take();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+dds_entity_t latched_reader(dds_entity_t dp, const dds_topic_descriptor_t& desc, const std::string& name) {
+  const dds_entity_t topic = dds_create_topic(dp, &desc, name.c_str(), nullptr, nullptr);
+  if (topic < 0) return topic;
+  dds_qos_t* qos = CycloneParticipant::ros2_default_qos();
+  // As tf2's StaticListenerQoS and RViz's robot_description subscription: transient local. Keep
+  // all: the type has no key, and the three robots' latched samples share the topic.
+  dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+  const dds_entity_t r = dds_create_reader(dp, topic, qos, nullptr);
+  dds_delete_qos(qos);
+  return r;
+}
+
+void write_tf_csv(const fs::path& f, const std::vector<TfSample>& samples) {
+  std::ofstream o(f);
+  o << "stamp_ns,parent,child,x,y,z,qx,qy,qz,qw\n";
+  o.precision(17);
+  for (const auto& s : samples) {
+    o << s.stamp_ns << ',' << s.parent << ',' << s.child << ',' << s.pose.x << ',' << s.pose.y << ',' << s.pose.z << ',' << s.pose.qx
+      << ',' << s.pose.qy << ',' << s.pose.qz << ',' << s.pose.qw << '\n';
+  }
+}
+
+TEST(Ros2Mirror, APlainCycloneReaderSeesEachArmsUrdfFramesAndTransformsAsRobotStatePublisherWould) {
+  const auto out = fresh_dir("ros2-tf");
+  const int domain = 108;
+  const auto file = ros2_swarm(out, "ros2-tf", domain, 3.0, "ros2: {mirror: true, joint_names: [shoulder, elbow], period: 0.01}\n");
+  {  // arm1 with limits (the URDF's), arm2 placed by the file, arm1 and arm3 in the default row
+    std::string text = slurp(file);
+    text.replace(text.find("  - id: arm1\n"), 13, "  - id: arm1\n    limits: {q_min: [-2.5, -3.0], q_max: [2.0, 3.0], qd_max: [8.0, 9.0]}\n");
+    text.replace(text.find("  - id: arm2\n"), 13, "  - id: arm2\n    base: {x: 1.25, y: -0.75, yaw: 0.5}\n");
+    std::ofstream(file) << text;
+  }
+  const swarm::SwarmSpec spec = swarm::load_swarm_file(file);
+  const std::string swarm = spec.name;
+  const double l1 = spec.robots[0].plant.links[0].length, l2 = spec.robots[0].plant.links[1].length;
+
+  CycloneParticipant dp(domain);
+  ASSERT_GT(dp.get(), 0) << dds_strretcode(dp.get());
+  // /tf is volatile (tf2's DynamicListenerQoS: reliable, keep last 100): read from before the run.
+  const dds_entity_t tf_topic = dds_create_topic(dp.get(), &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf", nullptr, nullptr);
+  ASSERT_GT(tf_topic, 0) << dds_strretcode(tf_topic);
+  dds_qos_t* qos = CycloneParticipant::ros2_default_qos();
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 100);
+  const dds_entity_t tf_reader = dds_create_reader(dp.get(), tf_topic, qos, nullptr);
+  dds_delete_qos(qos);
+  ASSERT_GT(tf_reader, 0) << dds_strretcode(tf_reader);
+
+  std::vector<std::unique_ptr<Process>> agents;
+  for (const std::string r : {"arm1", "arm2", "arm3"}) {
+    agents.push_back(std::make_unique<Process>(
+        ROBOSYNC_AGENT_BIN, std::vector<std::string>{"--swarm", file.string(), "--robot", r, "--out", out.string()},
+        out / (r + ".log")));
+  }
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(40);
+  while (matched_publications(tf_reader) < 3 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(matched_publications(tf_reader), 3) << agents[0]->output();
+  // arm1's /tf writer sends to this reader (its samples at rest arrive) before the run can start.
+  std::vector<TfSample> moving;
+  auto arm1_seen = [&] {
+    return std::any_of(moving.begin(), moving.end(), [](const TfSample& t) { return t.child.rfind("arm1/", 0) == 0; });
+  };
+  take_for(20, arm1_seen, [&] { take_tf(tf_reader, moving); });
+  ASSERT_TRUE(arm1_seen()) << "no /tf of arm1 at rest";
+
+  // Readers that come after the agents wrote their latched samples, as RViz started later would.
+  const dds_entity_t static_reader = latched_reader(dp.get(), tf2_msgs_msg_dds__TFMessage__desc, "rt/tf_static");
+  ASSERT_GT(static_reader, 0) << dds_strretcode(static_reader);
+  std::map<std::string, dds_entity_t> description;
+  for (const std::string r : {"arm1", "arm2"}) {
+    description[r] = latched_reader(dp.get(), std_msgs_msg_dds__String__desc,
+                                    transport::ros2::dds_topic(transport::ros2::robot_description_topic(swarm, r)));
+    ASSERT_GT(description[r], 0);
+  }
+  const dds_entity_t graph_topic = dds_create_topic(dp.get(), &rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc,
+                                                    transport::ros2::kDiscoveryInfoTopic, nullptr, nullptr);
+  const dds_entity_t graph_reader = latched_reader(dp.get(), rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc,
+                                                   transport::ros2::kDiscoveryInfoTopic);
+  ASSERT_GT(graph_topic, 0);
+  ASSERT_GT(graph_reader, 0);
+
+  std::vector<TfSample> fixed;
+  take_for(20, [&] { return fixed.size() >= 9; }, [&] { take_tf(static_reader, fixed); });
+  std::map<std::string, std::string> urdf;
+  take_for(20, [&] { return urdf.size() == 2; }, [&] {
+    for (const auto& [r, reader] : description) {
+      void* buf[1] = {};
+      dds_sample_info_t info[1];
+      if (dds_take(reader, buf, info, 1, 1) > 0) {
+        if (info[0].valid_data) urdf[r] = static_cast<const std_msgs_msg_dds__String_*>(buf[0])->data;
+        dds_return_loan(reader, buf, 1);
+      }
+    }
+  });
+  std::map<std::string, transport::ros2::ParticipantEntities> nodes;
+  take_for(20, [&] { return nodes.size() >= 3; }, [&] {
+    for (auto& e : read_graph(graph_reader, 0.2)) nodes[e.node.ns + "/" + e.node.name] = e;
+  });
+
+  // The ROS graph: arm1's node lists its four writers, which discovery announces with those GIDs
+  // (asked while the agents wait for the start: discovery forgets the endpoints of ended processes).
+  const std::string ns = "/" + transport::ros2::ros_token(swarm);
+  ASSERT_EQ(nodes.count(ns + "/arm1"), 1U);
+  const auto& arm1 = nodes[ns + "/arm1"];
+  ASSERT_EQ(arm1.writers.size(), 4U) << "joint_states, robot_description, /tf_static, /tf";
+  std::set<std::string> topics;
+  for (const auto& w : arm1.writers) {
+    EXPECT_TRUE(find_builtin<dds_builtintopic_endpoint_t>(dp.get(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, 10, [&](const auto& ep) {
+      if (gid_of(ep.key) != w || gid_of(ep.participant_key) != arm1.participant) return false;
+      topics.insert(ep.topic_name);
+      return true;
+    }));
+  }
+  EXPECT_EQ(topics, (std::set<std::string>{"rt" + transport::ros2::joint_states_topic(swarm, "arm1"),
+                                           "rt" + transport::ros2::robot_description_topic(swarm, "arm1"), "rt/tf", "rt/tf_static"}));
+
+  Process coordinator(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string()}, out / "coordinator.log");
+  read_through_the_run(agents, coordinator, [&] { take_tf(tf_reader, moving); }, std::chrono::milliseconds(5));
+  if (HasFatalFailure()) return;
+  write_tf_csv(out / "tf.csv", moving);  // the picture in docs/ros2.md is drawn from such a file
+  write_tf_csv(out / "tf_static.csv", fixed);
+
+  // robot_description: a URDF ROS's parser reads, with the swarm file's plant and limits.
+  for (const std::string r : {"arm1", "arm2"}) {
+    ASSERT_EQ(urdf.count(r), 1U) << "no robot_description of " << r << " for a reader that came later";
+    const auto model = urdf::parseURDF(urdf[r]);
+    ASSERT_NE(model, nullptr) << urdf[r];
+    EXPECT_EQ(model->getRoot()->name, r + "/base_link");
+    const auto shoulder = model->getJoint("shoulder"), elbow = model->getJoint("elbow");
+    ASSERT_TRUE(shoulder && elbow) << urdf[r];
+    EXPECT_EQ(elbow->parent_to_joint_origin_transform.position.x, l1);
+    EXPECT_EQ(model->getJoint(r + "/tool_joint")->parent_to_joint_origin_transform.position.x, l2);
+    EXPECT_EQ(model->getLink(r + "/link1")->inertial->mass, spec.robots[0].plant.links[0].mass);
+    EXPECT_EQ(model->getLink(r + "/link2")->inertial->mass, spec.robots[0].plant.links[1].mass);
+    if (r == "arm1") {
+      ASSERT_EQ(shoulder->type, urdf::Joint::REVOLUTE);
+      EXPECT_EQ(shoulder->limits->lower, -2.5);
+      EXPECT_EQ(elbow->limits->upper, 3.0);
+      EXPECT_EQ(elbow->limits->velocity, 9.0);
+    } else {
+      EXPECT_EQ(shoulder->type, urdf::Joint::CONTINUOUS) << "arm2 has no limits";
+    }
+  }
+
+  // /tf_static: three fixed frames per robot; the bases where the file (arm2) or the row puts them.
+  std::map<std::string, TfSample> fixed_by_child;
+  for (const auto& f : fixed) fixed_by_child[f.child] = f;
+  ASSERT_EQ(fixed_by_child.size(), 9U) << fixed.size() << " static transforms";
+  const double row = 2.0 * (l1 + l2);  // docs/ros2.md: twice the longest reach apart
+  const std::map<std::string, transport::ros2::Pose> bases{
+      {"arm1", turn(0.0, 0.0, 0.0)}, {"arm2", turn(1.25, -0.75, 0.5)}, {"arm3", turn(0.0, 2.0 * row, 0.0)}};
+  for (const auto& [r, base] : bases) {
+    const auto& b = fixed_by_child[r + "/base_link"];
+    EXPECT_EQ(b.parent, "world");
+    EXPECT_TRUE(same_pose(b.pose, base)) << r << "'s base at " << b.pose.x << ", " << b.pose.y;
+    const auto& plane = fixed_by_child[r + "/plane"];
+    EXPECT_EQ(plane.parent, r + "/base_link");
+    // A vertical arm: its plane turned +90° about x (the URDF's plane_joint, rpy π/2 0 0).
+    EXPECT_TRUE(same_pose(plane.pose, {0, 0, 0, std::sin(std::numbers::pi / 4), 0, 0, std::cos(std::numbers::pi / 4)}));
+    const auto& tool = fixed_by_child[r + "/tool"];
+    EXPECT_EQ(tool.parent, r + "/link2");
+    EXPECT_TRUE(same_pose(tool.pose, {l2, 0, 0, 0, 0, 0, 1}));
+  }
+
+  // /tf: arm1's two joints in every message, stamped like its JointState, equal to the CSV row's q.
+  expect_tf_is_the_log(moving, out, "arm1", l1, l2);
 }
 
 }  // namespace

@@ -7,12 +7,15 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <cmath>
+#include <cstdio>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "support/state_csv.hpp"
 #include "process_util.hpp"
+#include "robosync/transport/ros2.hpp"
 
 namespace robosync::testing {
 
@@ -99,6 +102,68 @@ inline void expect_mirror_is_the_log(const std::vector<JointStateSample>& got, c
   // Reliable, keep last 10, read every 5 ms at 100 Hz: nothing is lost on loopback.
   EXPECT_EQ(during_run, published) << got.size() << " samples in all";
   EXPECT_GE(published, 290U) << "3 s at every 5th of 500 Hz";
+}
+
+/// One transform of a /tf or /tf_static message as a plain reader decoded it.
+struct TfSample {
+  std::int64_t stamp_ns = 0;
+  std::string parent, child;
+  transport::ros2::Pose pose;
+};
+
+inline bool same_pose(const transport::ros2::Pose& a, const transport::ros2::Pose& b) {
+  return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z) && same_bits(a.qx, b.qx) && same_bits(a.qy, b.qy) &&
+         same_bits(a.qz, b.qz) && same_bits(a.qw, b.qw);
+}
+
+/// A turn by `a` about z, as the seed's planar joints turn, written out here (not robosync's code).
+inline transport::ros2::Pose turn(double x, double y, double a) {
+  return {x, y, 0.0, 0.0, 0.0, std::sin(a / 2.0), std::cos(a / 2.0)};
+}
+
+/// Every /tf message of `robot` in the run (2-link arm, lengths l1, l2) holds its two joints'
+/// transforms, stamped like its JointState, equal bit for bit to the transforms of the q in a row
+/// of its CSV; the tool composed from them is where the two-link forward kinematics puts it;
+/// one message per mirror sample, none lost.
+inline void expect_tf_is_the_log(const std::vector<TfSample>& moving, const fs::path& out, const std::string& robot, double l1,
+                                 double l2) {
+  const auto report = read_json(out / (robot + ".json"));
+  EXPECT_TRUE(report["ros2_mirror"]["tf"].get<bool>());
+  const auto start = report["start_swarm_time_ns"].get<std::int64_t>();
+  auto csv = read_csv(out / (robot + ".csv"));
+  std::map<std::int64_t, std::vector<TfSample>> by_stamp;
+  for (const auto& s : moving) {
+    if (s.child.rfind(robot + "/", 0) == 0 && s.stamp_ns >= start) by_stamp[s.stamp_ns].push_back(s);
+  }
+  std::size_t matched_rows = 0;
+  double worst_tip = 0.0;
+  for (const auto& [stamp, ts] : by_stamp) {
+    ASSERT_EQ(ts.size(), 2U);
+    EXPECT_EQ(ts[0].parent, robot + "/plane");
+    EXPECT_EQ(ts[0].child, robot + "/link1");
+    EXPECT_EQ(ts[1].parent, robot + "/link1");
+    EXPECT_EQ(ts[1].child, robot + "/link2");
+    const double t = static_cast<double>(stamp - start) * 1e-9;
+    for (std::size_t row = 0; row < csv["t"].size(); ++row) {
+      if (csv["t"][row] > t + 1e-6 || csv["t"][row] < t - kPeriod) continue;
+      const double q1 = csv["q1"][row], q2 = csv["q2"][row];
+      if (!same_pose(ts[0].pose, turn(0.0, 0.0, q1)) || !same_pose(ts[1].pose, turn(l1, 0.0, q2))) continue;
+      ++matched_rows;
+      // Composed in the plane from the message alone: the tool where the forward kinematics puts it.
+      const double a1 = 2.0 * std::atan2(ts[0].pose.qz, ts[0].pose.qw), a2 = 2.0 * std::atan2(ts[1].pose.qz, ts[1].pose.qw);
+      const double x = ts[1].pose.x * std::cos(a1) + l2 * std::cos(a1 + a2), y = ts[1].pose.x * std::sin(a1) + l2 * std::sin(a1 + a2);
+      worst_tip = std::max(worst_tip, std::hypot(x - (l1 * std::cos(q1) + l2 * std::cos(q1 + q2)),
+                                                 y - (l1 * std::sin(q1) + l2 * std::sin(q1 + q2))));
+      break;
+    }
+  }
+  const auto published = report["ros2_mirror"]["publish_us"]["count"].get<std::size_t>();
+  EXPECT_EQ(matched_rows, by_stamp.size()) << "every /tf message of the run is a CSV row's q, bit for bit";
+  EXPECT_EQ(by_stamp.size(), published) << "reliable, keep last 100, read every 5 ms: none lost";
+  EXPECT_GE(published, 290U);
+  EXPECT_LT(worst_tip, 1e-12);
+  std::printf("%zu /tf messages of %s in the run, each a row of its CSV; tool within %.1e m of the forward kinematics\n",
+              by_stamp.size(), robot.c_str(), worst_tip);
 }
 
 }  // namespace robosync::testing

@@ -29,6 +29,10 @@ std::string joint_states_topic(std::string_view swarm, std::string_view robot) {
   return "/" + ros_token(swarm) + "/" + ros_token(robot) + "/joint_states";
 }
 
+std::string robot_description_topic(std::string_view swarm, std::string_view robot) {
+  return "/" + ros_token(swarm) + "/" + ros_token(robot) + "/robot_description";
+}
+
 std::string desired_trajectory_topic(std::string_view swarm) { return "/" + ros_token(swarm) + "/desired_trajectory"; }
 
 std::string dds_topic(std::string_view ros_topic) { return "rt" + std::string(ros_topic); }

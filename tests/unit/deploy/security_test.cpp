@@ -123,6 +123,9 @@ TEST_F(SecurityInit, ARobotMayPublishItsStateOnlyInItsOwnPartition) {
   EXPECT_NE(arm1.find("<subject_name>CN=arm1,OU=sec-swarm,O=robosync</subject_name>"), std::string::npos);
   EXPECT_NE(arm1.find("<default>DENY</default>"), std::string::npos);
   EXPECT_EQ(criteria(arm1, "publish", "rt/sec_swarm/arm1/joint_states").size(), 1U) << "its ROS 2 mirror";
+  for (const char* t : {"rt/sec_swarm/arm1/robot_description", "rt/tf", "rt/tf_static"}) {
+    EXPECT_EQ(criteria(arm1, "publish", t).size(), 1U) << t << ": the mirror's URDF and frames";
+  }
 }
 
 TEST_F(SecurityInit, OnlyTheCoordinatorMayPublishTheDesiredStreamAndTheCommands) {

@@ -7,13 +7,16 @@
 #include <gtest/gtest.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "robosync/plants/planar_arm.hpp"
+#include "robosync/ros2/tf.hpp"
 #include "robosync/ros2/urdf.hpp"
 
 namespace robosync::ros2 {
@@ -168,6 +171,114 @@ TEST(Urdf, NamesThatNeedEscapingStayWellFormed) {
   ASSERT_NE(model, nullptr) << xml;
   EXPECT_EQ(model->getName(), "a&b");
   EXPECT_NE(model->getJoint("q<1>"), nullptr);
+}
+
+// The frames the mirror publishes (tf.hpp) against the URDF as ROS parses it: every joint of the
+// URDF is one transform, fixed ones on /tf_static with the joint's origin, moving ones on /tf
+// with the origin turned by q about the joint's axis; composed from world, they put the tool
+// where the plant's end effector is, seen from the robot's base pose.
+urdf::Rotation rotation(const transport::ros2::Pose& p) {
+  urdf::Rotation r;
+  r.setFromQuaternion(p.qx, p.qy, p.qz, p.qw);
+  return r;
+}
+
+void expect_frames_are_the_urdf(const swarm::RobotSpec& r, const swarm::BasePose& base) {
+  const auto joint_names = names(r.dof());
+  const auto model = urdf::parseURDF(robot_urdf(r, joint_names));
+  ASSERT_NE(model, nullptr);
+  const auto frames = robot_frames(r, base);
+  ASSERT_EQ(frames.fixed.size(), 3U) << "world → base_link, base_link → plane, link<n> → tool";
+  EXPECT_EQ(frames.fixed[0].parent, kWorldFrame);
+  EXPECT_EQ(frames.fixed[0].child, model->getRoot()->name);
+  ASSERT_EQ(frames.moving.size(), static_cast<std::size_t>(r.dof()));
+  const plants::PlanarArm arm(r.plant.links, r.plant.plane);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
+  swarm::Vector q(arm.dof());
+  for (auto& v : q) v = angle(rng);
+  std::vector<transport::ros2::Pose> moving(static_cast<std::size_t>(r.dof()));
+  joint_poses(r.plant.links, q, moving.data());
+  std::map<std::string, std::pair<std::string, transport::ros2::Pose>> parent_of;  // child → (parent, pose)
+  for (const auto& f : frames.fixed) parent_of[f.child] = {f.parent, f.pose};
+  for (std::size_t i = 0; i < frames.moving.size(); ++i) parent_of[frames.moving[i].second] = {frames.moving[i].first, moving[i]};
+  std::vector<urdf::JointSharedPtr> joints;
+  for (const auto& [name, j] : model->joints_) joints.push_back(j);
+  EXPECT_EQ(parent_of.size(), joints.size() + 1) << "one transform per URDF joint, and the base in world";
+  for (const auto& j : joints) {
+    ASSERT_EQ(parent_of.count(j->child_link_name), 1U) << j->child_link_name;
+    const auto& [parent, pose] = parent_of[j->child_link_name];
+    EXPECT_EQ(parent, j->parent_link_name);
+    const auto& o = j->parent_to_joint_origin_transform;
+    EXPECT_EQ(pose.x, o.position.x) << j->name;
+    EXPECT_EQ(pose.y, o.position.y) << j->name;
+    EXPECT_EQ(pose.z, o.position.z) << j->name;
+    urdf::Rotation expected = o.rotation;
+    if (j->type != urdf::Joint::FIXED) {
+      std::size_t k = 0;
+      while (k < joint_names.size() && joint_names[k] != j->name) ++k;
+      ASSERT_LT(k, joint_names.size());
+      const double a = q[static_cast<Eigen::Index>(k)];
+      urdf::Rotation about;
+      about.setFromQuaternion(j->axis.x * std::sin(a / 2), j->axis.y * std::sin(a / 2), j->axis.z * std::sin(a / 2), std::cos(a / 2));
+      expected = expected * about;
+    }
+    EXPECT_NEAR(pose.qx, expected.x, 1e-15) << j->name;
+    EXPECT_NEAR(pose.qy, expected.y, 1e-15) << j->name;
+    EXPECT_NEAR(pose.qz, expected.z, 1e-15) << j->name;
+    EXPECT_NEAR(pose.qw, expected.w, 1e-15) << j->name;
+  }
+  // world → tool from the published frames alone.
+  urdf::Vector3 p(0, 0, 0);
+  urdf::Rotation R;
+  std::vector<std::string> chain{frame_prefix(r.id) + "tool"};
+  while (parent_of.count(chain.back()) != 0) chain.push_back(parent_of[chain.back()].first);
+  EXPECT_EQ(chain.back(), kWorldFrame);
+  for (auto it = chain.rbegin() + 1; it != chain.rend(); ++it) {
+    const auto& pose = parent_of[*it].second;
+    const auto o = R * urdf::Vector3(pose.x, pose.y, pose.z);
+    p = urdf::Vector3(p.x + o.x, p.y + o.y, p.z + o.z);
+    R = R * rotation(pose);
+  }
+  const auto ee = arm.end_effector(q);
+  const bool vertical = r.plant.plane == plants::Plane::Vertical;
+  // The end effector in base_link (x along the arm's x; the plane's y is base y, or z when vertical).
+  const double bx = ee.x(), by = vertical ? 0.0 : ee.y(), bz = vertical ? ee.y() : 0.0;
+  EXPECT_NEAR(p.x, base.x + std::cos(base.yaw) * bx - std::sin(base.yaw) * by, 1e-12);
+  EXPECT_NEAR(p.y, base.y + std::sin(base.yaw) * bx + std::cos(base.yaw) * by, 1e-12);
+  EXPECT_NEAR(p.z, bz, 1e-12);
+}
+
+TEST(Tf, EachPlantsFramesAreItsUrdfsJointsAndPutTheToolWhereThePlantsEndEffectorIs) {
+  expect_frames_are_the_urdf(robot("scara1", plants::make_seed_b_scara()), {.x = 1.5, .y = -0.5, .yaw = 0.7});
+  expect_frames_are_the_urdf(robot("redundant1", plants::make_seed_c_redundant_arm()), {.x = 0.0, .y = 2.0, .yaw = -2.0});
+  std::vector<plants::PlanarLink> links;
+  for (int i = 0; i < 6; ++i) links.push_back(plants::PlanarLink::uniform_rod(0.3 - 0.03 * i, 2.0 - 0.2 * i));
+  expect_frames_are_the_urdf(robot("six", plants::PlanarArm(links, plants::Plane::Vertical)), {.x = -1.0, .y = 0.25, .yaw = 3.0});
+  expect_frames_are_the_urdf(robot("flat", plants::PlanarArm({plants::PlanarLink::uniform_rod(0.3, 1.0)}, plants::Plane::Horizontal)),
+                             {});
+}
+
+TEST(Tf, ArmsWithoutABaseStandInARowWhereTheyCannotTouch) {
+  swarm::SwarmSpec spec;
+  spec.robots.push_back(robot("a", plants::make_seed_b_scara()));
+  spec.robots.push_back(robot("b", plants::make_seed_c_redundant_arm()));
+  spec.robots.push_back(robot("c", plants::make_seed_b_scara()));
+  spec.robots[2].base = swarm::BasePose{.x = 4.0, .y = 5.0, .yaw = 1.0};
+  double longest = 0.0;
+  for (const auto& r : spec.robots) {
+    double l = 0.0;
+    for (const auto& link : r.plant.links) l += link.length;
+    longest = std::max(longest, l);
+  }
+  const auto a = base_of(spec, 0), b = base_of(spec, 1), c = base_of(spec, 2);
+  EXPECT_EQ(a.x, 0.0);
+  EXPECT_EQ(a.y, 0.0);
+  EXPECT_EQ(b.x, 0.0);
+  EXPECT_GE(b.y - a.y, 2.0 * longest) << "two reaches apart: the arms' workspaces do not overlap";
+  EXPECT_EQ(c.x, 4.0) << "a base given in the swarm file wins";
+  EXPECT_EQ(c.y, 5.0);
+  EXPECT_EQ(c.yaw, 1.0);
 }
 
 }  // namespace

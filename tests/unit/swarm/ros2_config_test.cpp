@@ -64,6 +64,22 @@ TEST(Ros2Config, TheSwarmsSettingsHoldWhereARobotSaysNothingElse) {
   EXPECT_TRUE(off.ros2.desired_trajectory);
 }
 
+TEST(Ros2Config, FramesAreOnByDefaultAndABaseIsWhereTheFileSays) {
+  const SwarmSpec s = load_swarm_text(kValid, "valid.yaml");
+  EXPECT_TRUE(s.ros2.tf) << "robot_description, /tf_static and /tf with the mirror";
+  EXPECT_FALSE(s.robots[0].base.has_value());
+  const SwarmSpec placed = load_swarm_text(edited("    initial: {q: [0.1, 0.2]}\n",
+                                                  "    initial: {q: [0.1, 0.2]}\n    base: {x: 1.5, yaw: -0.5}\n") +
+                                               "  tf: false\n",
+                                           "valid.yaml");
+  EXPECT_FALSE(placed.ros2.tf);
+  ASSERT_TRUE(placed.robots[0].base.has_value());
+  EXPECT_EQ(placed.robots[0].base->x, 1.5);
+  EXPECT_EQ(placed.robots[0].base->y, 0.0);
+  EXPECT_EQ(placed.robots[0].base->yaw, -0.5);
+  EXPECT_FALSE(placed.robots[1].base.has_value());
+}
+
 class Ros2ConfigRefusal : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(Ros2ConfigRefusal, NamesLineKeyAndReason) {
@@ -86,6 +102,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"MirrorNotBoolean", "mirror: true", "mirror: yes please", 16, "ros2.mirror", "true or false"},
         BadCase{"SwarmNameNotARos2Name", "name: two-arms", "name: two--arms", 1, "name", "'two__arms' as a ROS 2 name, which contains a repeated '_'"},
         BadCase{"RobotIdNotARos2Name", "  - id: left\n", "  - id: left-\n", 8, "robots[0].id", "ends with '_'"},
+        BadCase{"TfNotBoolean", "  period: 0.01\n", "  tf: on the wire\n", 18, "ros2.tf", "true or false"},
+        BadCase{"BaseNotAMap", "    initial: {q: [0.1, 0.2]}\n", "    initial: {q: [0.1, 0.2]}\n    base: [1, 2]\n", 10,
+                "robots[0].base", "expected {x: metres, y: metres, yaw: radians}"},
+        BadCase{"BaseUnknownKey", "    initial: {q: [0.1, 0.2]}\n", "    initial: {q: [0.1, 0.2]}\n    base: {x: 1, z: 2}\n", 10,
+                "robots[0].base.z", "unknown key"},
+        BadCase{"BaseNotANumber", "    initial: {q: [0.1, 0.2]}\n", "    initial: {q: [0.1, 0.2]}\n    base: {y: north}\n", 10,
+                "robots[0].base.y", "expected a number"},
         BadCase{"TwoRobotsOnOneTopic", "  - id: left\n", "  - id: right_arm\n", 10, "robots[1].id", "same ROS 2 name"}),
     [](const auto& param_info) { return param_info.param.name; });
 

@@ -9,6 +9,8 @@
 #include "robosync/transport/ros2.hpp"
 #include "robosync/transport/ros2_cyclonedds.hpp"
 #include "sensor_msgs/msg/JointState.h"
+#include "std_msgs/msg/String.h"
+#include "tf2_msgs/msg/TFMessage.h"
 #include "trajectory_msgs/msg/JointTrajectory.h"
 
 namespace robosync::transport::ros2 {
@@ -59,6 +61,19 @@ void announce(Participant& dds, const ParticipantEntities& e) {
   check(dds_write(w, &sample), "the ROS graph sample on ros_discovery_info");
 }
 
+/// What tf2's broadcasters and robot_state_publisher offer: /tf reliable, volatile, keep last 100
+/// (tf2_ros::DynamicBroadcasterQoS); /tf_static and robot_description reliable, transient local,
+/// keep last 1 (StaticBroadcasterQoS, robot_state_publisher's description publisher).
+void tf_qos(dds_qos_t* q, bool latched, const char* type) {
+  ros2_default_qos(q, latched ? 1 : 100, type);
+  if (latched) dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+}
+
+void set_pose(geometry_msgs_msg_dds__Transform_& t, const Pose& p) {
+  t.translation = {p.x, p.y, p.z};
+  t.rotation = {p.qx, p.qy, p.qz, p.qw};
+}
+
 /// Points the wire sequence at the vector's storage: dds_write serializes from it, no copy.
 dds_sequence_double view(const Vector& v) {
   return {static_cast<std::uint32_t>(v.size()), static_cast<std::uint32_t>(v.size()), const_cast<double*>(v.data()), false};
@@ -72,14 +87,16 @@ void copy(const dds_sequence_double& in, Vector& out) {
 class CycloneJointStateWriter final : public JointStateWriter {
  public:
   CycloneJointStateWriter(const DdsConfig& c, const std::string& participant_name, const NodeName& node, const std::string& topic,
-                          std::vector<std::string> names)
+                          std::vector<std::string> names, const MirrorScene& scene)
       : names_(std::move(names)), dds_(ros2_participant_config(c), participant_name) {
     for (auto& n : names_) name_ptrs_.push_back(n.data());
     const dds_entity_t t = dds_.topic(sensor_msgs_msg_dds__JointState__desc, topic.c_str());
     Qos q;
     ros2_default_qos(q.q, kHistoryDepth, "sensor_msgs/msg/JointState");
     writer_ = dds_.writer(t, q.q, topic.c_str());
-    announce(dds_, {gid_of(dds_.entity()), node, {}, {gid_of(writer_)}});
+    std::vector<Gid> writers{gid_of(writer_)};
+    show(scene, writers);
+    announce(dds_, {gid_of(dds_.entity()), node, {}, writers});
   }
 
   void publish(TimeNs stamp, const Vector& position, const Vector& velocity, const Vector& effort) noexcept override {
@@ -95,6 +112,17 @@ class CycloneJointStateWriter final : public JointStateWriter {
     dds_write(writer_, &w);
   }
 
+  void publish_tf(TimeNs stamp, const Pose* poses, std::size_t n) noexcept override {
+    if (tf_ == 0 || n != tf_transforms_.size()) return;
+    const Stamp s = to_stamp(stamp);
+    for (std::size_t i = 0; i < n; ++i) {
+      tf_transforms_[i].header.stamp = {s.sec, s.nanosec};
+      set_pose(tf_transforms_[i].transform, poses[i]);
+    }
+    const tf2_msgs_msg_dds__TFMessage_ m{{static_cast<std::uint32_t>(n), static_cast<std::uint32_t>(n), tf_transforms_.data(), false}};
+    dds_write(tf_, &m);
+  }
+
   [[nodiscard]] int matched() const override {
     dds_publication_matched_status_t st{};
     dds_get_publication_matched_status(writer_, &st);
@@ -102,15 +130,67 @@ class CycloneJointStateWriter final : public JointStateWriter {
   }
 
   bool flush(std::chrono::milliseconds timeout) noexcept override {
-    return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+    const bool tf_acked = tf_ == 0 || dds_wait_for_acks(tf_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+    return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK && tf_acked;
   }
 
  private:
+  /// The scene's writers (ros2.hpp, MirrorScene): the latched samples written once here, the
+  /// /tf sample's frame names pointed at once so that publish_tf() only fills in numbers.
+  void show(const MirrorScene& scene, std::vector<Gid>& writers) {
+    for (const auto& f : scene.fixed) frames_.push_back(f.parent), frames_.push_back(f.child);
+    for (const auto& [parent, child] : scene.moving) frames_.push_back(parent), frames_.push_back(child);
+    auto stamped = [&](std::size_t frame, Stamp s) {
+      geometry_msgs_msg_dds__TransformStamped_ t{};
+      t.header.stamp = {s.sec, s.nanosec};
+      t.header.frame_id = frames_[2 * frame].data();
+      t.child_frame_id = frames_[2 * frame + 1].data();
+      return t;
+    };
+    if (!scene.description_topic.empty()) {
+      const dds_entity_t t = dds_.topic(std_msgs_msg_dds__String__desc, scene.description_topic.c_str());
+      Qos q;
+      tf_qos(q.q, true, "std_msgs/msg/String");
+      const dds_entity_t w = dds_.writer(t, q.q, scene.description_topic.c_str());
+      std::string urdf = scene.robot_description;
+      const std_msgs_msg_dds__String_ sample{urdf.data()};
+      check(dds_write(w, &sample), "robot_description");
+      writers.push_back(gid_of(w));
+    }
+    if (!scene.fixed.empty()) {
+      const std::string name = dds_topic(kTfStaticTopic);
+      const dds_entity_t t = dds_.topic(tf2_msgs_msg_dds__TFMessage__desc, name.c_str());
+      Qos q;
+      tf_qos(q.q, true, "tf2_msgs/msg/TFMessage");
+      const dds_entity_t w = dds_.writer(t, q.q, name.c_str());
+      std::vector<geometry_msgs_msg_dds__TransformStamped_> fixed;
+      for (std::size_t i = 0; i < scene.fixed.size(); ++i) {
+        fixed.push_back(stamped(i, to_stamp(scene.fixed_stamp)));
+        set_pose(fixed.back().transform, scene.fixed[i].pose);
+      }
+      const tf2_msgs_msg_dds__TFMessage_ m{{static_cast<std::uint32_t>(fixed.size()), static_cast<std::uint32_t>(fixed.size()), fixed.data(), false}};
+      check(dds_write(w, &m), "/tf_static");
+      writers.push_back(gid_of(w));
+    }
+    if (!scene.moving.empty()) {
+      const std::string name = dds_topic(kTfTopic);
+      const dds_entity_t t = dds_.topic(tf2_msgs_msg_dds__TFMessage__desc, name.c_str());
+      Qos q;
+      tf_qos(q.q, false, "tf2_msgs/msg/TFMessage");
+      tf_ = dds_.writer(t, q.q, name.c_str());
+      for (std::size_t i = 0; i < scene.moving.size(); ++i) tf_transforms_.push_back(stamped(scene.fixed.size() + i, {}));
+      writers.push_back(gid_of(tf_));
+    }
+  }
+
   std::vector<std::string> names_;
   std::vector<char*> name_ptrs_;  // into names_, which never changes
+  std::vector<std::string> frames_;  // (parent, child) of every transform, fixed first; never changes once built
+  std::vector<geometry_msgs_msg_dds__TransformStamped_> tf_transforms_;  // frame ids point into frames_
   char empty_[1] = {'\0'};
   Participant dds_;
   dds_entity_t writer_ = 0;
+  dds_entity_t tf_ = 0;
 };
 
 class CycloneJointTrajectoryReader final : public JointTrajectoryReader {
@@ -166,8 +246,9 @@ class CycloneJointTrajectoryReader final : public JointTrajectoryReader {
 
 std::unique_ptr<JointStateWriter> make_cyclonedds_joint_state_writer(const DdsConfig& config, const std::string& participant_name,
                                                                      const NodeName& node,
-                                                                     const std::string& topic, std::vector<std::string> joint_names) {
-  return std::make_unique<CycloneJointStateWriter>(config, participant_name, node, topic, std::move(joint_names));
+                                                                     const std::string& topic, std::vector<std::string> joint_names,
+                                                                     const MirrorScene& scene) {
+  return std::make_unique<CycloneJointStateWriter>(config, participant_name, node, topic, std::move(joint_names), scene);
 }
 
 std::unique_ptr<JointTrajectoryReader> make_cyclonedds_joint_trajectory_reader(const DdsConfig& config,

@@ -19,16 +19,16 @@ namespace {
 
 std::unique_ptr<JointStateWriter> make_joint_state_writer(Middleware m, const DdsConfig& config,
                                                           const std::string& participant_name, const NodeName& node, const std::string& topic,
-                                                          std::vector<std::string> joint_names) {
+                                                          std::vector<std::string> joint_names, const MirrorScene& scene) {
 #ifdef ROBOSYNC_HAVE_FASTDDS
-  if (m == Middleware::FastDds) return make_fastdds_joint_state_writer(config, participant_name, node, topic, std::move(joint_names));
+  if (m == Middleware::FastDds) return make_fastdds_joint_state_writer(config, participant_name, node, topic, std::move(joint_names), scene);
 #endif
 #ifdef ROBOSYNC_HAVE_CYCLONEDDS
   if (m == Middleware::CycloneDds) {
-    return make_cyclonedds_joint_state_writer(config, participant_name, node, topic, std::move(joint_names));
+    return make_cyclonedds_joint_state_writer(config, participant_name, node, topic, std::move(joint_names), scene);
   }
 #endif
-  (void)config, (void)participant_name, (void)node, (void)topic, (void)joint_names;
+  (void)config, (void)participant_name, (void)node, (void)topic, (void)joint_names, (void)scene;
   missing(m);
 }
 

@@ -19,6 +19,10 @@
 #include "robosync/transport/ros2_fastdds.hpp"
 #include "sensor_msgs/msg/JointState.h"
 #include "sensor_msgs/msg/JointStatePubSubTypes.h"
+#include "std_msgs/msg/String.h"
+#include "std_msgs/msg/StringPubSubTypes.h"
+#include "tf2_msgs/msg/TFMessage.h"
+#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "trajectory_msgs/msg/JointTrajectory.h"
 #include "trajectory_msgs/msg/JointTrajectoryPubSubTypes.h"
 
@@ -80,6 +84,33 @@ void announce(Participant& dds, const DdsConfig& c, const ParticipantEntities& e
   w->write(&sample);
 }
 
+/// A writer whose samples are as large as their content: the preallocating default sizes each
+/// payload for the generated type's maximum (255-character strings), which a URDF exceeds, and a
+/// /tf history of 100 would hold 100 of those maxima.
+dds::DataWriterQos sized_by_content(dds::DataWriterQos q) {
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  return q;
+}
+
+/// What tf2's broadcasters and robot_state_publisher offer: /tf reliable, volatile, keep last 100
+/// (tf2_ros::DynamicBroadcasterQoS); /tf_static and robot_description reliable, transient local,
+/// keep last 1 (StaticBroadcasterQoS, robot_state_publisher's description publisher).
+dds::DataWriterQos tf_qos(const DdsConfig& c, bool latched, const char* type) {
+  auto q = sized_by_content(ros2_default_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c, latched ? 1 : 100, type));
+  if (latched) q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  return q;
+}
+
+void set_pose(geometry_msgs::msg::dds_::Transform_& t, const Pose& p) {
+  t.translation().x(p.x);
+  t.translation().y(p.y);
+  t.translation().z(p.z);
+  t.rotation().x(p.qx);
+  t.rotation().y(p.qy);
+  t.rotation().z(p.qz);
+  t.rotation().w(p.qw);
+}
+
 void copy_vector(const Vector& in, std::vector<double>& out) {
   // Same size as last time (the joints do not change): no allocation.
   out.resize(static_cast<std::size_t>(in.size()));
@@ -94,7 +125,7 @@ void copy_vector(const std::vector<double>& in, Vector& out) {
 class FastDdsJointStateWriter final : public JointStateWriter {
  public:
   FastDdsJointStateWriter(const DdsConfig& c, const std::string& participant_name, const NodeName& node, const std::string& topic,
-                          std::vector<std::string> names)
+                          std::vector<std::string> names, const MirrorScene& scene)
       : dds_(ros2_participant_config(c), participant_name) {
     if (names.size() > kMaxSequence) throw std::invalid_argument("a JointState carries at most 100 joints here");
     for (const auto& n : names) {
@@ -104,7 +135,9 @@ class FastDdsJointStateWriter final : public JointStateWriter {
     dds::Topic* t = dds_.topic<sensor_msgs::msg::dds_::JointState_PubSubType>(topic.c_str());
     writer_ = dds_.writer(t, ros2_default_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c, kHistoryDepth,
                                               "sensor_msgs/msg/JointState"));
-    announce(dds_, c, {gid_of(dds_.guid()), node, {}, {gid_of(writer_->guid())}});
+    std::vector<Gid> writers{gid_of(writer_->guid())};
+    show(scene, c, writers);
+    announce(dds_, c, {gid_of(dds_.guid()), node, {}, writers});
   }
 
   void publish(TimeNs stamp, const Vector& position, const Vector& velocity, const Vector& effort) noexcept override {
@@ -118,6 +151,18 @@ class FastDdsJointStateWriter final : public JointStateWriter {
     writer_->write(&sample_);
   }
 
+  void publish_tf(TimeNs stamp, const Pose* poses, std::size_t n) noexcept override {
+    auto& transforms = tf_sample_.transforms();
+    if (tf_ == nullptr || n != transforms.size()) return;
+    const Stamp s = to_stamp(stamp);
+    for (std::size_t i = 0; i < n; ++i) {
+      transforms[i].header().stamp().sec(s.sec);
+      transforms[i].header().stamp().nanosec(s.nanosec);
+      set_pose(transforms[i].transform(), poses[i]);
+    }
+    tf_->write(&tf_sample_);
+  }
+
   [[nodiscard]] int matched() const override {
     dds::PublicationMatchedStatus st;
     writer_->get_publication_matched_status(st);
@@ -128,13 +173,58 @@ class FastDdsJointStateWriter final : public JointStateWriter {
     const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
     const eprosima::fastrtps::Duration_t d(static_cast<std::int32_t>(ns / 1'000'000'000),
                                            static_cast<std::uint32_t>(ns % 1'000'000'000));
-    return writer_->wait_for_acknowledgments(d) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+    const bool tf_acked = tf_ == nullptr || tf_->wait_for_acknowledgments(d) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+    return writer_->wait_for_acknowledgments(d) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK && tf_acked;
   }
 
  private:
+  /// The scene's writers (ros2.hpp, MirrorScene): the latched samples written once here, the
+  /// /tf sample's frame names set once so that publish_tf() only fills in numbers.
+  void show(const MirrorScene& scene, const DdsConfig& c, std::vector<Gid>& writers) {
+    using geometry_msgs::msg::dds_::TransformStamped_;
+    auto frame = [](const std::string& parent, const std::string& child) {
+      if (parent.size() > kMaxString || child.size() > kMaxString) throw std::invalid_argument("a frame id is over 255 characters");
+      TransformStamped_ t;
+      t.header().frame_id(parent);
+      t.child_frame_id(child);
+      return t;
+    };
+    if (!scene.description_topic.empty()) {
+      dds::Topic* t = dds_.topic<std_msgs::msg::dds_::String_PubSubType>(scene.description_topic.c_str());
+      dds::DataWriter* w = dds_.writer(t, tf_qos(c, true, "std_msgs/msg/String"));
+      std_msgs::msg::dds_::String_ urdf;
+      urdf.data(scene.robot_description);
+      w->write(&urdf);
+      writers.push_back(gid_of(w->guid()));
+    }
+    if (!scene.fixed.empty()) {
+      dds::Topic* t = dds_.topic<tf2_msgs::msg::dds_::TFMessage_PubSubType>(dds_topic(kTfStaticTopic).c_str());
+      dds::DataWriter* w = dds_.writer(t, tf_qos(c, true, "tf2_msgs/msg/TFMessage"));
+      tf2_msgs::msg::dds_::TFMessage_ fixed;
+      const Stamp now = to_stamp(scene.fixed_stamp);
+      for (const auto& f : scene.fixed) {
+        fixed.transforms().push_back(frame(f.parent, f.child));
+        fixed.transforms().back().header().stamp().sec(now.sec);
+        fixed.transforms().back().header().stamp().nanosec(now.nanosec);
+        set_pose(fixed.transforms().back().transform(), f.pose);
+      }
+      w->write(&fixed);
+      writers.push_back(gid_of(w->guid()));
+    }
+    if (!scene.moving.empty()) {
+      if (scene.moving.size() > kMaxSequence) throw std::invalid_argument("a TFMessage carries at most 100 transforms here");
+      dds::Topic* t = dds_.topic<tf2_msgs::msg::dds_::TFMessage_PubSubType>(dds_topic(kTfTopic).c_str());
+      tf_ = dds_.writer(t, tf_qos(c, false, "tf2_msgs/msg/TFMessage"));
+      for (const auto& [parent, child] : scene.moving) tf_sample_.transforms().push_back(frame(parent, child));
+      writers.push_back(gid_of(tf_->guid()));
+    }
+  }
+
   Participant dds_;
   dds::DataWriter* writer_ = nullptr;
+  dds::DataWriter* tf_ = nullptr;
   sensor_msgs::msg::dds_::JointState_ sample_;
+  tf2_msgs::msg::dds_::TFMessage_ tf_sample_;
 };
 
 class FastDdsJointTrajectoryReader final : public JointTrajectoryReader {
@@ -185,8 +275,9 @@ class FastDdsJointTrajectoryReader final : public JointTrajectoryReader {
 
 std::unique_ptr<JointStateWriter> make_fastdds_joint_state_writer(const DdsConfig& config, const std::string& participant_name,
                                                                   const NodeName& node,
-                                                                  const std::string& topic, std::vector<std::string> joint_names) {
-  return std::make_unique<FastDdsJointStateWriter>(config, participant_name, node, topic, std::move(joint_names));
+                                                                  const std::string& topic, std::vector<std::string> joint_names,
+                                                                  const MirrorScene& scene) {
+  return std::make_unique<FastDdsJointStateWriter>(config, participant_name, node, topic, std::move(joint_names), scene);
 }
 
 std::unique_ptr<JointTrajectoryReader> make_fastdds_joint_trajectory_reader(const DdsConfig& config,

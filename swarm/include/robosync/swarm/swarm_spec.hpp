@@ -65,6 +65,13 @@ struct ClockSpec {
   double drift_ppm = 0.0;
 };
 
+/// `robots[i].base: {x, y, yaw}`: where the arm's base stands in ROS 2's `world` frame (metres,
+/// radians about the world's z), for its /tf_static (docs/ros2.md). robosync's own control does
+/// not read it: each arm's task space is its own base frame.
+struct BasePose {
+  double x = 0.0, y = 0.0, yaw = 0.0;
+};
+
 struct RobotSpec {
   std::string id;
   PlantSpec plant;
@@ -80,6 +87,8 @@ struct RobotSpec {
   /// `robots[i].ros2`: overrides the swarm's `ros2.mirror` / `ros2.joint_names` for this robot.
   std::optional<bool> ros2_mirror;
   std::vector<std::string> ros2_joint_names;
+  /// `robots[i].base`; nullopt: the mirror places the arm in a row (docs/ros2.md).
+  std::optional<BasePose> base;
   ClockSpec clock;  ///< `clocks:`, robosync sim only
   /// `robots[i].host`: the address (IPv4 or a name) of the host its agent runs on, in a swarm on
   /// several hosts (docs/hosts.md); empty: one host.
@@ -176,6 +185,9 @@ struct Ros2Spec {
   bool realtime_stamp = true;
   /// The coordinator takes its desired trajectory from trajectory_msgs/JointTrajectory.
   bool desired_trajectory = false;
+  /// A mirroring agent also publishes its URDF (robot_description), /tf_static and /tf (at the
+  /// mirror's period), as robot_state_publisher would.
+  bool tf = true;
 };
 
 /// Timing of the run protocol.

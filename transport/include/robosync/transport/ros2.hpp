@@ -23,6 +23,11 @@ namespace robosync::transport::ros2 {
 // The type names rosidl's DDS type supports register: `<package>::msg::dds_::<Message>_`.
 inline constexpr const char* kJointStateType = "sensor_msgs::msg::dds_::JointState_";
 inline constexpr const char* kJointTrajectoryType = "trajectory_msgs::msg::dds_::JointTrajectory_";
+inline constexpr const char* kStringType = "std_msgs::msg::dds_::String_";
+inline constexpr const char* kTfMessageType = "tf2_msgs::msg::dds_::TFMessage_";
+/// tf2's topics: absolute, one for the whole ROS graph (every robot's frames go on them).
+inline constexpr const char* kTfTopic = "/tf";
+inline constexpr const char* kTfStaticTopic = "/tf_static";
 
 /// robosync name (swarm name, robot id: a letter, then letters, digits, '_' or '-') as a ROS 2
 /// name token: '-' becomes '_', nothing else changes.
@@ -33,6 +38,9 @@ inline constexpr const char* kJointTrajectoryType = "trajectory_msgs::msg::dds_:
 [[nodiscard]] std::optional<std::string> token_problem(std::string_view token);
 /// The ROS 2 topic of robot `robot`'s mirror: /<swarm>/<robot>/joint_states (mapped tokens).
 [[nodiscard]] std::string joint_states_topic(std::string_view swarm, std::string_view robot);
+/// The ROS 2 topic of robot `robot`'s URDF: /<swarm>/<robot>/robot_description, where
+/// robot_state_publisher in node /<swarm>/<robot> would publish it.
+[[nodiscard]] std::string robot_description_topic(std::string_view swarm, std::string_view robot);
 /// The ROS 2 topic the coordinator takes a desired trajectory from: /<swarm>/desired_trajectory.
 [[nodiscard]] std::string desired_trajectory_topic(std::string_view swarm);
 /// The DDS topic of ROS 2 topic `ros_topic` (absolute): "rt" + ros_topic, as every ROS 2 rmw names it.
@@ -86,6 +94,31 @@ struct Stamp {
 [[nodiscard]] Stamp to_stamp(TimeNs t) noexcept;
 [[nodiscard]] TimeNs from_stamp(Stamp s) noexcept;
 
+/// A rigid transform as geometry_msgs/msg/Transform holds it: translation, then rotation as a
+/// unit quaternion (x, y, z, w).
+struct Pose {
+  double x = 0.0, y = 0.0, z = 0.0;
+  double qx = 0.0, qy = 0.0, qz = 0.0, qw = 1.0;
+};
+/// One frame of a tf tree: `child` in `parent` is at `pose` (tf2's parent → child transform).
+struct FrameTransform {
+  std::string parent, child;
+  Pose pose;
+};
+
+/// What a mirror shows of its robot besides the joint state, as robot_state_publisher would
+/// (issue 17; docs/ros2.md, "The arms in RViz"): the URDF once on `description_topic`, the fixed
+/// frames once on /tf_static (both reliable, transient local, keep last 1: a tool started later
+/// still gets them), and the moving frames on /tf with every publish_tf(). Empty: none of these.
+struct MirrorScene {
+  std::string description_topic;  ///< DDS topic ("rt/..."); empty: no robot_description
+  std::string robot_description;  ///< the URDF
+  std::vector<FrameTransform> fixed;
+  TimeNs fixed_stamp = 0;  ///< the fixed frames' stamp (tf2 holds a static transform for all times)
+  /// The moving frames, in publish_tf()'s order: (parent, child).
+  std::vector<std::pair<std::string, std::string>> moving;
+};
+
 /// Publishes sensor_msgs/msg/JointState on one DDS topic, in the default partition (ROS 2 uses
 /// none), with QoS a default ROS 2 subscription matches: reliable, volatile, keep last
 /// `kHistoryDepth`, automatic liveliness with an infinite lease, no deadline.
@@ -97,11 +130,15 @@ class JointStateWriter {
   /// effort (each the joints' size). noexcept and, once the sizes are set by a first call, free
   /// of allocation in robosync's code (the wire sample's buffers are reused).
   virtual void publish(TimeNs stamp, const Vector& position, const Vector& velocity, const Vector& effort) noexcept = 0;
+  /// One tf2_msgs/msg/TFMessage on /tf: poses[i] is the scene's moving[i], stamped `stamp`.
+  /// `n` must be the scene's moving.size(); nothing is sent without moving frames. Real-time
+  /// safe as publish() is (frame names are set once, at creation).
+  virtual void publish_tf(TimeNs stamp, const Pose* poses, std::size_t n) noexcept = 0;
   /// Subscriptions matched now (ROS 2 nodes, bag recorders, plain DDS readers).
   [[nodiscard]] virtual int matched() const = 0;
   /// Waits, at most `timeout`, until every matched reader acknowledged what was written: a
   /// process that exits right after its last write would otherwise take it down with its writer
-  /// (a bag would miss the run's last sample). True when all were acknowledged.
+  /// (a bag would miss the run's last sample). True when all were acknowledged (JointState and /tf).
   virtual bool flush(std::chrono::milliseconds timeout) noexcept = 0;
 };
 

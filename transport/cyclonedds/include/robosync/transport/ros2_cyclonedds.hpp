@@ -14,7 +14,8 @@ namespace robosync::transport::ros2 {
                                                                                 const std::string& participant_name,
                                                                                 const NodeName& node,
                                                                                 const std::string& topic,
-                                                                                std::vector<std::string> joint_names);
+                                                                                std::vector<std::string> joint_names,
+    const MirrorScene& scene = {});
 [[nodiscard]] std::unique_ptr<JointTrajectoryReader> make_cyclonedds_joint_trajectory_reader(const DdsConfig& config,
                                                                                           const std::string& participant_name,
                                                                                           const NodeName& node,

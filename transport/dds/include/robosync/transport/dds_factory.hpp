@@ -33,12 +33,14 @@ namespace ros2 {
 /// tools show; the participant announces ROS 2 node `node` with that writer in the ROS graph
 /// (ros_discovery_info), so `ros2 node list` and `ros2 node info` show it. Throws std::runtime_error when the vendor refuses an entity or the backend is not
 /// in this build, std::invalid_argument for more than 100 joints or a name over 255 characters
-/// (the sizes the generated Fast DDS type preallocates).
+/// (the sizes the generated Fast DDS type preallocates). `scene`: the robot_description, /tf_static
+/// and /tf writers of the same node, when not empty.
 [[nodiscard]] std::unique_ptr<JointStateWriter> make_joint_state_writer(Middleware m, const DdsConfig& config,
                                                                         const std::string& participant_name,
                                                                         const NodeName& node,
                                                                         const std::string& topic,
-                                                                        std::vector<std::string> joint_names);
+                                                                        std::vector<std::string> joint_names,
+    const MirrorScene& scene = {});
 /// A participant of its own with a JointTrajectory reader on DDS topic `topic`.
 [[nodiscard]] std::unique_ptr<JointTrajectoryReader> make_joint_trajectory_reader(Middleware m, const DdsConfig& config,
                                                                                   const std::string& participant_name,
