@@ -177,12 +177,22 @@ double CouplingGraph::condition_number() const {
   double sigma_min = std::numeric_limits<double>::infinity();
   Matrix A(p, p);
   for (int k = 0; k < dof_; ++k) {
+    // A joint whose gains equal an earlier joint's on every edge has that joint's block: its
+    // singular values are known (the usual case, one gain for all joints, halves a large swarm's check).
+    const auto same_block = [&](int earlier) {
+      return std::all_of(edges_.begin(), edges_.end(), [&](const auto& e) { return e.gain[k] == e.gain[earlier]; });
+    };
+    bool known = false;
+    for (int earlier = 0; earlier < k && !known; ++earlier) known = same_block(earlier);
+    if (known) continue;
     A.setIdentity();
     for (const auto& e : edges_) {
       A(e.robot, e.robot) += e.gain[k];
       A(e.robot, e.peer) -= e.gain[k];
     }
-    const Eigen::JacobiSVD<Matrix> svd(A);
+    // Divide and conquer, singular values only: Jacobi's O(p³) with its large constant took ~15 s
+    // per joint for a ring of 1,000 robots; BDCSVD uses Jacobi itself below 16×16.
+    const Eigen::BDCSVD<Matrix> svd(A);
     const auto& sv = svd.singularValues();
     sigma_max = std::max(sigma_max, sv.maxCoeff());
     sigma_min = std::min(sigma_min, sv.minCoeff());

@@ -41,7 +41,9 @@ LogWriter::LogWriter(std::filesystem::path path, Mode mode, std::size_t chunk_by
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error("cannot write " + describe_errno(path_, errno));
   front_.bytes.resize(chunk_bytes);
-  pending_.bytes.resize(chunk_bytes);
+  // Inline mode writes the front chunk itself: a second chunk would be 256 KiB per robot for
+  // nothing (256 MiB, and a memset of it, in a sim of 1,000 arms).
+  if (mode_ == Mode::Background) pending_.bytes.resize(chunk_bytes);
   if (mode_ == Mode::Background) writer_ = std::thread([this] { run(); });
 }
 

@@ -59,8 +59,11 @@ constexpr const char* kColumns[] = {"q", "dq", "ddq", "qdes", "qref", "tau"};
 constexpr const char* kTaskColumns[] = {"x", "xdes", "xref"};
 }  // namespace
 
+// Inline (robosync sim: one file per robot, written by the loop itself) needs no slack for a slow
+// disk, only writes large enough to amortize the syscall; a background writer keeps 256 KiB, about
+// a second of rows at 1 kHz, for the disk to catch up.
 StateCsv::StateCsv(const std::filesystem::path& file, int joints, int task_dim, LogWriter::Mode mode)
-    : out_(file, mode), task_dim_(task_dim) {
+    : out_(file, mode, mode == LogWriter::Mode::Inline ? 64 * 1024 : 256 * 1024), task_dim_(task_dim) {
   std::string header = "t";
   for (const char* col : kColumns) {
     for (int j = 1; j <= joints; ++j) header += fmt::format(",{}{}", col, j);
@@ -79,8 +82,10 @@ void StateCsv::row(double t, const Vector& q, const Vector& qd, const Vector& qd
   line_.clear();
   fmt::appender out(line_);
   fmt::format_to(out, "{:.6f}", t);
+  // The shortest text that reads back as the same double (fmt's default, Dragonbox): exact like
+  // the 17 significant digits written before, at a fraction of their cost.
   auto put = [&](const Vector& v) {
-    for (Eigen::Index j = 0; j < v.size(); ++j) fmt::format_to(out, ",{:.17g}", v[j]);
+    for (Eigen::Index j = 0; j < v.size(); ++j) fmt::format_to(out, ",{}", v[j]);
   };
   auto nan = [&](Eigen::Index n) {
     for (Eigen::Index j = 0; j < n; ++j) fmt::format_to(out, ",nan");
@@ -101,7 +106,7 @@ void StateCsv::row(double t, const Vector& q, const Vector& qd, const Vector& qd
     put(desired);
     put(reference);
   }
-  fmt::format_to(out, ",{:.17g},{:.17g},{}\n", sync_error, tracking_error, seq);
+  fmt::format_to(out, ",{},{},{}\n", sync_error, tracking_error, seq);
   out_.append(std::string_view(line_.data(), line_.size()));
 }
 

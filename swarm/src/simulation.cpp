@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <fmt/os.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
@@ -74,6 +75,15 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
   const int dim = swarm.dim();  // coupled coordinates: joints, or 2 in task space
   const control::CouplingGraph graph = make_coupling_graph(swarm);
   graph.validate();
+  // One CSV open per robot for the whole run: a swarm of 1,000 exceeds the usual soft limit of
+  // 1,024 descriptors; the hard limit is the user's to set.
+  if (rlimit fds{}; !options.out_dir.empty() && getrlimit(RLIMIT_NOFILE, &fds) == 0 &&
+                    fds.rlim_cur != RLIM_INFINITY && fds.rlim_cur < static_cast<rlim_t>(p) + 64) {
+    fds.rlim_cur = fds.rlim_max;
+    if (setrlimit(RLIMIT_NOFILE, &fds) != 0 || (fds.rlim_max != RLIM_INFINITY && fds.rlim_max < static_cast<rlim_t>(p) + 64)) {
+      spdlog::warn("sim: {} robots need about {} open files and the limit is {} (ulimit -n)", p, p + 64, fds.rlim_cur);
+    }
+  }
 
   transport::SimNetwork net(swarm.seed, swarm.network.lease_s, swarm.network.default_link);
   for (const auto& l : swarm.network.links) net.set_link(l.from, l.to, l.impairment);
@@ -228,6 +238,8 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
   }
   rt.clear();  // flushes the CSV files
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  result.coupling_edges = graph.edges().size();
+  if (rusage u{}; getrusage(RUSAGE_SELF, &u) == 0) result.peak_rss_mib = static_cast<double>(u.ru_maxrss) / 1024.0;  // KiB on Linux
   if (!options.out_dir.empty()) {
     write_summary(swarm, result, options.out_dir / "summary.json");
     if (options.plots) {
@@ -291,6 +303,7 @@ void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::f
                         std::isfinite(result.max_final_tracking_error)},
       {"safe_stops", safe_stops},
       {"robots", robots},
+      {"coupling_edges", result.coupling_edges},
   };
   json full = summary;
   if (result.diverged) {

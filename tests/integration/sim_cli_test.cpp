@@ -259,10 +259,32 @@ TEST(SimCli, AMixedTaskSpaceSwarmSynchronizesItsEndEffectors) {
   fs::remove_all(out);
 }
 
+// The ring of 1,000 arms (scale) runs in a test of its own at a short duration: its 10 s take
+// half a minute, and its thousand URDFs say nothing ring-six's do not.
+TEST(SimCli, ARingOfAThousandArmsRunsAndReportsItsEdgesAndMemory) {
+  const auto out = fresh_dir("ring-1000");
+  const auto r = run("sim --no-plots --duration 0.05 " + (source_dir() / "config/ring-1000.yaml").string() + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("2000 coupling edges"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" MiB"), std::string::npos) << "the peak memory, in the last line: " << r.output;
+  const auto s = summary(out);
+  ASSERT_EQ(s["robots"].size(), 1000U);
+  EXPECT_EQ(s["coupling_edges"].get<int>(), 2000) << "a ring: two neighbours each";
+  EXPECT_FALSE(s["diverged"].get<bool>());
+  std::size_t csvs = 0;
+  for (const auto& [id, robot] : s["robots"].items()) {
+    // 50 steps: every robot heard both neighbours at every step after the first.
+    EXPECT_EQ(robot["samples_received"].get<int>(), 2 * 50) << id;
+    csvs += fs::exists(out / (id + ".csv")) ? 1 : 0;
+  }
+  EXPECT_EQ(csvs, 1000U);
+  fs::remove_all(out);
+}
+
 std::vector<std::string> configs() {
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(source_dir() / "config")) {
-    if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
+    if (e.path().extension() == ".yaml" && e.path().stem() != "ring-1000") names.push_back(e.path().stem().string());
   }
   std::sort(names.begin(), names.end());
   return names;

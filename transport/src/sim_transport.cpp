@@ -133,9 +133,7 @@ SimNetwork::Link& SimNetwork::link(const std::string& from, const std::string& t
 
 std::unique_ptr<Transport> SimNetwork::connect(const std::string& id, std::vector<std::string> peers) {
   if (id == kCoordinatorId) throw std::invalid_argument("robot id '" + id + "' is reserved for the coordinator");
-  for (const auto& n : nodes_) {
-    if (n->id == id) throw std::invalid_argument("robot id '" + id + "' is connected twice");
-  }
+  if (by_id_.count(id) != 0) throw std::invalid_argument("robot id '" + id + "' is connected twice");
   auto node = std::make_unique<Node>();
   node->id = id;
   node->peers = std::move(peers);
@@ -148,22 +146,26 @@ std::unique_ptr<Transport> SimNetwork::connect(const std::string& id, std::vecto
   node->inbound_link.assign(slots, nullptr);
   node->events.resize(4 * slots + 16);
   node->desired_link = &link(kCoordinatorId, id);
+  Node* me = node.get();
   nodes_.push_back(std::move(node));
+  by_id_[id] = me;
 
-  // Rebuild every route: a new node may be a receiver of old ones and a sender to them.
-  for (auto& from : nodes_) {
-    from->routes.clear();
-    for (auto& to : nodes_) {
-      for (std::size_t s = 0; s < to->peers.size(); ++s) {
-        if (to->peers[s] == from->id) {
-          Link* l = &link(from->id, to->id);
-          from->routes.push_back({to.get(), s, l, &to->inbound[s]});
-          to->inbound_link[s] = l;
-        }
-      }
-    }
+  // The routes this node completes, in O(its degree) rather than by rebuilding all of them
+  // (O(N²) per connect, minutes for 1,000 robots). Each sender's routes stay in the order of
+  // the receivers' connection, as a full rebuild would put them.
+  auto route = [&](Node& from, Node& to, std::size_t slot) {
+    Link* l = &link(from.id, to.id);
+    from.routes.push_back({&to, slot, l, &to.inbound[slot]});
+    to.inbound_link[slot] = l;
+  };
+  for (std::size_t s = 0; s < slots; ++s) {
+    listeners_[me->peers[s]].emplace_back(me, s);
+    if (auto it = by_id_.find(me->peers[s]); it != by_id_.end() && it->second != me) route(*it->second, *me, s);
   }
-  return std::make_unique<SimEndpoint>(*this, *nodes_.back());
+  if (auto it = listeners_.find(id); it != listeners_.end()) {
+    for (const auto& [to, slot] : it->second) route(*me, *to, slot);  // itself too, if it listens to itself
+  }
+  return std::make_unique<SimEndpoint>(*this, *me);
 }
 
 DesiredPublisher& SimNetwork::coordinator() noexcept { return *coordinator_; }

@@ -46,10 +46,10 @@ int run(const SimArgs& a) {
     spdlog::info("sim: {:>12}  final sync {:.3e}  final tracking {:.3e}  max sync {:.3e} {}", rr.id, rr.sync.final,
                  rr.tracking.final, rr.sync.max, s.units());
   }
-  spdlog::info("sim: {} steps in {:.2f} s wall ({:.0f}x real time); max final sync error {:.3e} {}, max final "
-               "tracking error {:.3e} {}",
-               r.steps, r.wall_s, r.simulated_s / std::max(r.wall_s, 1e-9), r.max_final_sync_error, s.units(),
-               r.max_final_tracking_error, s.units());
+  spdlog::info("sim: {} steps in {:.2f} s wall ({:.3g}x real time), peak memory {:.0f} MiB, {} coupling edges; max final "
+               "sync error {:.3e} {}, max final tracking error {:.3e} {}",
+               r.steps, r.wall_s, r.simulated_s / std::max(r.wall_s, 1e-9), r.peak_rss_mib, r.coupling_edges,
+               r.max_final_sync_error, s.units(), r.max_final_tracking_error, s.units());
   std::cout << "results: " << std::filesystem::absolute(a.out).string() << " (summary.json, errors.png and one CSV per robot)\n";
   if (r.diverged) {
     spdlog::error("sim: the swarm diverged: {}'s state went non-finite at t = {:.3f} s; the run stopped there",

@@ -50,6 +50,37 @@ TEST(SimNetwork, ASampleBecomesVisibleWhenItsDelayHasPassed) {
   EXPECT_EQ(got.q, Eigen::VectorXd::Constant(2, 1.0));
 }
 
+// Routes are made as robots connect (O(degree) each): whichever connects first, a sample goes
+// exactly to the robots that list its sender, into the slot they list it in, and nowhere else.
+TEST(SimNetwork, ASampleReachesExactlyTheRobotsThatListItsSenderWhateverOrderTheyConnectIn) {
+  SimNetwork sut(1, 1.0);
+  auto c = sut.connect("c", {"a", "b"});  // listens before its senders exist
+  auto a = sut.connect("a", {"b"});       // c, b and d list a; a lists b
+  auto b = sut.connect("b", {"c", "a"});
+  auto d = sut.connect("d", {"a"});       // a later listener of a; nobody lists d
+  a->publish_state(state("a", 7, 0));
+  b->publish_state(state("b", 8, 0));
+  d->publish_state(state("d", 9, 0));
+  sut.deliver_until(1 * kMs);
+  StateMessage got;
+  ASSERT_TRUE(c->latest_peer_state(0, got));
+  EXPECT_EQ(got.robot_id, "a");
+  ASSERT_TRUE(c->latest_peer_state(1, got));
+  EXPECT_EQ(got.robot_id, "b");
+  ASSERT_TRUE(a->latest_peer_state(0, got));
+  EXPECT_EQ(got.robot_id, "b");
+  EXPECT_FALSE(b->latest_peer_state(0, got)) << "c published nothing";
+  ASSERT_TRUE(b->latest_peer_state(1, got));
+  EXPECT_EQ(got.robot_id, "a");
+  ASSERT_TRUE(d->latest_peer_state(0, got));
+  EXPECT_EQ(got.sequence, 7U);
+  EXPECT_EQ(sut.stats("a", "c").sent, 1U);
+  EXPECT_EQ(sut.stats("a", "b").sent, 1U);
+  EXPECT_EQ(sut.stats("a", "d").sent, 1U);
+  EXPECT_EQ(sut.stats("b", "d").sent, 0U) << "d does not list b";
+  EXPECT_EQ(sut.stats("d", "a").sent, 0U) << "nobody lists d";
+}
+
 TEST(SimNetwork, WithoutDelayASampleIsSeenAtTheNextDelivery) {
   SimNetwork sut(1, 1.0);
   auto a = sut.connect("a", {"b"});

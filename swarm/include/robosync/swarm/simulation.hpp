@@ -36,6 +36,10 @@ struct SimResult {
   long steps = 0;
   double simulated_s = 0.0;
   double wall_s = 0.0;
+  /// The process's peak resident memory at the end of the run (in `sim`'s last line, not in
+  /// summary.json, which stays the same for the same spec and seed).
+  double peak_rss_mib = 0.0;
+  std::size_t coupling_edges = 0;  ///< directed edges of the coupling graph
   std::vector<RobotResult> robots;
   double max_final_sync_error = 0.0;
   double max_final_tracking_error = 0.0;

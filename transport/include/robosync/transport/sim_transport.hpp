@@ -4,6 +4,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "robosync/transport/link_model.hpp"
@@ -70,6 +71,9 @@ class SimNetwork {
   std::map<std::pair<std::string, std::string>, LinkImpairment> overrides_;
   std::map<std::pair<std::string, std::string>, std::unique_ptr<Link>> links_;
   std::vector<std::unique_ptr<Node>> nodes_;
+  std::unordered_map<std::string, Node*> by_id_;
+  /// Who listens to a robot id: (receiver, its slot), in the order the receivers connected.
+  std::unordered_map<std::string, std::vector<std::pair<Node*, std::size_t>>> listeners_;
   std::unique_ptr<Coordinator> coordinator_;
   TimeNs now_ = 0;
 };
