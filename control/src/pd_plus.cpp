@@ -83,8 +83,7 @@ ControlStatus PdPlusController::update(const ControlInput& in, Vector& u, Vector
     //   q̈ = (I + S)⁻¹ [qdd_base + M⁻¹(−(C + B + K_d) ṡ − K_p s)].
     tmp_.noalias() = -ws_.C * sd_;  // (-C) ṡ: a scaled GEMV, no temporary
     tmp_.array() -= (B.array() + kd_.array()) * sd_.array() + kp_.array() * s_.array();
-    ws_.llt.compute(ws_.M);
-    ws_.llt.solveInPlace(tmp_);
+    plants::solve_spd(ws_.M, tmp_, ws_);
     qdd_expected.array() = (ref.qdd_base.array() + tmp_.array()) / (1.0 + ref.own_accel_gain.array());
     ref.resolve_acceleration(qdd_expected);
   } else {

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <bit>
+#include <cstdint>
 #include <stdexcept>
 
 #include "plant_models.hpp"
@@ -35,6 +38,34 @@ TEST_P(DynamicsAlgorithms, InverseDynamicsUndoesForwardDynamics) {
     inverse_dynamics(sut, q, qd, qdd, u_back, ws);
 
     EXPECT_LT((u_back - u).norm(), 1e-9 * (1.0 + u.norm())) << "q = " << q.transpose();
+  }
+}
+
+// Up to 3 joints forward_dynamics solves M q̈ = rhs with its own small Cholesky (rigid_body_model.cpp):
+// it must give Eigen's LLT result bit for bit, so that no run changes by a bit with it.
+TEST_P(DynamicsAlgorithms, ForwardDynamicsIsEigensLltSolveBitForBit) {
+  RandomStates rnd(34);
+  for (int k = 0; k < kSamples; ++k) {
+    const Vector q = rnd.angles(n);
+    const Vector qd = rnd.velocities(n);
+    Vector u = rnd.uniform(n, -10.0, 10.0);
+    if (k % 10 == 0) u.setZero();  // zeros on the right-hand side take Eigen's zero-skipping branches
+    Vector qdd(n);
+    forward_dynamics(sut, q, qd, u, qdd, ws);
+
+    Matrix M(n, n), C(n, n);
+    Vector g(n);
+    sut.mass_matrix(q, M);
+    sut.coriolis_matrix(q, qd, C);
+    sut.gravity(q, g);
+    Vector rhs = -C.lazyProduct(qd);
+    rhs.array() += sut.input_gain().array() * u.array() - g.array() - sut.viscous_friction().array() * qd.array();
+    Eigen::LLT<Matrix> llt(M);
+    llt.solveInPlace(rhs);
+    for (int j = 0; j < n; ++j) {
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(qdd[j]), std::bit_cast<std::uint64_t>(rhs[j]))
+          << "joint " << j << ": " << qdd[j] << " vs Eigen's " << rhs[j] << " at q = " << q.transpose();
+    }
   }
 }
 

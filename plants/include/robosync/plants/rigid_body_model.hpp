@@ -58,8 +58,15 @@ struct DynamicsWorkspace {
   Matrix C;
   Vector g;
   Vector rhs;
+  Matrix L;  ///< solve_spd's Cholesky factor, up to 3×3
   Eigen::LLT<Matrix> llt;
 };
+
+/// Solves M x = b in place (b becomes x) for a symmetric positive definite M of ws's size:
+/// exactly (bit for bit) what Eigen's LLT gives, with a direct small Cholesky up to 3×3 (where
+/// Eigen's dynamic-size machinery costs more than the arithmetic) and Eigen's LLT above. No
+/// allocation.
+void solve_spd(const Matrix& M, Vector& b, DynamicsWorkspace& ws) noexcept;
 
 /// q̈ = M⁻¹(K u − C q̇ − g − B q̇). No allocation.
 void forward_dynamics(const RigidBodyModel& model, const Vector& q, const Vector& qd, const Vector& u,
