@@ -181,12 +181,7 @@ TEST(Ros2MirrorOnCyclone, APlainFastDdsReaderWithRos2DefaultQosDecodesAnAgentsJo
   dds::DataReader* tf_reader = dp.subscriber()->create_datareader(tf_topic, tf_qos);
   ASSERT_NE(tf_reader, nullptr);
 
-  std::vector<std::unique_ptr<Process>> agents;
-  for (const std::string r : {"arm1", "arm2", "arm3"}) {
-    agents.push_back(std::make_unique<Process>(
-        ROBOSYNC_AGENT_BIN, std::vector<std::string>{"--swarm", file.string(), "--robot", r, "--out", out.string()},
-        out / (r + ".log")));
-  }
+  const auto agents = start_agents(file, out);
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(40);
   while (matched(reader) == 0 && std::chrono::steady_clock::now() < give_up) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));

@@ -69,28 +69,35 @@ class CycloneParticipant {
 
 std::vector<double> copy(const dds_sequence_double& s) { return {s._buffer, s._buffer + s._length}; }
 
-/// Takes every JointState `reader` holds.
-void take_joint_states(dds_entity_t reader, std::vector<JointStateSample>& out) {
+/// Takes every sample `reader` holds and hands each valid one, as the generated C type
+/// `Sample`, to `each(sample, info)`.
+template <class Sample, class Each>
+void take_each(dds_entity_t reader, Each each) {
   void* buf[16] = {};
   dds_sample_info_t info[16];
   while (true) {
     const dds_return_t n = dds_take(reader, buf, info, 16, 16);
     if (n <= 0) return;
     for (int i = 0; i < n; ++i) {
-      if (!info[i].valid_data) continue;
-      const auto* w = static_cast<const sensor_msgs_msg_dds__JointState_*>(buf[i]);
-      JointStateSample s;
-      s.sec = w->header.stamp.sec;
-      s.nanosec = w->header.stamp.nanosec;
-      s.frame_id = w->header.frame_id;
-      for (std::uint32_t k = 0; k < w->name._length; ++k) s.name.emplace_back(w->name._buffer[k]);
-      s.position = copy(w->position);
-      s.velocity = copy(w->velocity);
-      s.effort = copy(w->effort);
-      out.push_back(std::move(s));
+      if (info[i].valid_data) each(*static_cast<const Sample*>(buf[i]), info[i]);
     }
     dds_return_loan(reader, buf, n);
   }
+}
+
+/// Takes every JointState `reader` holds.
+void take_joint_states(dds_entity_t reader, std::vector<JointStateSample>& out) {
+  take_each<sensor_msgs_msg_dds__JointState_>(reader, [&](const auto& w, const dds_sample_info_t&) {
+    JointStateSample s;
+    s.sec = w.header.stamp.sec;
+    s.nanosec = w.header.stamp.nanosec;
+    s.frame_id = w.header.frame_id;
+    for (std::uint32_t k = 0; k < w.name._length; ++k) s.name.emplace_back(w.name._buffer[k]);
+    s.position = copy(w.position);
+    s.velocity = copy(w.velocity);
+    s.effort = copy(w.effort);
+    out.push_back(std::move(s));
+  });
 }
 
 int matched_publications(dds_entity_t reader) {
@@ -142,12 +149,7 @@ TEST(Ros2Mirror, APlainCycloneReaderWithRos2DefaultQosDecodesAnAgentsJointStateF
   ASSERT_GT(reader, 0) << dds_strretcode(reader);
   ASSERT_GT(reader3, 0) << dds_strretcode(reader3);
 
-  std::vector<std::unique_ptr<Process>> agents;
-  for (const std::string r : {"arm1", "arm2", "arm3"}) {
-    agents.push_back(std::make_unique<Process>(
-        ROBOSYNC_AGENT_BIN, std::vector<std::string>{"--swarm", file.string(), "--robot", r, "--out", out.string()},
-        out / (r + ".log")));
-  }
+  const auto agents = start_agents(file, out);
 
   // The match: type name, topic name, partition and QoS all agree with a ROS 2 default subscription.
   std::vector<JointStateSample> got;
@@ -219,20 +221,10 @@ struct StampSeen {
 };
 
 void take_stamps(dds_entity_t reader, std::vector<StampSeen>& out) {
-  void* buf[16] = {};
-  dds_sample_info_t info[16];
-  while (true) {
-    const dds_return_t n = dds_take(reader, buf, info, 16, 16);
-    if (n <= 0) return;
-    const std::int64_t taken = swarm_time_ns();  // CLOCK_REALTIME
-    for (int i = 0; i < n; ++i) {
-      if (!info[i].valid_data) continue;
-      const auto* w = static_cast<const sensor_msgs_msg_dds__JointState_*>(buf[i]);
-      out.push_back({static_cast<std::int64_t>(w->header.stamp.sec) * 1'000'000'000 + w->header.stamp.nanosec,
-                     info[i].source_timestamp, taken});
-    }
-    dds_return_loan(reader, buf, n);
-  }
+  take_each<sensor_msgs_msg_dds__JointState_>(reader, [&](const auto& w, const dds_sample_info_t& info) {
+    out.push_back({static_cast<std::int64_t>(w.header.stamp.sec) * 1'000'000'000 + w.header.stamp.nanosec, info.source_timestamp,
+                   swarm_time_ns()});  // taken now, by CLOCK_REALTIME
+  });
 }
 
 // Issue 17, item 4: header.stamp is ROS time, what a ROS 2 node's clock reads (RCL_ROS_TIME
@@ -361,12 +353,7 @@ TEST(Ros2Trajectory, AJointTrajectoryFromAPlainCycloneWriterDrivesTheSwarm) {
   dds_delete_qos(qos);
   ASSERT_GT(writer, 0) << dds_strretcode(writer);
 
-  std::vector<std::unique_ptr<Process>> agents;
-  for (const std::string r : {"arm1", "arm2", "arm3"}) {
-    agents.push_back(std::make_unique<Process>(
-        ROBOSYNC_AGENT_BIN, std::vector<std::string>{"--swarm", file.string(), "--robot", r, "--out", out.string()},
-        out / (r + ".log")));
-  }
+  const auto agents = start_agents(file, out);
   Process coordinator(ROBOSYNC_COORDINATOR_BIN, {"--swarm", file.string()}, out / "coordinator.log");
   // The coordinator's reader exists from its start; across vendors the match can take ~1-2 s.
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(40);
@@ -574,24 +561,15 @@ TEST(Ros2Graph, APlainCycloneReaderSeesTheNodesOfCycloneEndpointsWithTheirEndpoi
 // (read here by readers created after the agents wrote), and the node's four writers in the
 // ROS graph. The transforms are the plant's kinematics at the CSV's q, bit for bit.
 void take_tf(dds_entity_t reader, std::vector<TfSample>& out) {
-  void* buf[16] = {};
-  dds_sample_info_t info[16];
-  while (true) {
-    const dds_return_t n = dds_take(reader, buf, info, 16, 16);
-    if (n <= 0) return;
-    for (int i = 0; i < n; ++i) {
-      if (!info[i].valid_data) continue;
-      const auto* m = static_cast<const tf2_msgs_msg_dds__TFMessage_*>(buf[i]);
-      for (std::uint32_t k = 0; k < m->transforms._length; ++k) {
-        const auto& t = m->transforms._buffer[k];
-        const auto& tr = t.transform.translation;
-        const auto& r = t.transform.rotation;
-        out.push_back({static_cast<std::int64_t>(t.header.stamp.sec) * 1'000'000'000 + t.header.stamp.nanosec, t.header.frame_id,
-                       t.child_frame_id, {tr.x, tr.y, tr.z, r.x, r.y, r.z, r.w}});
-      }
+  take_each<tf2_msgs_msg_dds__TFMessage_>(reader, [&](const auto& m, const dds_sample_info_t&) {
+    for (std::uint32_t k = 0; k < m.transforms._length; ++k) {
+      const auto& t = m.transforms._buffer[k];
+      const auto& tr = t.transform.translation;
+      const auto& r = t.transform.rotation;
+      out.push_back({static_cast<std::int64_t>(t.header.stamp.sec) * 1'000'000'000 + t.header.stamp.nanosec, t.header.frame_id,
+                     t.child_frame_id, {tr.x, tr.y, tr.z, r.x, r.y, r.z, r.w}});
     }
-    dds_return_loan(reader, buf, n);
-  }
+  });
 }
 
 /// Calls `take` until `enough()` holds or `timeout_s` passed.
@@ -652,12 +630,7 @@ TEST(Ros2Mirror, APlainCycloneReaderSeesEachArmsUrdfFramesAndTransformsAsRobotSt
   dds_delete_qos(qos);
   ASSERT_GT(tf_reader, 0) << dds_strretcode(tf_reader);
 
-  std::vector<std::unique_ptr<Process>> agents;
-  for (const std::string r : {"arm1", "arm2", "arm3"}) {
-    agents.push_back(std::make_unique<Process>(
-        ROBOSYNC_AGENT_BIN, std::vector<std::string>{"--swarm", file.string(), "--robot", r, "--out", out.string()},
-        out / (r + ".log")));
-  }
+  const auto agents = start_agents(file, out);
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(40);
   while (matched_publications(tf_reader) < 3 && std::chrono::steady_clock::now() < give_up) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));

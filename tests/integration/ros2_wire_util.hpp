@@ -45,6 +45,17 @@ inline fs::path ros2_swarm(const fs::path& dir, const std::string& name, int dom
   return f;
 }
 
+/// The demo swarm's three agents, arm1..3, of swarm file `file`, writing into `out`.
+inline std::vector<std::unique_ptr<Process>> start_agents(const fs::path& file, const fs::path& out) {
+  std::vector<std::unique_ptr<Process>> agents;
+  for (const std::string r : {"arm1", "arm2", "arm3"}) {
+    agents.push_back(std::make_unique<Process>(
+        ROBOSYNC_AGENT_BIN, std::vector<std::string>{"--swarm", file.string(), "--robot", r, "--out", out.string()},
+        out / (r + ".log")));
+  }
+  return agents;
+}
+
 struct JointStateSample {
   std::int32_t sec = 0;
   std::uint32_t nanosec = 0;

@@ -147,22 +147,23 @@ class CycloneJointStateWriter final : public JointStateWriter {
       t.child_frame_id = frames_[2 * frame + 1].data();
       return t;
     };
-    if (!scene.description_topic.empty()) {
-      const dds_entity_t t = dds_.topic(std_msgs_msg_dds__String__desc, scene.description_topic.c_str());
+    // A writer of ROS 2 type `type` on DDS topic `name`, latched (transient local) or not; its GID joins the node's.
+    auto writer = [&](const dds_topic_descriptor_t& desc, const std::string& name, bool latched, const char* type) {
+      const dds_entity_t t = dds_.topic(desc, name.c_str());
       Qos q;
-      tf_qos(q.q, true, "std_msgs/msg/String");
-      const dds_entity_t w = dds_.writer(t, q.q, scene.description_topic.c_str());
+      tf_qos(q.q, latched, type);
+      const dds_entity_t w = dds_.writer(t, q.q, name.c_str());
+      writers.push_back(gid_of(w));
+      return w;
+    };
+    if (!scene.description_topic.empty()) {
+      const dds_entity_t w = writer(std_msgs_msg_dds__String__desc, scene.description_topic, true, "std_msgs/msg/String");
       std::string urdf = scene.robot_description;
       const std_msgs_msg_dds__String_ sample{urdf.data()};
       check(dds_write(w, &sample), "robot_description");
-      writers.push_back(gid_of(w));
     }
     if (!scene.fixed.empty()) {
-      const std::string name = dds_topic(kTfStaticTopic);
-      const dds_entity_t t = dds_.topic(tf2_msgs_msg_dds__TFMessage__desc, name.c_str());
-      Qos q;
-      tf_qos(q.q, true, "tf2_msgs/msg/TFMessage");
-      const dds_entity_t w = dds_.writer(t, q.q, name.c_str());
+      const dds_entity_t w = writer(tf2_msgs_msg_dds__TFMessage__desc, dds_topic(kTfStaticTopic), true, "tf2_msgs/msg/TFMessage");
       std::vector<geometry_msgs_msg_dds__TransformStamped_> fixed;
       for (std::size_t i = 0; i < scene.fixed.size(); ++i) {
         fixed.push_back(stamped(i, to_stamp(scene.fixed_stamp)));
@@ -170,16 +171,10 @@ class CycloneJointStateWriter final : public JointStateWriter {
       }
       const tf2_msgs_msg_dds__TFMessage_ m{{static_cast<std::uint32_t>(fixed.size()), static_cast<std::uint32_t>(fixed.size()), fixed.data(), false}};
       check(dds_write(w, &m), "/tf_static");
-      writers.push_back(gid_of(w));
     }
     if (!scene.moving.empty()) {
-      const std::string name = dds_topic(kTfTopic);
-      const dds_entity_t t = dds_.topic(tf2_msgs_msg_dds__TFMessage__desc, name.c_str());
-      Qos q;
-      tf_qos(q.q, false, "tf2_msgs/msg/TFMessage");
-      tf_ = dds_.writer(t, q.q, name.c_str());
+      tf_ = writer(tf2_msgs_msg_dds__TFMessage__desc, dds_topic(kTfTopic), false, "tf2_msgs/msg/TFMessage");
       for (std::size_t i = 0; i < scene.moving.size(); ++i) tf_transforms_.push_back(stamped(scene.fixed.size() + i, {}));
-      writers.push_back(gid_of(tf_));
     }
   }
 
