@@ -173,11 +173,12 @@ TEST(Ros2MirrorOnCyclone, APlainFastDdsReaderWithRos2DefaultQosDecodesAnAgentsJo
   ASSERT_NE(topic, nullptr);
   dds::DataReader* reader = dp.reader(topic);
   ASSERT_NE(reader, nullptr);
-  // /tf as tf2's listener takes it: reliable, volatile, keep last 100.
+  // /tf reliable and volatile as tf2's listener takes it, but keep all (not its last 100): three
+  // writers fill 100 samples in 0.33 s, longer than a loaded machine may stall this reader.
   dds::Topic* tf_topic = dp.topic<tf2_msgs::msg::dds_::TFMessage_PubSubType>("rt/tf", "tf2_msgs::msg::dds_::TFMessage_");
   ASSERT_NE(tf_topic, nullptr);
   auto tf_qos = FastDdsParticipant::ros2_default(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT));
-  tf_qos.history().depth = 100;
+  tf_qos.history().kind = dds::KEEP_ALL_HISTORY_QOS;
   dds::DataReader* tf_reader = dp.subscriber()->create_datareader(tf_topic, tf_qos);
   ASSERT_NE(tf_reader, nullptr);
 

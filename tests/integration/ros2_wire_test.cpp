@@ -621,11 +621,14 @@ TEST(Ros2Mirror, APlainCycloneReaderSeesEachArmsUrdfFramesAndTransformsAsRobotSt
 
   CycloneParticipant dp(domain);
   ASSERT_GT(dp.get(), 0) << dds_strretcode(dp.get());
-  // /tf is volatile (tf2's DynamicListenerQoS: reliable, keep last 100): read from before the run.
+  // /tf is volatile: read from before the run. Reliable like tf2's DynamicListenerQoS, but keep
+  // all rather than its last 100: the three writers fill 100 samples in 0.33 s, and a loaded CI
+  // machine has stalled this reader longer (one message lost in a run); the check is robosync's
+  // delivery, not the reader's cadence.
   const dds_entity_t tf_topic = dds_create_topic(dp.get(), &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf", nullptr, nullptr);
   ASSERT_GT(tf_topic, 0) << dds_strretcode(tf_topic);
   dds_qos_t* qos = CycloneParticipant::ros2_default_qos();
-  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 100);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
   const dds_entity_t tf_reader = dds_create_reader(dp.get(), tf_topic, qos, nullptr);
   dds_delete_qos(qos);
   ASSERT_GT(tf_reader, 0) << dds_strretcode(tf_reader);

@@ -170,7 +170,7 @@ inline void expect_tf_is_the_log(const std::vector<TfSample>& moving, const fs::
   }
   const auto published = report["ros2_mirror"]["publish_us"]["count"].get<std::size_t>();
   EXPECT_EQ(matched_rows, by_stamp.size()) << "every /tf message of the run is a CSV row's q, bit for bit";
-  EXPECT_EQ(by_stamp.size(), published) << "reliable, keep last 100, read every 5 ms: none lost";
+  EXPECT_EQ(by_stamp.size(), published) << "reliable, a reader that keeps all: none lost";
   EXPECT_GE(published, 290U);
   EXPECT_LT(worst_tip, 1e-12);
   std::printf("%zu /tf messages of %s in the run, each a row of its CSV; tool within %.1e m of the forward kinematics\n",
