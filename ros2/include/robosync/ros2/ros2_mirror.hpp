@@ -60,7 +60,8 @@ class Ros2Mirror {
     if (publish_ns_.size() < publish_ns_.capacity()) publish_ns_.push_back(static_cast<double>(agent::steady_now() - t0));
   }
 
-  /// Outside the run (the agent at rest, waiting for the start): not timed.
+  /// One sample: the JointState and, with tf, the /tf of the same q and stamp. step() times it;
+  /// the agent calls it directly at rest, waiting for the start (not timed).
   void publish(transport::TimeNs source_time, const swarm::Vector& q, const swarm::Vector& qd, const swarm::Vector& tau) noexcept {
     writer_->publish(source_time + stamp_offset_, q, qd, tau);
     if (poses_.empty() || static_cast<std::size_t>(q.size()) != poses_.size()) return;
