@@ -281,6 +281,40 @@ TEST(SimCli, ARingOfAThousandArmsRunsAndReportsItsEdgesAndMemory) {
   fs::remove_all(out);
 }
 
+// Before and after (issue 20): every shipped swarm's CSVs and summary are, byte for byte, what
+// robosync wrote before the fixed-size kernels (tests/integration/data/sim_before_fast_kernels.txt,
+// written by bb64949). The digests hold for CPUs on which glibc's libm takes its FMA paths (sin
+// and cos may differ in the last bit on others, and with them the runs).
+TEST(SimCli, EveryShippedSwarmWritesTheSameFilesAsBeforeTheFixedSizeKernels) {
+  if (!(__builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2"))) {
+    GTEST_SKIP() << "the digests were taken where libm uses FMA (sin/cos may differ in the last bit here)";
+  }
+  std::ifstream list(source_dir() / "tests/integration/data/sim_before_fast_kernels.txt");
+  ASSERT_TRUE(list.good());
+  std::string line;
+  int compared = 0;
+  while (std::getline(list, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::string name;
+    std::string digest;
+    fields >> name >> digest;
+    const auto out = fresh_dir("before-" + name);
+    const std::string extra = name == "ring-1000" ? " --duration 0.05" : "";
+    // From the source tree with the relative path, as the digests were taken: summary.json names it.
+    const auto r = robosync::testing::run_command("cd " + source_dir().string() + " && " + ROBOSYNC_BIN +
+                                                  " sim -q --no-plots" + extra + " config/" + name + ".yaml --out " +
+                                                  out.string());
+    ASSERT_EQ(r.exit_code, 0) << name << ": " << r.output;
+    const auto sum = robosync::testing::run_command("cd " + out.string() +
+                                                     " && LC_ALL=C sha256sum *.csv summary.json | sha256sum");
+    EXPECT_EQ(sum.output.substr(0, 64), digest) << name << ": the run differs from before (" << out << " kept)";
+    if (sum.output.substr(0, 64) == digest) fs::remove_all(out);
+    ++compared;
+  }
+  EXPECT_EQ(compared, 10);
+}
+
 std::vector<std::string> configs() {
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(source_dir() / "config")) {
