@@ -9,6 +9,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -61,18 +63,20 @@ PlanarArm n_link_vertical(int n) {
   return PlanarArm(std::move(links), Plane::Vertical, 9.81);
 }
 
-/// PD gains that suit the arm at the 1 ms period: per joint, ω² M_jj and 2ζω M_jj at q = q_d(0)
-/// (ω = 20 rad/s, ζ = 1), so that no light distal link is driven past the sampled loop's
-/// stability limit. Both implementations use the same gains.
+/// PD gains that suit the arm at the 1 ms period: per joint, ω² m_j and 2ζω m_j at q = q_d(0)
+/// (ω = 20 rad/s, ζ = 1) with m_j = 1 / (M⁻¹)_jj, the inertia joint j sees with the others free,
+/// so that no light distal link is driven past the sampled loop's stability limit (M_jj would:
+/// it drives a 6-link chain unstable). Both implementations use the same gains.
 void gains_for(const PlanarArm& arm, Vector& kp, Vector& kd) {
   const int n = arm.dof();
   Vector q(n), qd(n), qdd(n);
   desired(0.0, q, qd, qdd);
   Matrix M(n, n);
   arm.mass_matrix(q, M);
+  const Vector m = M.inverse().diagonal().cwiseInverse();
   constexpr double omega = 20.0;
-  kp = omega * omega * M.diagonal();
-  kd = 2.0 * omega * M.diagonal();
+  kp = omega * omega * m;
+  kd = 2.0 * omega * m;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -296,6 +300,12 @@ BENCHMARK(BM_ControlStep_Generic_2Link_Vertical);
 BENCHMARK(BM_ControlStep_ClosedForm_2Link_Vertical);
 BENCHMARK(BM_ControlStep_Generic_3Link_Horizontal);
 
+// Beyond three links the kernels keep their dynamic size (n_link_vertical's rods).
+void BM_ControlStep_Generic_NLink_Vertical(benchmark::State& state) {
+  run_generic_step(state, n_link_vertical(static_cast<int>(state.range(0))));
+}
+BENCHMARK(BM_ControlStep_Generic_NLink_Vertical)->Arg(3)->Arg(6)->Arg(7);
+
 // ---------------------------------------------------------------------------------------------
 // Bare kernels of the generic arm (vertical, n uniform-ish rods).
 
@@ -357,9 +367,9 @@ void BM_ForwardDynamics_ClosedForm2Link(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_MassMatrix)->Arg(2)->Arg(3)->Arg(6);
-BENCHMARK(BM_CoriolisMatrix)->Arg(2)->Arg(3)->Arg(6);
-BENCHMARK(BM_ForwardDynamics)->Arg(2)->Arg(3)->Arg(6);
+BENCHMARK(BM_MassMatrix)->Arg(2)->Arg(3)->Arg(6)->Arg(7);
+BENCHMARK(BM_CoriolisMatrix)->Arg(2)->Arg(3)->Arg(6)->Arg(7);
+BENCHMARK(BM_ForwardDynamics)->Arg(2)->Arg(3)->Arg(6)->Arg(7);
 BENCHMARK(BM_ForwardDynamics_ClosedForm2Link);
 
 }  // namespace

@@ -178,9 +178,7 @@ OptimalTorqueStatus OptimalTorqueController::update(const TaskReference& ref, co
   const Vector& B = model_->viscous_friction();
 
   // Dynamics: M, n = C q̇ + g + B q̇ (eq. 1 with the model's friction) and Γᵀ = M⁻¹Jᵀ (eq. 11).
-  model_->mass_matrix(q, ws_.M);
-  model_->coriolis_matrix(q, qd, ws_.C);
-  model_->gravity(q, ws_.g);
+  model_->dynamics_terms(q, qd, ws_.M, ws_.C, ws_.g);
   nl_.noalias() = ws_.C * qd;
   nl_ += ws_.g;
   nl_.array() += B.array() * qd.array();

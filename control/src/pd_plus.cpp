@@ -72,16 +72,15 @@ ControlStatus PdPlusController::update(const ControlInput& in, Vector& u, Vector
   CoupledReference& ref = *in.reference;
   const Vector& B = model_->viscous_friction();
 
-  model_->mass_matrix(q, ws_.M);
-  model_->coriolis_matrix(q, qd, ws_.C);
-  model_->gravity(q, ws_.g);
+  model_->dynamics_terms(q, qd, ws_.M, ws_.C, ws_.g);
   s_ = q - ref.q;
   sd_ = qd - ref.qd;
 
   if (source_ == AccelerationSource::Implicit) {
     // M s̈ = −(C + B + K_d) ṡ − K_p s with s̈ = q̈ − q̈_r = (I + S) q̈ − qdd_base:
     //   q̈ = (I + S)⁻¹ [qdd_base + M⁻¹(−(C + B + K_d) ṡ − K_p s)].
-    tmp_.noalias() = -ws_.C * sd_;  // (-C) ṡ: a scaled GEMV, no temporary
+    tmp_.setZero();
+    plants::add_product(ws_.C, sd_, -1.0, tmp_);  // (−C) ṡ, as Eigen's GEMV sums it
     tmp_.array() -= (B.array() + kd_.array()) * sd_.array() + kp_.array() * s_.array();
     plants::solve_spd(ws_.M, tmp_, ws_);
     qdd_expected.array() = (ref.qdd_base.array() + tmp_.array()) / (1.0 + ref.own_accel_gain.array());
@@ -91,8 +90,9 @@ ControlStatus PdPlusController::update(const ControlInput& in, Vector& u, Vector
   }
 
   // τ = M q̈_r + C q̇_r + g + B q̇_r − K_d ṡ − K_p s   (seed A eq. 8 + friction compensation).
-  tau_.noalias() = ws_.M * ref.qdd;
-  tau_.noalias() += ws_.C * ref.qd;
+  tau_.setZero();
+  plants::add_product(ws_.M, ref.qdd, 1.0, tau_);
+  plants::add_product(ws_.C, ref.qd, 1.0, tau_);
   tau_ += ws_.g;
   tau_.array() += B.array() * ref.qd.array() - kd_.array() * sd_.array() - kp_.array() * s_.array();
   u.array() = tau_.array() / model_->input_gain().array();

@@ -24,9 +24,13 @@
 // ∂M/∂q). Gravity: U = g0 Σ_i m_i p_i,y = g0 Σ_s a_s sin φ_s with a_s = m_s lc_s + l_s Σ_{i>s} m_i,
 // so g_j = ∂U/∂q_j = g0 Σ_{s≥j} a_s cos φ_s.
 //
-// Every Lᵀ X L product is two in-place suffix-sum passes over a preallocated matrix.
+// Every Lᵀ X L product is two in-place suffix-sum passes over a preallocated matrix. Up to three
+// links the kernels run at a compile-time size (PlanarArm::Kernels), the same code as the dynamic
+// size, and forward dynamics fuses M, C, g and the solve: the dynamic path's result to the bit.
 
 #include "robosync/plants/planar_arm.hpp"
+
+#include "small_spd.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -74,18 +78,119 @@ void validate(const std::vector<PlanarLink>& links, double gravity) {
   }
 }
 
-/// X ← Lᵀ X L in place for L lower-triangular ones: X_jk ← Σ_{s≥j} Σ_{t≥k} X_st.
-void suffix_sum_both(Matrix& X) noexcept {
-  const Eigen::Index n = X.rows();
-  for (Eigen::Index k = 0; k < n; ++k) {
-    for (Eigen::Index j = n - 2; j >= 0; --j) X(j, k) += X(j + 1, k);
+/// X ← Lᵀ X L in place for L lower-triangular ones: X_jk ← Σ_{s≥j} Σ_{t≥k} X_st. X is column-major
+/// n×n; N > 0 fixes n at compile time (the loops unroll), N = 0 takes n. Every kernel below is
+/// written once for both, so the fixed-size path gives the dynamic path's bits.
+template <int N>
+[[gnu::always_inline]] inline void suffix_sum_both(double* X, int n_runtime) noexcept {
+  const int n = N > 0 ? N : n_runtime;
+  for (int k = 0; k < n; ++k) {
+    for (int j = n - 2; j >= 0; --j) X[j + k * n] += X[j + 1 + k * n];
   }
-  for (Eigen::Index k = n - 2; k >= 0; --k) {
-    for (Eigen::Index j = 0; j < n; ++j) X(j, k) += X(j, k + 1);
+  for (int k = n - 2; k >= 0; --k) {
+    for (int j = 0; j < n; ++j) X[j + k * n] += X[j + (k + 1) * n];
   }
 }
 
 }  // namespace
+
+/// The arm's constants and angle scratch as the kernels read them.
+struct PlanarArm::Kernels {
+  template <int N>
+  [[gnu::always_inline]] static void angles(const PlanarArm& a, const double* q, int n_runtime) noexcept {
+    const int n = N > 0 ? N : n_runtime;
+    double phi = 0.0;
+    for (int s = 0; s < n; ++s) {
+      phi += q[s];
+      a.cos_phi_[s] = std::cos(phi);
+      a.sin_phi_[s] = std::sin(phi);
+    }
+  }
+
+  template <int N>
+  [[gnu::always_inline]] static void mass_matrix(const PlanarArm& a, double* M, int n_runtime) noexcept {
+    const int n = N > 0 ? N : n_runtime;
+    const double* c = a.cos_phi_.data();
+    const double* sn = a.sin_phi_.data();
+    for (int t = 0; t < n; ++t) {
+      for (int s = t + 1; s < n; ++s) {
+        // cos(φ_s − φ_t)
+        M[s + t * n] = a.coupling_(s, t) * (c[s] * c[t] + sn[s] * sn[t]);
+        M[t + s * n] = M[s + t * n];
+      }
+      M[t + t * n] = a.coupling_(t, t) + a.inertia_[t];
+    }
+    suffix_sum_both<N>(M, n);
+    for (int j = 0; j < n; ++j) {
+      M[j + j * n] += a.armature_[j];
+      for (int k = j + 1; k < n; ++k) M[j + k * n] = M[k + j * n];  // exact symmetry
+    }
+  }
+
+  template <int N>
+  [[gnu::always_inline]] static void coriolis_matrix(const PlanarArm& a, const double* qd, double* C, int n_runtime) noexcept {
+    const int n = N > 0 ? N : n_runtime;
+    const double* c = a.cos_phi_.data();
+    const double* sn = a.sin_phi_.data();
+    double* phid = a.phid_.data();
+    double w = 0.0;
+    for (int s = 0; s < n; ++s) {
+      w += qd[s];
+      phid[s] = w;
+    }
+    for (int t = 0; t < n; ++t) {
+      C[t + t * n] = 0.0;
+      for (int s = t + 1; s < n; ++s) {
+        // A_st sin(φ_s − φ_t), antisymmetric in (s, t).
+        const double v = a.coupling_(s, t) * (sn[s] * c[t] - c[s] * sn[t]);
+        C[s + t * n] = v * phid[t];
+        C[t + s * n] = -v * phid[s];
+      }
+    }
+    suffix_sum_both<N>(C, n);
+  }
+
+  template <int N>
+  [[gnu::always_inline]] static void gravity(const PlanarArm& a, double* g, int n_runtime) noexcept {
+    const int n = N > 0 ? N : n_runtime;
+    if (a.plane_ == Plane::Horizontal) {
+      for (int s = 0; s < n; ++s) g[s] = 0.0;
+      return;
+    }
+    double acc = 0.0;
+    for (int s = n - 1; s >= 0; --s) {
+      acc += a.g0_ * a.moment_[s] * a.cos_phi_[s];
+      g[s] = acc;
+    }
+  }
+
+  /// M, C and g at once, on fixed-size scratch, then the solve: forward_dynamics' arithmetic to
+  /// the bit without its dynamic-size loops and virtual calls.
+  template <int N>
+  static void forward_dynamics(const PlanarArm& a, const Vector& q, const Vector& qd, const Vector& u,
+                               Vector& qdd) noexcept {
+    a.absolute_angles(q);
+    double M[N * N];
+    double C[N * N];
+    double g[N];
+    double rhs[N];
+    mass_matrix<N>(a, M, N);
+    coriolis_matrix<N>(a, qd.data(), C, N);
+    gravity<N>(a, g, N);
+    detail::forward_rhs<N>(C, qd.data(), a.input_gain_.data(), u.data(), g, a.friction_.data(), rhs, N);
+    detail::solve_small_spd<N>(M, rhs, N);
+    for (int j = 0; j < N; ++j) qdd[j] = rhs[j];
+  }
+
+  template <int N>
+  static void terms(const PlanarArm& a, const Vector& q, const Vector& qd, Matrix& M, Matrix& C,
+                    Vector& g) noexcept {
+    a.absolute_angles(q);
+    mass_matrix<N>(a, M.data(), N);
+    coriolis_matrix<N>(a, qd.data(), C.data(), N);
+    gravity<N>(a, g.data(), N);
+  }
+};
 
 PlanarLink PlanarLink::uniform_rod(double length, double mass) {
   PlanarLink link;
@@ -155,50 +260,22 @@ void PlanarArm::absolute_angles(const Vector& q) const noexcept {
   if (angles_valid_ && angles_of_ == q) return;
   angles_of_ = q;  // same size: no allocation
   angles_valid_ = true;
-  double phi = 0.0;
-  for (Eigen::Index s = 0; s < q.size(); ++s) {
-    phi += q(s);
-    cos_phi_(s) = std::cos(phi);
-    sin_phi_(s) = std::sin(phi);
+  switch (q.size()) {
+    case 1: return Kernels::angles<1>(*this, q.data(), 1);
+    case 2: return Kernels::angles<2>(*this, q.data(), 2);
+    case 3: return Kernels::angles<3>(*this, q.data(), 3);
+    default: return Kernels::angles<0>(*this, q.data(), static_cast<int>(q.size()));
   }
 }
 
 void PlanarArm::mass_matrix(const Vector& q, Matrix& M) const noexcept {
   absolute_angles(q);
-  const Eigen::Index n = q.size();
-  for (Eigen::Index t = 0; t < n; ++t) {
-    for (Eigen::Index s = t + 1; s < n; ++s) {
-      // cos(φ_s − φ_t)
-      M(s, t) = coupling_(s, t) * (cos_phi_(s) * cos_phi_(t) + sin_phi_(s) * sin_phi_(t));
-      M(t, s) = M(s, t);
-    }
-    M(t, t) = coupling_(t, t) + inertia_(t);
-  }
-  suffix_sum_both(M);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    M(j, j) += armature_(j);
-    for (Eigen::Index k = j + 1; k < n; ++k) M(j, k) = M(k, j);  // exact symmetry
-  }
+  Kernels::mass_matrix<0>(*this, M.data(), static_cast<int>(q.size()));
 }
 
 void PlanarArm::coriolis_matrix(const Vector& q, const Vector& qd, Matrix& C) const noexcept {
   absolute_angles(q);
-  const Eigen::Index n = q.size();
-  double w = 0.0;
-  for (Eigen::Index s = 0; s < n; ++s) {
-    w += qd(s);
-    phid_(s) = w;
-  }
-  for (Eigen::Index t = 0; t < n; ++t) {
-    C(t, t) = 0.0;
-    for (Eigen::Index s = t + 1; s < n; ++s) {
-      // A_st sin(φ_s − φ_t), antisymmetric in (s, t).
-      const double a = coupling_(s, t) * (sin_phi_(s) * cos_phi_(t) - cos_phi_(s) * sin_phi_(t));
-      C(s, t) = a * phid_(t);
-      C(t, s) = -a * phid_(s);
-    }
-  }
-  suffix_sum_both(C);
+  Kernels::coriolis_matrix<0>(*this, qd.data(), C.data(), static_cast<int>(q.size()));
 }
 
 void PlanarArm::gravity(const Vector& q, Vector& g) const noexcept {
@@ -207,10 +284,25 @@ void PlanarArm::gravity(const Vector& q, Vector& g) const noexcept {
     return;
   }
   absolute_angles(q);
-  double acc = 0.0;
-  for (Eigen::Index s = q.size() - 1; s >= 0; --s) {
-    acc += g0_ * moment_(s) * cos_phi_(s);
-    g(s) = acc;
+  Kernels::gravity<0>(*this, g.data(), static_cast<int>(q.size()));
+}
+
+void PlanarArm::dynamics_terms(const Vector& q, const Vector& qd, Matrix& M, Matrix& C, Vector& g) const noexcept {
+  switch (q.size()) {
+    case 1: return Kernels::terms<1>(*this, q, qd, M, C, g);
+    case 2: return Kernels::terms<2>(*this, q, qd, M, C, g);
+    case 3: return Kernels::terms<3>(*this, q, qd, M, C, g);
+    default: return RigidBodyModel::dynamics_terms(q, qd, M, C, g);
+  }
+}
+
+void PlanarArm::forward_dynamics(const Vector& q, const Vector& qd, const Vector& u, Vector& qdd,
+                                 DynamicsWorkspace& ws) const noexcept {
+  switch (q.size()) {
+    case 1: return Kernels::forward_dynamics<1>(*this, q, qd, u, qdd);
+    case 2: return Kernels::forward_dynamics<2>(*this, q, qd, u, qdd);
+    case 3: return Kernels::forward_dynamics<3>(*this, q, qd, u, qdd);
+    default: return RigidBodyModel::forward_dynamics(q, qd, u, qdd, ws);
   }
 }
 

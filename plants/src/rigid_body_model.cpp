@@ -3,6 +3,8 @@
 
 #include "robosync/plants/rigid_body_model.hpp"
 
+#include "small_spd.hpp"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -16,82 +18,54 @@ int checked_size(int n) {
   }
   return n;
 }
-/// M x = b for a symmetric positive definite M of up to 3×3, in place (M's lower triangle
-/// becomes its Cholesky factor L, b becomes x): Eigen's LLT (unblocked, lower) and its two
-/// triangular solves operation for operation, without the dynamic-size machinery around them,
-/// which costs more than the arithmetic at this size. Up to 3×3 every sum in those algorithms
-/// has at most two terms, so the order Eigen's vectorized reductions add in cannot change a bit:
-/// the results are Eigen's exactly (tests/unit/plants/rigid_body_model_test.cpp checks it).
-void solve_small_spd(Matrix& A, Vector& b) noexcept {
-  // Each sum starts from its first term, as Eigen's reductions do (0.0 + −0.0 would be +0.0).
-  const Eigen::Index n = A.rows();
-  for (Eigen::Index k = 0; k < n; ++k) {
-    double x = A(k, k);
-    if (k > 0) {
-      double sq = A(k, 0) * A(k, 0);
-      for (Eigen::Index j = 1; j < k; ++j) sq += A(k, j) * A(k, j);
-      x -= sq;
-    }
-    if (x <= 0.0) break;  // not positive definite: Eigen stops here too and solves with what it has
-    A(k, k) = x = std::sqrt(x);
-    for (Eigen::Index i = k + 1; i < n; ++i) {
-      if (k > 0) {
-        double dot = A(i, 0) * A(k, 0);
-        for (Eigen::Index j = 1; j < k; ++j) dot += A(i, j) * A(k, j);
-        A(i, k) -= dot;
-      }
-      A(i, k) /= x;
-    }
-  }
-  for (Eigen::Index i = 0; i < n; ++i) {  // L y = b, column by column
-    if (b(i) == 0.0) continue;  // as Eigen: a zero stays (and keeps its sign)
-    b(i) /= A(i, i);
-    for (Eigen::Index s = i + 1; s < n; ++s) b(s) -= b(i) * A(s, i);
-  }
-  for (Eigen::Index i = n - 1; i >= 0; --i) {  // Lᵀ x = y, row by row from the last
-    if (i + 1 < n) {
-      double dot = A(i + 1, i) * b(i + 1);
-      for (Eigen::Index j = i + 2; j < n; ++j) dot += A(j, i) * b(j);
-      b(i) -= dot;
-    }
-    if (b(i) != 0.0) b(i) /= A(i, i);
-  }
+template <int N>
+void solve_fixed(const Matrix& M, Vector& b) noexcept {
+  double L[N * N];
+  for (int k = 0; k < N * N; ++k) L[k] = M.data()[k];
+  detail::solve_small_spd<N>(L, b.data(), N);
 }
 
 }  // namespace
 
 DynamicsWorkspace::DynamicsWorkspace(int n)
-    : M(Matrix::Zero(checked_size(n), n)), C(Matrix::Zero(n, n)), g(Vector::Zero(n)), rhs(Vector::Zero(n)), L(Matrix::Zero(n, n)),
+    : M(Matrix::Zero(checked_size(n), n)), C(Matrix::Zero(n, n)), g(Vector::Zero(n)), rhs(Vector::Zero(n)),
       llt(n) {}
 
 void solve_spd(const Matrix& M, Vector& b, DynamicsWorkspace& ws) noexcept {
-  if (M.rows() <= 3) {
-    ws.L = M;  // same size: no allocation
-    solve_small_spd(ws.L, b);
-    return;
+  switch (M.rows()) {
+    case 1: return solve_fixed<1>(M, b);
+    case 2: return solve_fixed<2>(M, b);
+    case 3: return solve_fixed<3>(M, b);
+    default: break;
   }
   ws.llt.compute(M);
   ws.llt.solveInPlace(b);
 }
 
-void forward_dynamics(const RigidBodyModel& model, const Vector& q, const Vector& qd, const Vector& u,
-                      Vector& qdd, DynamicsWorkspace& ws) noexcept {
-  model.mass_matrix(q, ws.M);
-  model.coriolis_matrix(q, qd, ws.C);
-  model.gravity(q, ws.g);
+void RigidBodyModel::dynamics_terms(const Vector& q, const Vector& qd, Matrix& M, Matrix& C, Vector& g) const noexcept {
+  mass_matrix(q, M);
+  coriolis_matrix(q, qd, C);
+  gravity(q, g);
+}
+
+void RigidBodyModel::forward_dynamics(const Vector& q, const Vector& qd, const Vector& u, Vector& qdd,
+                                      DynamicsWorkspace& ws) const noexcept {
+  dynamics_terms(q, qd, ws.M, ws.C, ws.g);
   // rhs = K u − C q̇ − g − B q̇
-  ws.rhs.noalias() = -ws.C.lazyProduct(qd);  // coefficient-based: no GEMV dispatch for tiny n
-  ws.rhs.array() += model.input_gain().array() * u.array() - ws.g.array() -
-                    model.viscous_friction().array() * qd.array();
+  detail::forward_rhs<0>(ws.C.data(), qd.data(), input_gain().data(), u.data(), ws.g.data(), viscous_friction().data(),
+                         ws.rhs.data(), dof());
   solve_spd(ws.M, ws.rhs, ws);
   qdd = ws.rhs;
 }
 
+void forward_dynamics(const RigidBodyModel& model, const Vector& q, const Vector& qd, const Vector& u,
+                      Vector& qdd, DynamicsWorkspace& ws) noexcept {
+  model.forward_dynamics(q, qd, u, qdd, ws);
+}
+
 void inverse_dynamics(const RigidBodyModel& model, const Vector& q, const Vector& qd, const Vector& qdd,
                       Vector& u, DynamicsWorkspace& ws) noexcept {
-  model.mass_matrix(q, ws.M);
-  model.coriolis_matrix(q, qd, ws.C);
-  model.gravity(q, ws.g);
+  model.dynamics_terms(q, qd, ws.M, ws.C, ws.g);
   ws.rhs.noalias() = ws.M.lazyProduct(qdd) + ws.C.lazyProduct(qd);
   ws.rhs.array() += ws.g.array() + model.viscous_friction().array() * qd.array();
   u.array() = ws.rhs.array() / model.input_gain().array();

@@ -42,6 +42,9 @@ class PlanarArm final : public RigidBodyModel {
   void mass_matrix(const Vector& q, Matrix& M) const noexcept override;
   void coriolis_matrix(const Vector& q, const Vector& qd, Matrix& C) const noexcept override;
   void gravity(const Vector& q, Vector& g) const noexcept override;
+  void dynamics_terms(const Vector& q, const Vector& qd, Matrix& M, Matrix& C, Vector& g) const noexcept override;
+  void forward_dynamics(const Vector& q, const Vector& qd, const Vector& u, Vector& qdd,
+                        DynamicsWorkspace& ws) const noexcept override;
   [[nodiscard]] const Vector& viscous_friction() const noexcept override { return friction_; }
   [[nodiscard]] const Vector& input_gain() const noexcept override { return input_gain_; }
   [[nodiscard]] double potential_energy(const Vector& q) const noexcept override;
@@ -54,6 +57,7 @@ class PlanarArm final : public RigidBodyModel {
   /// Sines and cosines of the absolute angles φ_s into the scratch; reused while q is unchanged
   /// (a dynamics evaluation asks for M, C and g at the same q).
   void absolute_angles(const Vector& q) const noexcept;
+  struct Kernels;  // planar_arm.cpp: each kernel once, for a compile-time size (n ≤ 3) and a dynamic one
 
   std::vector<PlanarLink> links_;
   Plane plane_;

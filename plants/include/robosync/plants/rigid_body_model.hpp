@@ -12,6 +12,8 @@ using Matrix = Eigen::MatrixXd;
 using Vector2 = Eigen::Vector2d;
 using TaskJacobian = Eigen::Matrix<double, 2, Eigen::Dynamic>;
 
+struct DynamicsWorkspace;
+
 /// An n-DOF rigid-body manipulator in the form used by all three seeds:
 ///
 ///   M(q) q̈ + C(q, q̇) q̇ + g(q) + B q̇ = K u                        (seed A, eq. 1; seed B, eqs. 1+2)
@@ -35,6 +37,13 @@ class RigidBodyModel {
   /// C(q, q̇) with c_kj = Σ_i Γ_ijk q̇_i, Γ_ijk = ½(∂M_kj/∂q_i + ∂M_ki/∂q_j − ∂M_ij/∂q_k).
   virtual void coriolis_matrix(const Vector& q, const Vector& qd, Matrix& C) const noexcept = 0;
   virtual void gravity(const Vector& q, Vector& g) const noexcept = 0;
+  /// M, C and g at one (q, q̇): the three calls above, which a model may fuse (PlanarArm does up
+  /// to three links); the result must be theirs to the bit.
+  virtual void dynamics_terms(const Vector& q, const Vector& qd, Matrix& M, Matrix& C, Vector& g) const noexcept;
+  /// q̈ = M⁻¹(K u − C q̇ − g − B q̇) on ws (the free forward_dynamics below calls this). The default
+  /// composes dynamics_terms and solve_spd; a model may fuse it, to the bit the same.
+  virtual void forward_dynamics(const Vector& q, const Vector& qd, const Vector& u, Vector& qdd,
+                                DynamicsWorkspace& ws) const noexcept;
   /// Diagonal of B.
   [[nodiscard]] virtual const Vector& viscous_friction() const noexcept = 0;
   /// Diagonal of K.
@@ -58,7 +67,6 @@ struct DynamicsWorkspace {
   Matrix C;
   Vector g;
   Vector rhs;
-  Matrix L;  ///< solve_spd's Cholesky factor, up to 3×3
   Eigen::LLT<Matrix> llt;
 };
 
@@ -67,6 +75,18 @@ struct DynamicsWorkspace {
 /// Eigen's dynamic-size machinery costs more than the arithmetic) and Eigen's LLT above. No
 /// allocation.
 void solve_spd(const Matrix& M, Vector& b, DynamicsWorkspace& ws) noexcept;
+
+/// res += alpha · A x for a square A, summed as Eigen's matrix-vector product does (each row's
+/// sum from +0.0 in column order, then scaled and added), so it gives Eigen's bits, without the
+/// dispatch that costs more than the arithmetic for a few joints. No allocation.
+inline void add_product(const Matrix& A, const Vector& x, double alpha, Vector& res) noexcept {
+  const Eigen::Index n = A.rows();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double acc = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) acc += A(i, j) * x(j);
+    res(i) += acc * alpha;
+  }
+}
 
 /// q̈ = M⁻¹(K u − C q̇ − g − B q̇). No allocation.
 void forward_dynamics(const RigidBodyModel& model, const Vector& q, const Vector& qd, const Vector& u,
