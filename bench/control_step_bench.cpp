@@ -145,7 +145,7 @@ void BM_ControlStep_Generic_3Link_Horizontal(benchmark::State& state) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Closed-form 2-link baseline: seed B eq. (1) with armature, friction and gain, fixed-size Eigen,
+// Closed-form baselines. 2 links: seed B eq. (1) with armature, friction and gain, fixed-size Eigen,
 // the same PD+ law (implicit acceleration, no coupling) and RK4 inline.
 
 struct TwoLinkParams {
@@ -173,6 +173,10 @@ struct TwoLinkParams {
 
 template <bool Gravity>
 struct ClosedFormTwoLink {
+  static constexpr int N = 2;
+  using Vec = Eigen::Vector2d;
+  using Mat = Eigen::Matrix2d;
+  static ClosedFormTwoLink from(const PlanarArm& arm) { return {TwoLinkParams::from(arm)}; }
   TwoLinkParams p;
 
   void terms(const Eigen::Vector2d& q, const Eigen::Vector2d& qd, Eigen::Matrix2d& M, Eigen::Matrix2d& C,
@@ -209,10 +213,84 @@ struct ClosedFormTwoLink {
   }
 };
 
-template <bool Gravity>
+// Closed-form 3-link horizontal baseline (the redundant arm of seed C): M(q) written out in
+// c2, c3, c23 (angle addition: two sincos), ∂M/∂q likewise, C from the Christoffel symbols of
+// those, M⁻¹ by cofactors; fixed-size Eigen.
+struct ClosedFormThreeLink {
+  static constexpr int N = 3;
+  using Vec = Eigen::Vector3d;
+  using Mat = Eigen::Matrix3d;
+  struct Params {
+    double d1, d2, d3, b12, b13, b23;  // M's constant parts and the cos coefficients
+    Eigen::Vector3d Jm, B, K;
+  } p;
+
+  static ClosedFormThreeLink from(const PlanarArm& arm) {
+    const auto& L = arm.links();
+    ClosedFormThreeLink m{};
+    const double m1 = L[0].mass, m2 = L[1].mass, m3 = L[2].mass;
+    const double l1 = L[0].length, l2 = L[1].length;
+    const double lc1 = L[0].com, lc2 = L[1].com, lc3 = L[2].com;
+    m.p.d1 = L[0].inertia + m1 * lc1 * lc1 + (m2 + m3) * l1 * l1;
+    m.p.d2 = L[1].inertia + m2 * lc2 * lc2 + m3 * l2 * l2;
+    m.p.d3 = L[2].inertia + m3 * lc3 * lc3;
+    m.p.b12 = l1 * (m2 * lc2 + m3 * l2);
+    m.p.b13 = m3 * l1 * lc3;
+    m.p.b23 = m3 * l2 * lc3;
+    for (int j = 0; j < 3; ++j) {
+      m.p.Jm[j] = L[static_cast<std::size_t>(j)].armature;
+      m.p.B[j] = L[static_cast<std::size_t>(j)].friction;
+      m.p.K[j] = L[static_cast<std::size_t>(j)].input_gain;
+    }
+    return m;
+  }
+
+  void terms(const Vec& q, const Vec& qd, Mat& M, Mat& C, Vec& g) const {
+    const double c2 = std::cos(q[1]), s2 = std::sin(q[1]);
+    const double c3 = std::cos(q[2]), s3 = std::sin(q[2]);
+    const double c23 = c2 * c3 - s2 * s3, s23 = s2 * c3 + c2 * s3;
+    const double e3 = p.b23 * c3, e2 = p.b12 * c2, e23 = p.b13 * c23;
+    M(2, 2) = p.d3;
+    M(1, 2) = M(2, 1) = p.d3 + e3;
+    M(1, 1) = p.d2 + p.d3 + 2.0 * e3;
+    M(0, 2) = M(2, 0) = p.d3 + e3 + e23;
+    M(0, 1) = M(1, 0) = p.d2 + p.d3 + 2.0 * e3 + e2 + e23;
+    M(0, 0) = p.d1 + p.d2 + p.d3 + 2.0 * (e3 + e2 + e23);
+    M.diagonal() += p.Jm;
+    // D[i] = ∂M/∂q_i (∂M/∂q_1 = 0).
+    const double f2 = p.b12 * s2, f3 = p.b23 * s3, f23 = p.b13 * s23;
+    Mat D[3];
+    D[0].setZero();
+    D[1] << -2.0 * (f2 + f23), -(f2 + f23), -f23, -(f2 + f23), 0.0, 0.0, -f23, 0.0, 0.0;
+    D[2] << -2.0 * (f3 + f23), -(2.0 * f3 + f23), -(f3 + f23), -(2.0 * f3 + f23), -2.0 * f3, -f3, -(f3 + f23), -f3, 0.0;
+    for (int k = 0; k < 3; ++k) {
+      for (int j = 0; j < 3; ++j) {
+        double c = 0.0;
+        for (int i = 0; i < 3; ++i) c += 0.5 * (D[i](k, j) + D[j](k, i) - D[k](i, j)) * qd[i];
+        C(k, j) = c;
+      }
+    }
+    g.setZero();
+  }
+
+  static Vec solve(const Mat& M, const Vec& b) { return M.inverse() * b; }  // cofactors, fixed size
+
+  Vec forward(const Vec& q, const Vec& qd, const Vec& u) const {
+    Mat M;
+    Mat C;
+    Vec g;
+    terms(q, qd, M, C, g);
+    return solve(M, p.K.cwiseProduct(u) - C * qd - g - p.B.cwiseProduct(qd));
+  }
+};
+
+template <class Model>
 class ClosedFormLoop {
+  using V = typename Model::Vec;
+  using Mx = typename Model::Mat;
+
  public:
-  explicit ClosedFormLoop(const PlanarArm& arm) : model_{TwoLinkParams::from(arm)} {
+  explicit ClosedFormLoop(const PlanarArm& arm) : model_(Model::from(arm)) {
     Vector kp_n;
     Vector kd_n;
     gains_for(arm, kp_n, kd_n);
@@ -227,49 +305,49 @@ class ClosedFormLoop {
     desired(t_, qr_, qdr_, qddr_);
     // PD+ (implicit acceleration with S = 0: q̈ = q̈_d + M⁻¹(−(C + B + K_d) ṡ − K_p s), which
     // the controller publishes; without coupling q̈_r = q̈_d).
-    Eigen::Matrix2d M;
-    Eigen::Matrix2d C;
-    Eigen::Vector2d g;
+    Mx M;
+    Mx C;
+    V g;
     model_.terms(q_, qd_, M, C, g);
-    const Eigen::Vector2d s = q_ - qr_;
-    const Eigen::Vector2d sd = qd_ - qdr_;
-    const Eigen::Vector2d qdd_expected =
+    const V s = q_ - qr_;
+    const V sd = qd_ - qdr_;
+    const V qdd_expected =
         qddr_ + model_.solve(M, -(C * sd) - (model_.p.B + kd_).cwiseProduct(sd) - kp_.cwiseProduct(s));
     benchmark::DoNotOptimize(qdd_expected.data());
-    const Eigen::Vector2d tau =
+    const V tau =
         M * qddr_ + C * qdr_ + g + model_.p.B.cwiseProduct(qdr_) - kd_.cwiseProduct(sd) - kp_.cwiseProduct(s);
-    const Eigen::Vector2d u = tau.cwiseQuotient(model_.p.K);
+    const V u = tau.cwiseQuotient(model_.p.K);
     // RK4.
-    const Eigen::Vector2d k1q = qd_;
-    const Eigen::Vector2d k1v = model_.forward(q_, qd_, u);
-    const Eigen::Vector2d k2q = qd_ + 0.5 * kDt * k1v;
-    const Eigen::Vector2d k2v = model_.forward(q_ + 0.5 * kDt * k1q, k2q, u);
-    const Eigen::Vector2d k3q = qd_ + 0.5 * kDt * k2v;
-    const Eigen::Vector2d k3v = model_.forward(q_ + 0.5 * kDt * k2q, k3q, u);
-    const Eigen::Vector2d k4q = qd_ + kDt * k3v;
-    const Eigen::Vector2d k4v = model_.forward(q_ + kDt * k3q, k4q, u);
+    const V k1q = qd_;
+    const V k1v = model_.forward(q_, qd_, u);
+    const V k2q = qd_ + 0.5 * kDt * k1v;
+    const V k2v = model_.forward(q_ + 0.5 * kDt * k1q, k2q, u);
+    const V k3q = qd_ + 0.5 * kDt * k2v;
+    const V k3v = model_.forward(q_ + 0.5 * kDt * k2q, k3q, u);
+    const V k4q = qd_ + kDt * k3v;
+    const V k4v = model_.forward(q_ + kDt * k3q, k4q, u);
     q_ += (kDt / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
     qd_ += (kDt / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
     // The simulator's acceleration at the new state (PlantSimulator::acceleration()).
-    const Eigen::Vector2d qdd = model_.forward(q_, qd_, u);
+    const V qdd = model_.forward(q_, qd_, u);
     benchmark::DoNotOptimize(qdd.data());
     t_ += kDt;
   }
-  [[nodiscard]] const Eigen::Vector2d& q() const noexcept { return q_; }
+  [[nodiscard]] const V& q() const noexcept { return q_; }
   [[nodiscard]] double tracking_error() const { return (q_ - qr_).norm(); }
 
  private:
-  ClosedFormTwoLink<Gravity> model_;
-  Eigen::Vector2d kp_, kd_, qr_, qdr_, qddr_, q_, qd_;
+  Model model_;
+  V kp_, kd_, qr_, qdr_, qddr_, q_, qd_;
   double t_ = 0.0;
 };
 
-template <bool Gravity>
+template <class Model>
 void run_closed_form_step(benchmark::State& state, const PlanarArm& arm) {
   {
     // Not timed: the baseline must compute what the generic path computes (same trajectory).
     GenericLoop generic(arm);
-    ClosedFormLoop<Gravity> closed(arm);
+    ClosedFormLoop<Model> closed(arm);
     double diff = 0.0;
     for (int k = 0; k < 2000; ++k) {
       generic.step();
@@ -279,7 +357,7 @@ void run_closed_form_step(benchmark::State& state, const PlanarArm& arm) {
     state.counters["max_q_diff_vs_generic"] = diff;
     if (!(diff < 1e-9)) state.SkipWithError("closed-form baseline disagrees with the generic arm");
   }
-  ClosedFormLoop<Gravity> loop(arm);
+  ClosedFormLoop<Model> loop(arm);
   for (auto _ : state) {
     loop.step();
     benchmark::DoNotOptimize(loop.q().data());
@@ -288,10 +366,13 @@ void run_closed_form_step(benchmark::State& state, const PlanarArm& arm) {
 }
 
 void BM_ControlStep_ClosedForm_2Link_Horizontal(benchmark::State& state) {
-  run_closed_form_step<false>(state, robosync::plants::make_seed_b_scara());
+  run_closed_form_step<ClosedFormTwoLink<false>>(state, robosync::plants::make_seed_b_scara());
 }
 void BM_ControlStep_ClosedForm_2Link_Vertical(benchmark::State& state) {
-  run_closed_form_step<true>(state, two_link_vertical());
+  run_closed_form_step<ClosedFormTwoLink<true>>(state, two_link_vertical());
+}
+void BM_ControlStep_ClosedForm_3Link_Horizontal(benchmark::State& state) {
+  run_closed_form_step<ClosedFormThreeLink>(state, robosync::plants::make_seed_c_redundant_arm());
 }
 
 BENCHMARK(BM_ControlStep_Generic_2Link_Horizontal);
@@ -299,6 +380,7 @@ BENCHMARK(BM_ControlStep_ClosedForm_2Link_Horizontal);
 BENCHMARK(BM_ControlStep_Generic_2Link_Vertical);
 BENCHMARK(BM_ControlStep_ClosedForm_2Link_Vertical);
 BENCHMARK(BM_ControlStep_Generic_3Link_Horizontal);
+BENCHMARK(BM_ControlStep_ClosedForm_3Link_Horizontal);
 
 // Beyond three links the kernels keep their dynamic size (n_link_vertical's rods).
 void BM_ControlStep_Generic_NLink_Vertical(benchmark::State& state) {

@@ -84,10 +84,14 @@ void validate(const std::vector<PlanarLink>& links, double gravity) {
 template <int N>
 [[gnu::always_inline]] inline void suffix_sum_both(double* X, int n_runtime) noexcept {
   const int n = N > 0 ? N : n_runtime;
+  ROBOSYNC_UNROLL
   for (int k = 0; k < n; ++k) {
+    ROBOSYNC_UNROLL
     for (int j = n - 2; j >= 0; --j) X[j + k * n] += X[j + 1 + k * n];
   }
+  ROBOSYNC_UNROLL
   for (int k = n - 2; k >= 0; --k) {
+    ROBOSYNC_UNROLL
     for (int j = 0; j < n; ++j) X[j + k * n] += X[j + (k + 1) * n];
   }
 }
@@ -100,6 +104,7 @@ struct PlanarArm::Kernels {
   [[gnu::always_inline]] static void angles(const PlanarArm& a, const double* q, int n_runtime) noexcept {
     const int n = N > 0 ? N : n_runtime;
     double phi = 0.0;
+    ROBOSYNC_UNROLL
     for (int s = 0; s < n; ++s) {
       phi += q[s];
       a.cos_phi_[s] = std::cos(phi);
@@ -112,7 +117,9 @@ struct PlanarArm::Kernels {
     const int n = N > 0 ? N : n_runtime;
     const double* c = a.cos_phi_.data();
     const double* sn = a.sin_phi_.data();
+    ROBOSYNC_UNROLL
     for (int t = 0; t < n; ++t) {
+      ROBOSYNC_UNROLL
       for (int s = t + 1; s < n; ++s) {
         // cos(φ_s − φ_t)
         M[s + t * n] = a.coupling_(s, t) * (c[s] * c[t] + sn[s] * sn[t]);
@@ -121,8 +128,10 @@ struct PlanarArm::Kernels {
       M[t + t * n] = a.coupling_(t, t) + a.inertia_[t];
     }
     suffix_sum_both<N>(M, n);
+    ROBOSYNC_UNROLL
     for (int j = 0; j < n; ++j) {
       M[j + j * n] += a.armature_[j];
+      ROBOSYNC_UNROLL
       for (int k = j + 1; k < n; ++k) M[j + k * n] = M[k + j * n];  // exact symmetry
     }
   }
@@ -134,12 +143,15 @@ struct PlanarArm::Kernels {
     const double* sn = a.sin_phi_.data();
     double* phid = a.phid_.data();
     double w = 0.0;
+    ROBOSYNC_UNROLL
     for (int s = 0; s < n; ++s) {
       w += qd[s];
       phid[s] = w;
     }
+    ROBOSYNC_UNROLL
     for (int t = 0; t < n; ++t) {
       C[t + t * n] = 0.0;
+      ROBOSYNC_UNROLL
       for (int s = t + 1; s < n; ++s) {
         // A_st sin(φ_s − φ_t), antisymmetric in (s, t).
         const double v = a.coupling_(s, t) * (sn[s] * c[t] - c[s] * sn[t]);
@@ -154,10 +166,12 @@ struct PlanarArm::Kernels {
   [[gnu::always_inline]] static void gravity(const PlanarArm& a, double* g, int n_runtime) noexcept {
     const int n = N > 0 ? N : n_runtime;
     if (a.plane_ == Plane::Horizontal) {
+      ROBOSYNC_UNROLL
       for (int s = 0; s < n; ++s) g[s] = 0.0;
       return;
     }
     double acc = 0.0;
+    ROBOSYNC_UNROLL
     for (int s = n - 1; s >= 0; --s) {
       acc += a.g0_ * a.moment_[s] * a.cos_phi_[s];
       g[s] = acc;
@@ -179,6 +193,7 @@ struct PlanarArm::Kernels {
     gravity<N>(a, g, N);
     detail::forward_rhs<N>(C, qd.data(), a.input_gain_.data(), u.data(), g, a.friction_.data(), rhs, N);
     detail::solve_small_spd<N>(M, rhs, N);
+    ROBOSYNC_UNROLL
     for (int j = 0; j < N; ++j) qdd[j] = rhs[j];
   }
 

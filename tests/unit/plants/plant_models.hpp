@@ -66,12 +66,22 @@ inline PlanarArm make_five_link_vertical() {
   return PlanarArm(std::move(links), Plane::Vertical, 9.81);
 }
 
+/// A single vertical link (a pendulum): the 1×1 fixed-size kernels.
+inline PlanarArm make_one_link_vertical() {
+  PlanarLink l = PlanarLink::uniform_rod(0.6, 2.5);
+  l.friction = 0.4;
+  l.armature = 0.01;
+  l.input_gain = 2.0;
+  return PlanarArm({l}, Plane::Vertical, 9.81);
+}
+
 inline std::vector<ModelCase> all_model_cases() {
   return {
       {"TwoLinkVertical", make_two_link_vertical},
       {"SeedCRedundantHorizontal", make_seed_c_redundant_arm},
       {"SeedBScara", make_seed_b_scara},
       {"FiveLinkVertical", make_five_link_vertical},
+      {"OneLinkVertical", make_one_link_vertical},
   };
 }
 

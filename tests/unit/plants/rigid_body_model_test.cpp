@@ -47,9 +47,11 @@ TEST_P(DynamicsAlgorithms, ForwardDynamicsIsEigensLltSolveBitForBit) {
   RandomStates rnd(34);
   for (int k = 0; k < kSamples; ++k) {
     const Vector q = rnd.angles(n);
-    const Vector qd = rnd.velocities(n);
+    Vector qd = rnd.velocities(n);
     Vector u = rnd.uniform(n, -10.0, 10.0);
     if (k % 10 == 0) u.setZero();  // zeros on the right-hand side take Eigen's zero-skipping branches
+    if (k % 7 == 3) qd.setZero();  // an arm at rest: C q̇ sums zeros, whose signs must come out as Eigen's
+    if (k % 7 == 3 && k % 2 == 1) u.setConstant(-0.0);
     Vector qdd(n);
     forward_dynamics(sut, q, qd, u, qdd, ws);
 
@@ -65,6 +67,56 @@ TEST_P(DynamicsAlgorithms, ForwardDynamicsIsEigensLltSolveBitForBit) {
     for (int j = 0; j < n; ++j) {
       EXPECT_EQ(std::bit_cast<std::uint64_t>(qdd[j]), std::bit_cast<std::uint64_t>(rhs[j]))
           << "joint " << j << ": " << qdd[j] << " vs Eigen's " << rhs[j] << " at q = " << q.transpose();
+    }
+  }
+}
+
+// The fused evaluation (PlanarArm's fixed sizes up to three links) is the three calls.
+TEST_P(DynamicsAlgorithms, DynamicsTermsAreMassCoriolisAndGravityBitForBit) {
+  RandomStates rnd(35);
+  for (int k = 0; k < kSamples; ++k) {
+    const Vector q = rnd.angles(n);
+    const Vector qd = k % 5 == 0 ? Vector(Vector::Zero(n)) : rnd.velocities(n);
+    Matrix M(n, n), C(n, n), M1(n, n), C1(n, n);
+    Vector g(n), g1(n);
+    sut.dynamics_terms(q, qd, M, C, g);
+    const PlanarArm other = GetParam().make();  // its own angle cache
+    other.mass_matrix(q, M1);
+    other.coriolis_matrix(q, qd, C1);
+    other.gravity(q, g1);
+    for (int i = 0; i < n * n; ++i) {
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(M.data()[i]), std::bit_cast<std::uint64_t>(M1.data()[i])) << "M[" << i << "]";
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(C.data()[i]), std::bit_cast<std::uint64_t>(C1.data()[i])) << "C[" << i << "]";
+    }
+    for (int i = 0; i < n; ++i) EXPECT_EQ(std::bit_cast<std::uint64_t>(g[i]), std::bit_cast<std::uint64_t>(g1[i]));
+  }
+}
+
+// add_product (PD+'s products) is Eigen's matrix-vector product, signs of zeros included.
+TEST_P(DynamicsAlgorithms, AddProductIsEigensMatrixVectorProductBitForBit) {
+  RandomStates rnd(36);
+  for (int k = 0; k < kSamples; ++k) {
+    Matrix A(n, n);
+    sut.coriolis_matrix(rnd.angles(n), k % 4 == 0 ? Vector(Vector::Zero(n)) : rnd.velocities(n), A);
+    Vector x = rnd.velocities(n);
+    if (k % 6 == 1) x.setConstant(-0.0);
+    for (const double alpha : {1.0, -1.0}) {
+      Vector mine = Vector::Zero(n);
+      add_product(A, x, alpha, mine);
+      Vector eigen = Vector::Zero(n);
+      if (alpha > 0.0) {
+        eigen.noalias() = A * x;
+      } else {
+        eigen.noalias() = -A * x;
+      }
+      Vector mine2 = mine;
+      add_product(A, x, 1.0, mine2);
+      Vector eigen2 = eigen;
+      eigen2.noalias() += A * x;
+      for (int i = 0; i < n; ++i) {
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(mine[i]), std::bit_cast<std::uint64_t>(eigen[i])) << i << " " << alpha;
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(mine2[i]), std::bit_cast<std::uint64_t>(eigen2[i])) << i << " " << alpha;
+      }
     }
   }
 }
