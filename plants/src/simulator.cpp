@@ -55,33 +55,50 @@ void PlantSimulator::derivative(const Vector& q, const Vector& qd, const Vector&
 
 void PlantSimulator::advance(const Vector& u, double dt) noexcept {
   last_u_ = u;
+  switch (state_.q.size()) {
+    case 1: return rk4<1>(dt);
+    case 2: return rk4<2>(dt);
+    case 3: return rk4<3>(dt);
+    default: return rk4<Eigen::Dynamic>(dt);
+  }
+}
+
+// The stage arithmetic on views of the preallocated vectors, at a compile-time size up to three
+// joints (the same element-wise operations, so the same bits, without the dynamic-size loops).
+template <int N>
+void PlantSimulator::rk4(double dt) noexcept {
+  using View = Eigen::Map<Eigen::Matrix<double, N, 1>>;
+  const Eigen::Index n = state_.q.size();
+  auto view = [n](Vector& x) { return View(x.data(), n); };
   const double h = dt / static_cast<double>(substeps_);
   const double half = 0.5 * h;
-  Vector& q = state_.q;
-  Vector& v = state_.qd;
+  View q = view(state_.q);
+  View v = view(state_.qd);
+  View k1q = view(k1q_), k1v = view(k1v_), k2q = view(k2q_), k2v = view(k2v_), k3q = view(k3q_), k3v = view(k3v_),
+       k4q = view(k4q_), k4v = view(k4v_), tq = view(tq_), tv = view(tv_);
   for (int i = 0; i < substeps_; ++i) {
-    k1q_ = v;
-    derivative(q, v, last_u_, k1v_);
+    k1q = v;
+    derivative(state_.q, state_.qd, last_u_, k1v_);
 
-    tq_ = q + half * k1q_;
-    tv_ = v + half * k1v_;
-    k2q_ = tv_;
+    tq = q + half * k1q;
+    tv = v + half * k1v;
+    k2q = tv;
     derivative(tq_, tv_, last_u_, k2v_);
 
-    tq_ = q + half * k2q_;
-    tv_ = v + half * k2v_;
-    k3q_ = tv_;
+    tq = q + half * k2q;
+    tv = v + half * k2v;
+    k3q = tv;
     derivative(tq_, tv_, last_u_, k3v_);
 
-    tq_ = q + h * k3q_;
-    tv_ = v + h * k3v_;
-    k4q_ = tv_;
+    tq = q + h * k3q;
+    tv = v + h * k3v;
+    k4q = tv;
     derivative(tq_, tv_, last_u_, k4v_);
 
-    q += (h / 6.0) * (k1q_ + 2.0 * k2q_ + 2.0 * k3q_ + k4q_);
-    v += (h / 6.0) * (k1v_ + 2.0 * k2v_ + 2.0 * k3v_ + k4v_);
+    q += (h / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
+    v += (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
   }
-  derivative(q, v, last_u_, qdd_);
+  derivative(state_.q, state_.qd, last_u_, qdd_);
 }
 
 double PlantSimulator::energy() noexcept {

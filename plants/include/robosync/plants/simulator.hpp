@@ -39,6 +39,8 @@ class PlantSimulator {
 
  private:
   void derivative(const Vector& q, const Vector& qd, const Vector& u, Vector& qdd) noexcept;
+  template <int N>
+  void rk4(double dt) noexcept;
 
   std::unique_ptr<RigidBodyModel> model_;
   JointState state_;
