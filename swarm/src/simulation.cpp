@@ -74,7 +74,7 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
   const int p = static_cast<int>(swarm.robots.size());
   const int dim = swarm.dim();  // coupled coordinates: joints, or 2 in task space
   const control::CouplingGraph graph = make_coupling_graph(swarm);
-  graph.validate();
+  if (!options.coupling_checked) graph.validate();
   // One CSV open per robot for the whole run: a swarm of 1,000 exceeds the usual soft limit of
   // 1,024 descriptors; the hard limit is the user's to set.
   if (rlimit fds{}; !options.out_dir.empty() && getrlimit(RLIMIT_NOFILE, &fds) == 0 &&

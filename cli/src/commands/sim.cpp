@@ -33,6 +33,7 @@ int run(const SimArgs& a) {
   SimOptions opt;
   opt.out_dir = a.out;
   opt.plots = !a.no_plots;
+  opt.coupling_checked = true;  // by load_swarm_file; --seed and --duration leave the coupling alone
   if (!a.quiet) {
     opt.progress = [units = s.units()](double t, double total, double sync) {
       spdlog::info("sim: {:3.0f} %  t = {:.2f} s of {:.2f} s  swarm sync error {:.3e} {}", 100.0 * t / total, t, total,
@@ -50,7 +51,8 @@ int run(const SimArgs& a) {
                "sync error {:.3e} {}, max final tracking error {:.3e} {}",
                r.steps, r.wall_s, r.simulated_s / std::max(r.wall_s, 1e-9), r.peak_rss_mib, r.coupling_edges,
                r.max_final_sync_error, s.units(), r.max_final_tracking_error, s.units());
-  std::cout << "results: " << std::filesystem::absolute(a.out).string() << " (summary.json, errors.png and one CSV per robot)\n";
+  std::cout << "results: " << std::filesystem::absolute(a.out).string()
+            << (a.no_plots ? " (summary.json and one CSV per robot)\n" : " (summary.json, errors.png and one CSV per robot)\n");
   if (r.diverged) {
     spdlog::error("sim: the swarm diverged: {}'s state went non-finite at t = {:.3f} s; the run stopped there",
                   r.diverged_robot, r.diverged_at_s);

@@ -56,6 +56,9 @@ struct SimOptions {
   bool plots = true;
   /// Called about every 10 % of the run with (simulated time, duration, swarm sync error now).
   std::function<void(double, double, double)> progress;
+  /// The spec comes from load_swarm_file, which has checked its coupling (M_c's condition
+  /// number): run_simulation skips its own check (over a second for 1,000 robots).
+  bool coupling_checked = false;
 };
 
 /// Runs the whole swarm in one process in virtual time (`robosync sim`): one Agent, plant
