@@ -62,8 +62,26 @@ std::uint64_t link_seed(std::uint64_t seed, const std::string& from, const std::
 LinkModel::LinkModel(std::uint64_t seed, const std::string& from, const std::string& to, const LinkImpairment& impairment)
     : impairment_(impairment), rng_(link_seed(seed, from, to)) {}
 
+void LinkModel::set_impairment(const LinkImpairment& impairment) noexcept {
+  impairment_ = impairment;
+  if (owed_draws_ > 0 && (impairment_.loss > 0.0 || impairment_.jitter_s > 0.0)) {
+    rng_.discard(owed_draws_);
+    owed_draws_ = 0;
+  }
+}
+
 bool LinkModel::schedule(TimeNs now, TimeNs& arrival) noexcept {
   ++stats_.sent;
+  if (!(impairment_.loss > 0.0 || impairment_.jitter_s > 0.0)) {
+    // Neither draw can change this sample's fate (u < 0 never holds; 0·u = 0): count them instead
+    // of making them. A generator is 2.5 KiB of state, a 1,000-arm ring has 3,000 links, and
+    // touching them all every step cost more than the draws. The arrival is the drawing path's.
+    owed_draws_ += 2;
+    arrival = now + from_seconds(impairment_.delay_s + 0.0);
+    if (!impairment_.reorder) arrival = std::max(arrival, last_arrival_);
+    last_arrival_ = arrival;
+    return true;
+  }
   // Both draws are made for every sample so that one setting does not shift the other's stream.
   const double u_loss = uniform01(rng_);
   const double u_jitter = uniform01(rng_);

@@ -120,6 +120,38 @@ TEST(LinkModel, DrawsTheSameFatesAsTheSimulatedNetworksLink) {
   EXPECT_LT(sut.stats().lost, 160U);
 }
 
+// An ideal link makes no draws (schedule() counts them); impaired later, it catches up, so every
+// fate from then on is the one of a link that drew all along.
+TEST(LinkModel, AnIdealLinkImpairedLaterDrawsWhatItWouldHaveDrawnAllAlong) {
+  const LinkImpairment impaired{0.003, 0.002, 0.3, true};
+  const LinkImpairment ideal{0.003, 0.0, 0.0, true};
+  LinkModel all_along(7, "a", "b", impaired);
+  LinkModel later(7, "a", "b", ideal);
+  int compared = 0;
+  int lost = 0;
+  for (std::uint64_t k = 1; k <= 400; ++k) {
+    if (k == 151) later.set_impairment(impaired);
+    const TimeNs now = static_cast<TimeNs>(k) * kMs;
+    TimeNs a1 = 0;
+    TimeNs a2 = 0;
+    const bool d1 = all_along.schedule(now, a1);
+    const bool d2 = later.schedule(now, a2);
+    if (k <= 150) {
+      EXPECT_TRUE(d2);
+      EXPECT_EQ(a2, now + 3 * kMs) << k;  // the ideal link's delay, exactly
+      continue;
+    }
+    EXPECT_EQ(d1, d2) << "sample " << k;
+    if (d1 && d2) {
+      EXPECT_EQ(a1, a2) << "sample " << k;
+    }
+    lost += d1 ? 0 : 1;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 250);
+  EXPECT_GT(lost, 40);  // 30 % of 250, give or take: the comparison saw losses
+}
+
 TEST(LinkModel, SeedsEachLinkFromTheNetworkSeedAndItsEnds) {
   EXPECT_EQ(link_seed(1, "a", "b"), link_seed(1, "a", "b"));
   EXPECT_NE(link_seed(1, "a", "b"), link_seed(1, "b", "a"));

@@ -49,7 +49,9 @@ class LinkModel {
   LinkModel() = default;
   LinkModel(std::uint64_t seed, const std::string& from, const std::string& to, const LinkImpairment& impairment);
 
-  void set_impairment(const LinkImpairment& impairment) noexcept { impairment_ = impairment; }
+  /// A link that starts drawing catches up on the draws it skipped (schedule()), so its stream
+  /// is where it would have been had it drawn all along.
+  void set_impairment(const LinkImpairment& impairment) noexcept;
   [[nodiscard]] const LinkImpairment& impairment() const noexcept { return impairment_; }
   [[nodiscard]] const LinkStats& stats() const noexcept { return stats_; }
 
@@ -66,6 +68,7 @@ class LinkModel {
  private:
   LinkImpairment impairment_;
   std::mt19937_64 rng_;
+  std::uint64_t owed_draws_ = 0;  ///< draws skipped while the link had neither loss nor jitter
   TimeNs last_arrival_ = 0;
   std::uint64_t next_order_ = 0;
   LinkStats stats_;
