@@ -1,8 +1,9 @@
 // One control step (PD+ update + one RK4 step of the plant, four dynamics evaluations) with the
-// generic n-link PlanarArm, next to a hand-written closed-form 2-link baseline doing the same
-// arithmetic with fixed-size Eigen types; plus the bare model kernels for n = 2, 3, 6.
+// generic n-link PlanarArm, next to hand-written closed forms doing the same arithmetic with
+// fixed-size Eigen (2 links, with and without gravity; seed C's 3-link arm); the generic step for
+// 3, 6 and 7 links; and the bare model kernels for n = 2, 3, 6, 7 (docs/compute.md).
 //
-//   robosync_bench_step --benchmark_min_time=1
+//   robosync_bench_step --benchmark_min_time=0.2 --benchmark_repetitions=7 --benchmark_report_aggregates_only=true
 //
 // The reference is an uncoupled sinusoid (no peers: q_r = q_d), the control period and the RK4
 // step are 1 ms, the controller's model is an exact copy of the plant's.
