@@ -98,7 +98,8 @@ template <int N>
 
 }  // namespace
 
-/// The arm's constants and angle scratch as the kernels read them.
+/// The kernels, each once for a compile-time size and the dynamic one; a nested struct so that they
+/// read the arm's constants and angle scratch directly.
 struct PlanarArm::Kernels {
   template <int N>
   [[gnu::always_inline]] static void angles(const PlanarArm& a, const double* q, int n_runtime) noexcept {

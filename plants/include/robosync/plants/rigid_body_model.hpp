@@ -88,7 +88,8 @@ inline void add_product(const Matrix& A, const Vector& x, double alpha, Vector& 
   }
 }
 
-/// q̈ = M⁻¹(K u − C q̇ − g − B q̇). No allocation.
+/// q̈ = M⁻¹(K u − C q̇ − g − B q̇). No allocation. ws is scratch: what it holds afterwards is
+/// unspecified (a fused model need not write M, C or g there).
 void forward_dynamics(const RigidBodyModel& model, const Vector& q, const Vector& qd, const Vector& u,
                       Vector& qdd, DynamicsWorkspace& ws) noexcept;
 
