@@ -1,6 +1,7 @@
-// M x = b for a symmetric positive definite M of up to 3×3, on plain column-major storage, shared
-// by solve_spd (dynamic size) and the arms' fused fixed-size dynamics, so that both give one
-// result to the bit.
+// The small kernels shared by the dynamic-size algorithms (solve_spd, RigidBodyModel's
+// forward_dynamics) and PlanarArm's fused fixed-size dynamics, on plain column-major storage, so
+// that both paths give one result to the bit: the up-to-3×3 SPD solve and forward dynamics'
+// right-hand side.
 #pragma once
 
 #include <cmath>
