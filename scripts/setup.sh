@@ -12,6 +12,7 @@ PACKAGES=(
   libfastrtps-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
   libssl-dev
+  libfastcdr-dev zlib1g-dev  # record/: the agent record's frames (Fast CDR) and their CRC-32 (zlib)
   libtinyxml2-dev   # ros2/: the URDF made from a plant
   liburdfdom-dev liburdfdom-tools  # tests: the URDF read back by ROS's own parser and check_urdf (urdfdom: what robot_state_publisher uses)
   iproute2 nftables
