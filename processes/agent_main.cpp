@@ -16,6 +16,7 @@
 #include "robosync/agent/agent.hpp"
 #include "robosync/agent/realtime.hpp"
 #include "robosync/agent/swarm_clock.hpp"
+#include "robosync/swarm/agent_record.hpp"
 #include "robosync/swarm/run_outputs.hpp"
 #include "robosync/swarm/dds_config.hpp"
 #include "robosync/swarm/health_file.hpp"
@@ -52,19 +53,7 @@ std::uint64_t random_incarnation() {
   return (static_cast<std::uint64_t>(rd()) << 32U) ^ rd() ^ static_cast<std::uint64_t>(::getpid());
 }
 
-/// Percentile of a sample (sorted in place); 0 for an empty one.
-double percentile(std::vector<double>& v, double p) {
-  if (v.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(std::clamp(p * static_cast<double>(v.size() - 1), 0.0, static_cast<double>(v.size() - 1)));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-
-nlohmann::json distribution_us(std::vector<double>& ns) {
-  if (ns.empty()) return {{"p50", nullptr}, {"p99", nullptr}, {"max", nullptr}, {"count", 0}};
-  const double mx = *std::max_element(ns.begin(), ns.end());
-  return {{"p50", percentile(ns, 0.50) / 1e3}, {"p99", percentile(ns, 0.99) / 1e3}, {"max", mx / 1e3}, {"count", ns.size()}};
-}
+using rs::swarm::distribution_us;
 
 /// How long a secured agent waits for its peers and the coordinator before it starts its
 /// handshakes over: twice the slowest secured matching seen here (4.6 s, docs/security.md), well
@@ -216,7 +205,17 @@ int run(const Args& a) {
     impaired->impairment().warm_up(hold, desired_like);
   }
   options.limits = robot.limits;
-  rs::agent::Agent agent(clock, *endpoint, rs::swarm::make_tracker(robot, spec.coupling.space), gains, options,
+  std::filesystem::create_directories(a.out);
+  // `record:` (docs/record.md): the step's clock and transport go through the recorder, its
+  // frames to <id>.rec from a writer thread of their own, like the CSV's.
+  std::unique_ptr<rs::swarm::AgentRecordFile> recording;
+  if (robot.record) {
+    recording = std::make_unique<rs::swarm::AgentRecordFile>(std::filesystem::path(a.out) / (robot.id + ".rec"), clock, *endpoint,
+                                                             rs::swarm::record_header(spec, me, "agent", peer_ids),
+                                                             rs::swarm::LogWriter::Mode::Background);
+  }
+  rs::agent::Agent agent(recording ? recording->clock() : clock, recording ? recording->transport() : *endpoint,
+                         rs::swarm::make_tracker(robot, spec.coupling.space), gains, options,
                          rs::swarm::make_trajectory(traj_spec, dim), cmd.start_time);
 
   const auto warnings = rs::agent::apply_realtime({spec.realtime.fifo_priority, spec.realtime.lock_memory, spec.realtime.cpu});
@@ -235,8 +234,21 @@ int run(const Args& a) {
     return 4;
   }
   if (first > 0) spdlog::info("{}: joining run {} under way at step {} (t = {:.3f} s)", tag, cmd.run_id, first, static_cast<double>(first) * spec.control_period_s);
+  if (recording) {
+    rs::record::RecordStart st;
+    st.run_id = cmd.run_id;
+    st.start_time = cmd.start_time;
+    st.start_monotonic = start_mono;
+    st.duration_s = duration_s;
+    st.trajectory_yaml = cmd.trajectory_yaml;
+    st.first_step = first;
+    st.last_step = last;
+    st.incarnation = options.incarnation;
+    st.initial_sequence = options.initial_sequence;
+    recording->start(st);
+    spdlog::info("{}: recording its step to {}", tag, (std::filesystem::path(a.out) / (robot.id + ".rec")).string());
+  }
 
-  std::filesystem::create_directories(a.out);
   // The CSV from a writer thread: a full or failing disk loses rows (counted), never the loop.
   rs::swarm::StateCsv csv(std::filesystem::path(a.out) / (robot.id + ".csv"), n, spec.task_space() ? dim : 0,
                           rs::swarm::LogWriter::Mode::Background);
@@ -290,7 +302,10 @@ int run(const Args& a) {
     if (wake - deadline > period / 5) ++late_wakeups;
 
     const auto& s = plant.state();
-    agent.step(rs::agent::Measurement{&s.q, &s.qd, &plant.acceleration()}, u);
+    const rs::agent::Measurement measured{&s.q, &s.qd, &plant.acceleration()};
+    if (recording) recording->begin_step(k, wake - start_mono, measured);
+    agent.step(measured, u);
+    if (recording) recording->end_step();
     tau = plant.model().input_gain().cwiseProduct(u);
     const auto& rec = agent.last_step();
     if (mirror) mirror->step(k - first, rec.time, s.q, s.qd, tau);
@@ -322,8 +337,9 @@ int run(const Args& a) {
     }
 
     if ((k - first) % status_every == 0) {
-      // A killed agent loses at most a status period of rows (the soak test checks the rest).
+      // A killed agent loses at most a status period of rows (the soak test checks the rest), and of its record.
       csv.flush();
+      if (recording) recording->flush();
       for (std::size_t j = 0; j < peer_ids.size(); ++j) {
         const auto st = endpoint->peer_stats(j);
         if (st.duplicate > 0 && !duplicate_reported[j]) {
@@ -443,6 +459,7 @@ int run(const Args& a) {
   // "backwards" count adds those that reached it anyway.
   out["dropped"]["duplicate_id"] = duplicate;
   out["dropped"]["backwards"] = out["dropped"]["backwards"].get<std::uint64_t>() + backwards;
+  out["dropped"]["backwards_at_receive"] = backwards;  // of those, what the transport refused
   out["duplicate_ids"] = duplicate_ids;
   out["safe_stop"] = rs::swarm::safe_stop_json(agent.safe_stop(), cmd.start_time);
   if (mirror) {
@@ -457,6 +474,14 @@ int run(const Args& a) {
   }
   csv.close();
   out["log"] = csv.health_json();
+  if (recording) {
+    recording->close(c.steps);
+    out["record"] = recording->health_json();
+    if (const auto frames_lost = out["record"]["frames_lost"].get<std::uint64_t>(); frames_lost > 0) {
+      spdlog::error("{}: the record lost {} steps ({}): it replays up to the first", tag, frames_lost,
+                    out["record"]["error"].is_null() ? "the writer fell behind" : out["record"]["error"].get<std::string>());
+    }
+  }
   if (const auto h = csv.health(); h.rows_lost > 0) {
     spdlog::error("{}: {} CSV rows could not be written ({}); {} were", tag, h.rows_lost, h.first_error, h.rows_written);
   }

@@ -26,7 +26,7 @@ root=$PWD
 
 seconds=30
 runs=""
-targets=(swarm_loader peer_samples ros2_trajectory security_files)
+targets=(swarm_loader peer_samples ros2_trajectory security_files record)
 build=build/fuzz
 keep=""
 while (($#)); do
@@ -48,7 +48,7 @@ if ((missing)); then
   cmake --build "$build" -j 2
 fi
 
-declare -A max_len=([swarm_loader]=8192 [peer_samples]=2048 [ros2_trajectory]=1024 [security_files]=4096)
+declare -A max_len=([swarm_loader]=8192 [peer_samples]=2048 [ros2_trajectory]=1024 [security_files]=4096 [record]=16384)
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 status=0

@@ -52,7 +52,7 @@ if(ROBOSYNC_FUZZ AND ROBOSYNC_CLANGXX AND NOT ROBOSYNC_CORE_ONLY)
     CMAKE_GENERATOR ${CMAKE_GENERATOR}
     INSTALL_COMMAND ""
     BUILD_ALWAYS ON)  # its sources are the main tree's: let its own build decide what changed
-  # Every target (swarm file, peer samples, ROS 2 trajectory, security files), 12 s each: a smoke
+  # Every target (swarm file, peer samples, ROS 2 trajectory, security files, agent records), 12 s each: a smoke
   # run on every change; the campaign at depth is docs/hardening.md's.
   add_test(NAME Fuzz.EveryTargetSurvivesABoundedRun
     COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --build-dir ${CMAKE_BINARY_DIR}/fuzz --seconds 12)

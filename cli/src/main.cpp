@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   cmd::add_summarize(app, result);
   cmd::add_security(app, result);
   cmd::add_urdf(app, result);
+  cmd::add_replay(app, result);
 
   try {
     app.parse(argc, argv);

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "robosync/plot/plot.hpp"
+#include "robosync/swarm/agent_record.hpp"
 #include "robosync/swarm/measure.hpp"
 #include "robosync/swarm/run_outputs.hpp"
 #include "robosync/plants/simulator.hpp"
@@ -59,6 +60,7 @@ struct RobotRuntime {
   std::unique_ptr<SkewedClock> clock;
   AgeStats ages;
   std::unique_ptr<transport::Transport> endpoint;
+  std::unique_ptr<AgentRecordFile> record;  // `record:`: between the agent and its clock and endpoint
   std::unique_ptr<plants::PlantSimulator> plant;
   std::unique_ptr<agent::Agent> agent;
   std::unique_ptr<StateCsv> log;
@@ -110,7 +112,21 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     // Each robot reads its own clock (clocks:, exact when none is given); the network and the
     // coordinator run on true time.
     r.clock = std::make_unique<SkewedClock>(clock, spec.clock);
-    r.agent = std::make_unique<agent::Agent>(*r.clock, *r.endpoint, make_tracker(spec, swarm.coupling.space), gains,
+    const transport::Clock* agent_clock = r.clock.get();
+    transport::Transport* agent_net = r.endpoint.get();
+    if (spec.record && !options.out_dir.empty()) {
+      r.record = std::make_unique<AgentRecordFile>(options.out_dir / (spec.id + ".rec"), *r.clock, *r.endpoint,
+                                                   record_header(swarm, i, "sim", peer_ids), LogWriter::Mode::Inline);
+      record::RecordStart st;
+      st.duration_s = swarm.duration_s;
+      st.last_step = std::lround(swarm.duration_s / swarm.control_period_s);
+      st.incarnation = agent_options.incarnation;
+      st.initial_sequence = agent_options.initial_sequence;
+      r.record->start(st);
+      agent_clock = &r.record->clock();
+      agent_net = &r.record->transport();
+    }
+    r.agent = std::make_unique<agent::Agent>(*agent_clock, *agent_net, make_tracker(spec, swarm.coupling.space), gains,
                                              agent_options, trajectory->clone(), 0);
     const int n = spec.dof();  // a task-space swarm may mix joint counts
     r.u = Vector::Zero(n);
@@ -157,7 +173,9 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
       auto& r = rt[static_cast<std::size_t>(i)];
       const auto& s = r.plant->state();
       const agent::Measurement m{&s.q, &s.qd, &r.plant->acceleration()};
+      if (r.record) r.record->begin_step(k, now, m);
       r.agent->step(m, r.u);
+      if (r.record) r.record->end_step();
       for (std::size_t j = 0; j < r.agent->peer_count(); ++j) {
         if (r.agent->peer_position(j) != nullptr) r.ages.add(r.agent->peer_age(j));
       }
@@ -223,6 +241,10 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
       log->close();  // a failed write was reported when it happened; the count goes to the summary
       rr.log = log->health_json();
     }
+    if (auto& rec = rt[static_cast<std::size_t>(i)].record) {
+      rec->close(rr.counters.steps);
+      rr.record = rec->health_json();
+    }
     for (const int j : graph.peers_of(i)) {
       const auto st = net.stats(swarm.robots[static_cast<std::size_t>(j)].id, spec.id);
       rr.samples_sent += st.sent;
@@ -277,6 +299,7 @@ void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::f
     };
     robots[r.id].update(agent_counters_json(c));
     if (!r.log.is_null()) robots[r.id]["log"] = r.log;
+    if (!r.record.is_null()) robots[r.id]["record"] = r.record;
     robots[r.id]["safe_stop"] = safe_stop_json(r.safe_stop, 0);
     if (r.safe_stop.tripped()) {
       json e = robots[r.id]["safe_stop"];

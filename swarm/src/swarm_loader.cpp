@@ -500,7 +500,7 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const std::string key = "robots[" + std::to_string(i) + "]";
     const YAML::Node n = robots[i];
-    r.only_keys(n, key, {"id", "plant", "controller", "initial", "limits", "middleware", "transport", "ros2", "host", "base"});
+    r.only_keys(n, key, {"id", "plant", "controller", "initial", "limits", "middleware", "transport", "ros2", "host", "base", "record"});
     RobotSpec robot;
     const YAML::Node idn = r.required(n, key, "id");
     robot.id = r.text(idn, key + ".id");
@@ -539,6 +539,9 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
     }
     if (n["ros2"].IsDefined()) read_robot_ros2(r, n["ros2"], key + ".ros2", robot);
     if (n["base"].IsDefined()) robot.base = read_base(r, n["base"], key + ".base");
+    robot.record = n["record"].IsDefined() ? r.boolean(n["record"], key + ".record")
+                   : root["record"].IsDefined() ? r.boolean(root["record"], "record")
+                                                : false;
     s.robots.push_back(std::move(robot));
   }
 }
@@ -1050,7 +1053,7 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   if (!root.IsDefined() || root.IsNull()) throw SwarmFileError(source_name, 0, 0, "", "the file is empty");
   r.only_keys(root, "", {"name", "control_period", "duration", "integration_substeps", "seed", "log_every", "defaults",
                          "robots", "coupling", "trajectory", "agent", "network", "clocks", "clock", "dds", "realtime",
-                         "runtime", "transport", "ros2", "coordinator"});
+                         "runtime", "transport", "ros2", "coordinator", "record"});
   SwarmSpec s;
   s.source = source_name;
   const YAML::Node name = r.required(root, "", "name");
@@ -1092,7 +1095,9 @@ SwarmSpec load_swarm_text(const std::string& text, const std::string& source_nam
     throw SwarmFileError(source_name, e.mark.line + 1, e.mark.column + 1, "", "not valid YAML: " + e.msg);
   }
   try {
-    return parse(root, source_name);
+    SwarmSpec s = parse(root, source_name);
+    s.source_text = text;
+    return s;
   } catch (const YAML::Exception& e) {
     // Any structure the readers did not foresee still gets a file, line and column.
     throw SwarmFileError(source_name, e.mark.line + 1, e.mark.column + 1, "", "unexpected YAML structure: " + e.msg);

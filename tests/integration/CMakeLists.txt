@@ -6,6 +6,14 @@ robosync_test(sim_cli_test
 target_compile_definitions(sim_cli_test PRIVATE ROBOSYNC_BIN="$<TARGET_FILE:robosync>")
 add_dependencies(sim_cli_test robosync)
 
+# Records and replays of `robosync sim` runs (docs/record.md): the real executable, no DDS.
+robosync_test(replay_cli_test
+  SOURCES replay_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration)
+target_compile_definitions(replay_cli_test PRIVATE ROBOSYNC_BIN="$<TARGET_FILE:robosync>")
+add_dependencies(replay_cli_test robosync)
+
 # Real agent and coordinator processes on Fast DDS. They load the CPU (four 1 kHz loops), so they
 # run one at a time.
 if(ROBOSYNC_WITH_FASTDDS)
@@ -20,6 +28,22 @@ if(ROBOSYNC_WITH_FASTDDS)
     ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
   add_dependencies(processes_test robosync robosync-agent robosync-coordinator)
   gtest_discover_tests(processes_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
+endif()
+
+# Records of real agent processes (docs/record.md): DDS domains 140-141, one at a time with the
+# other process tests.
+if(ROBOSYNC_WITH_FASTDDS)
+  add_executable(record_process_test record_process_test.cpp)
+  target_link_libraries(record_process_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
+  target_include_directories(record_process_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(record_process_test PRIVATE
+    ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ROBOSYNC_BIN="$<TARGET_FILE:robosync>"
+    ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>"
+    ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
+  add_dependencies(record_process_test robosync robosync-agent robosync-coordinator)
+  gtest_discover_tests(record_process_test DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
 endif()
 

@@ -37,6 +37,8 @@ void add_compose(CLI::App& app, Result& result);
 void add_summarize(CLI::App& app, Result& result);
 /// `robosync security init` (docs/security.md).
 void add_security(CLI::App& app, Result& result);
+/// `robosync replay REC --out DIR [--check] [--swarm OTHER]` (docs/record.md).
+void add_replay(CLI::App& app, Result& result);
 /// `robosync urdf SWARM --robot ID` (docs/ros2.md).
 void add_urdf(CLI::App& app, Result& result);
 

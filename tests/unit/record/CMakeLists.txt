@@ -1,5 +1,5 @@
 robosync_test(record_test
-  SOURCES record_test.cpp
+  SOURCES record_test.cpp fuzz_regression_test.cpp
   LIBS robosync::record
   LABELS unit)
 

@@ -33,6 +33,19 @@ inline double median_of(std::vector<double> xs) {
   return xs[xs.size() / 2];
 }
 
+/// A run's {"p50", "p99", "max", "count"} of a sample in ns, in µs (robosync-agent's JSON and
+/// `robosync replay`'s): nearest-rank below (nth_element, so `ns` is reordered); nulls when empty.
+inline nlohmann::json distribution_us(std::vector<double>& ns) {
+  if (ns.empty()) return {{"p50", nullptr}, {"p99", nullptr}, {"max", nullptr}, {"count", 0}};
+  auto percentile = [&](double p) {
+    const auto k = static_cast<std::size_t>(std::clamp(p * static_cast<double>(ns.size() - 1), 0.0, static_cast<double>(ns.size() - 1)));
+    std::nth_element(ns.begin(), ns.begin() + static_cast<std::ptrdiff_t>(k), ns.end());
+    return ns[k];
+  };
+  const double mx = *std::max_element(ns.begin(), ns.end());
+  return {{"p50", percentile(0.50) / 1e3}, {"p99", percentile(0.99) / 1e3}, {"max", mx / 1e3}, {"count", ns.size()}};
+}
+
 /// min / p50 / p99 / p99.9 / max of a sample, in the sample's unit scaled by `scale`.
 struct Distribution {
   double min = NAN, p50 = NAN, p99 = NAN, p99_9 = NAN, max = NAN;

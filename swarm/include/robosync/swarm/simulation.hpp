@@ -29,6 +29,8 @@ struct RobotResult {
   std::uint64_t peer_age_count = 0;
   /// The CSV's "log" entry (StateCsv::health_json); null without an output folder.
   nlohmann::json log;
+  /// The record's "record" entry (AgentRecordFile::health_json); null when it kept none.
+  nlohmann::json record;
 };
 
 struct SimResult {

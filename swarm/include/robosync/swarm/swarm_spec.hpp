@@ -93,6 +93,9 @@ struct RobotSpec {
   /// `robots[i].host`: the address (IPv4 or a name) of the host its agent runs on, in a swarm on
   /// several hosts (docs/hosts.md); empty: one host.
   std::string host;
+  /// `record:` (swarm-wide, or robots[i].record): the agent writes DIR/<id>.rec, everything its
+  /// step consumed, for `robosync replay` (docs/record.md).
+  bool record = false;
 
   [[nodiscard]] int dof() const { return static_cast<int>(q0.size()); }
 };
@@ -216,6 +219,8 @@ struct RuntimeSpec {
 /// the coupling graph is valid and its M_c well conditioned, sizes agree.
 struct SwarmSpec {
   std::filesystem::path source;
+  /// The file's text as it was loaded: an agent record carries it (docs/record.md).
+  std::string source_text;
   std::string name;
   double control_period_s = 0.001;
   double duration_s = 10.0;
