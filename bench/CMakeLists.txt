@@ -10,6 +10,15 @@ if(ROBOSYNC_BUILD_TESTS)
   set_tests_properties(bench_control_step_smoke PROPERTIES LABELS bench)
 endif()
 
+# What recording costs a step (docs/record.md). Run: robosync_bench_record --benchmark_repetitions=7
+add_executable(robosync_bench_record record_bench.cpp)
+target_link_libraries(robosync_bench_record PRIVATE benchmark::benchmark robosync::record robosync::swarm robosync_warnings)
+target_include_directories(robosync_bench_record PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+if(ROBOSYNC_BUILD_TESTS)
+  add_test(NAME bench_record_smoke COMMAND robosync_bench_record --benchmark_min_time=0.01)
+  set_tests_properties(bench_record_smoke PROPERTIES LABELS bench)
+endif()
+
 # DDS topic-layout measurement (one keyed topic vs one unkeyed topic per robot), Fast DDS only.
 # Run: robosync_dds_topic_layout --out DIR   (docs/dds-topic-layout.md has the figures).
 if(ROBOSYNC_WITH_FASTDDS AND TARGET robosync_fastdds_types)

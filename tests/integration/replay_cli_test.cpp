@@ -74,8 +74,8 @@ std::vector<std::string> shipped() {
   return names;
 }
 
-INSTANTIATE_TEST_SUITE_P(Configs, EveryShippedSwarm, ::testing::ValuesIn(shipped()), [](const auto& info) {
-  std::string n = info.param;
+INSTANTIATE_TEST_SUITE_P(Configs, EveryShippedSwarm, ::testing::ValuesIn(shipped()), [](const auto& param_info) {
+  std::string n = param_info.param;
   std::replace(n.begin(), n.end(), '-', '_');
   return n;
 });

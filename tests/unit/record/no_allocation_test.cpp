@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "recording_swarm.hpp"
+#include "support/recording_swarm.hpp"
 #include "support/allocation_counter.hpp"
 
 namespace robosync::record {

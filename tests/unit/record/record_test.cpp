@@ -7,7 +7,7 @@
 #include <cstring>
 #include <sstream>
 
-#include "recording_swarm.hpp"
+#include "support/recording_swarm.hpp"
 #include "robosync/record/record_reader.hpp"
 #include "robosync/record/replay_transport.hpp"
 

@@ -1,8 +1,9 @@
 #pragma once
 
 // Three PD+ arms on an impaired in-process network (delay, jitter, loss, reordering), with a
-// liveliness dropout of one peer, whose first agent steps through a Recorder: the messy inputs a
-// record must keep exactly.
+// liveliness dropout of one peer, whose first agent steps through a Recorder (unless told not
+// to): the messy inputs a record must keep exactly (tests/unit/record), and what recording costs
+// a step (bench/record_bench.cpp).
 
 #include <memory>
 #include <string>
@@ -44,7 +45,7 @@ struct RecordingSwarm {
   transport::DesiredMessage d;
   control::TrajectorySample sample = traj.make_sample();
 
-  RecordingSwarm() {
+  explicit RecordingSwarm(bool record = true) {
     for (std::size_t i = 0; i < ids.size(); ++i) {
       std::vector<std::string> p;
       for (const auto& id : ids) {
@@ -54,7 +55,7 @@ struct RecordingSwarm {
       eps.push_back(net.connect(ids[i], p));
       const transport::Clock* c = &clock;
       transport::Transport* t = eps.back().get();
-      if (i == 0) {
+      if (i == 0 && record) {
         RecordHeader h;
         h.mode = "sim";
         h.robot_id = ids[i];
@@ -75,7 +76,7 @@ struct RecordingSwarm {
     d.q = d.qd = d.qdd = Vector::Zero(2);
   }
 
-  /// One control period; a's frame (empty when it could not be encoded) goes to `frame`.
+  /// One control period; returns a's frame (empty when it could not be encoded or a does not record).
   std::string_view period(long k) {
     const transport::TimeNs now = k * 1'000'000;
     clock.set(now);
@@ -92,9 +93,9 @@ struct RecordingSwarm {
     for (std::size_t i = 0; i < agents.size(); ++i) {
       const auto& s = plants_[i]->state();
       const agent::Measurement m{&s.q, &s.qd, &plants_[i]->acceleration()};
-      if (i == 0) recorder->begin_step(k, now, m);
+      if (i == 0 && recorder) recorder->begin_step(k, now, m);
       agents[i]->step(m, u[i]);
-      if (i == 0) frame = recorder->end_step();
+      if (i == 0 && recorder) frame = recorder->end_step();
       plants_[i]->advance(u[i], 0.001);
     }
     return frame;
