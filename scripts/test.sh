@@ -25,7 +25,7 @@ if [[ ${ROBOSYNC_SANITIZERS:-1} != 0 ]]; then
   # docs/hardening.md.
   started=$(date +%s)
   cmake --preset debug
-  cmake --build --preset debug -j "$(nproc)" --target plants_test control_test transport_test agent_test
+  cmake --build --preset debug -j "$(nproc)" --target plants_test control_test transport_test agent_test record_test
   if ! ctest --preset debug -L unit -j "$(nproc)"; then
     echo "test.sh: the failed tests' assertions (ASan + UBSan):"
     bash scripts/ctest_failures.sh build/debug || true

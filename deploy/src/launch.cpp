@@ -75,10 +75,10 @@ void remove_incarnations(const fs::path& out, const std::string& id) {
   for (const auto& f : old) fs::remove(f, ec);
 }
 
-/// Moves a dead agent's files out of the way of its next incarnation: `<id>.<n>.csv|json|log`,
+/// Moves a dead agent's files out of the way of its next incarnation: `<id>.<n>.csv|json|log|rec`,
 /// the n-th incarnation's (the first is 1).
 void keep_incarnation(const fs::path& out, const std::string& id, int n) {
-  for (const char* ext : {".csv", ".json", ".log"}) {
+  for (const char* ext : {".csv", ".json", ".log", ".rec"}) {
     std::error_code ec;
     const fs::path from = out / (id + ext);
     if (fs::exists(from, ec)) fs::rename(from, out / (id + "." + std::to_string(n) + ext), ec);
@@ -249,6 +249,7 @@ LaunchResult launch(const LaunchOptions& a) {
   for (const auto& id : here.robots) {
     fs::remove(out / (id + ".csv"));
     fs::remove(out / (id + ".json"));
+    fs::remove(out / (id + ".rec"));
     remove_incarnations(out, id);  // an earlier run's restarted agents
   }
   if (here.coordinator) fs::remove(out / "coordinator.json");

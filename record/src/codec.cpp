@@ -101,14 +101,24 @@ std::uint32_t crc(const char* data, std::size_t n) noexcept {
       ::crc32_z(::crc32_z(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(data), n));
 }
 
+namespace {
+// Little endian whatever the host (robosync's hosts are, so this is a copy).
+void put_le32(char* p, std::uint32_t v) noexcept {
+  for (int i = 0; i < 4; ++i) p[i] = static_cast<char>((v >> (8 * i)) & 0xFFU);
+}
+}  // namespace
+
+std::uint32_t get_le32(const char* p) noexcept {
+  std::uint32_t v = 0;
+  for (int i = 3; i >= 0; --i) v = (v << 8U) | static_cast<std::uint8_t>(p[i]);
+  return v;
+}
+
+void put_length(char* frame, std::size_t payload_size) noexcept { put_le32(frame, static_cast<std::uint32_t>(payload_size)); }
+
 void seal(char* frame, std::size_t payload_size) noexcept {
-  const auto len = static_cast<std::uint32_t>(payload_size);
-  const std::uint32_t sum = crc(frame + kFramePrefix, payload_size);
-  // Little endian whatever the host (robosync's hosts are, so this is a copy).
-  for (int i = 0; i < 4; ++i) {
-    frame[i] = static_cast<char>((len >> (8 * i)) & 0xFFU);
-    frame[4 + i] = static_cast<char>((sum >> (8 * i)) & 0xFFU);
-  }
+  put_length(frame, payload_size);
+  put_le32(frame + 4, crc(frame + kFramePrefix, payload_size));
 }
 
 namespace {

@@ -39,6 +39,9 @@ void get_desired(eprosima::fastcdr::Cdr& c, transport::DesiredMessage& m, std::s
 
 /// Fills the 8-byte prefix at `frame` for the `payload_size` bytes after it.
 void seal(char* frame, std::size_t payload_size) noexcept;
+/// Only its length (the checksum stays 0 until seal()).
+void put_length(char* frame, std::size_t payload_size) noexcept;
+[[nodiscard]] std::uint32_t get_le32(const char* p) noexcept;
 [[nodiscard]] std::uint32_t crc(const char* data, std::size_t n) noexcept;
 
 /// Whole frames of the non-step kinds (they may allocate: before and after the run).

@@ -12,12 +12,6 @@ namespace fc = eprosima::fastcdr;
 
 namespace {
 
-std::uint32_t le32(const char* p) noexcept {
-  std::uint32_t v = 0;
-  for (int i = 3; i >= 0; --i) v = (v << 8U) | static_cast<std::uint8_t>(p[i]);
-  return v;
-}
-
 constexpr std::uint32_t kMaxPeers = 1U << 16U;
 constexpr std::uint32_t kMaxClockReadings = 64;
 constexpr std::uint32_t kMaxEvents = 1U << 16U;
@@ -153,7 +147,7 @@ bool RecordReader::read_frame(std::size_t& size) {
     stop(Ending::Truncated, "a partial frame" + after + " at byte " + std::to_string(offset_));
     return false;
   }
-  size = le32(prefix.data());
+  size = codec::get_le32(prefix.data());
   if (size == 0 || size > codec::kMaxPayload) {
     stop(Ending::Corrupt, "a frame of " + std::to_string(size) + " bytes" + after + " at byte " + std::to_string(offset_));
     return false;
@@ -164,7 +158,7 @@ bool RecordReader::read_frame(std::size_t& size) {
     stop(Ending::Truncated, "a partial frame" + after + " at byte " + std::to_string(offset_));
     return false;
   }
-  if (codec::crc(payload_.data(), size) != le32(prefix.data() + 4)) {
+  if (codec::crc(payload_.data(), size) != codec::get_le32(prefix.data() + 4)) {
     stop(Ending::Corrupt, "a frame with a wrong checksum" + after + " at byte " + std::to_string(offset_));
     return false;
   }

@@ -185,8 +185,19 @@ std::string_view Recorder::end_step() noexcept {
     return {};
   }
   const std::size_t n = c.getSerializedDataLength();
-  codec::seal(buffer_.data(), n);
+  codec::put_length(buffer_.data(), n);
+  std::memset(buffer_.data() + 4, 0, 4);
   return {buffer_.data(), codec::kFramePrefix + n};
+}
+
+void Recorder::seal_frames(char* data, std::size_t size, std::uint64_t file_offset) noexcept {
+  std::size_t at = file_offset == 0 ? kMagic.size() : 0;
+  while (at + codec::kFramePrefix <= size) {
+    const std::size_t n = codec::get_le32(data + at);
+    if (n == 0 || at + codec::kFramePrefix + n > size) return;  // not whole frames: leave the rest unsealed
+    codec::seal(data + at, n);
+    at += codec::kFramePrefix + n;
+  }
 }
 
 }  // namespace robosync::record

@@ -59,7 +59,7 @@ std::string_view view(const std::vector<char>& v) { return {v.data(), v.size()};
 AgentRecordFile::AgentRecordFile(const std::filesystem::path& file, const transport::Clock& clock,
                                  transport::Transport& net, record::RecordHeader header, LogWriter::Mode mode)
     : recorder_(clock, net, std::move(header)),
-      out_(file, mode, chunk_bytes(mode, recorder_.header_frame().size())) {
+      out_(file, mode, chunk_bytes(mode, recorder_.header_frame().size()), &record::Recorder::seal_frames) {
   // Written through at once: a record whose agent dies before its first flush still says whose it is.
   std::string frame(record::kMagic);
   const auto h = recorder_.header_frame();
@@ -414,7 +414,10 @@ void compare_json(const nlohmann::json& recorded, const nlohmann::json& replayed
 ReplayCheck check_replay(const ReplayResult& replay) {
   ReplayCheck check;
   const auto dir = replay.record.has_parent_path() ? replay.record.parent_path() : std::filesystem::path(".");
-  const auto original_csv = dir / (replay.robot + ".csv");
+  // Beside <name>.rec: <name>.csv and <name>.json (a restarted agent's earlier incarnation is
+  // <id>.<n>.*, docs/hardening.md).
+  const std::string base = replay.record.stem().string();
+  const auto original_csv = dir / (base + ".csv");
   const CsvRows a = read_rows(original_csv);
   const CsvRows b = read_rows(replay.csv);
   if (a.columns != b.columns) {
@@ -475,7 +478,7 @@ ReplayCheck check_replay(const ReplayResult& replay) {
       compare_json(robot, replayed, keys, "summary.json robots." + replay.robot, check);
     }
   } else {
-    const auto file = dir / (replay.robot + ".json");
+    const auto file = dir / (base + ".json");
     std::ifstream in(file);
     if (!in) {
       check.notes.push_back(file.string() + " missing (the agent did not finish): the JSON not compared");

@@ -37,7 +37,8 @@ int write_all(int fd, const char* data, std::size_t n, std::uint64_t offset) noe
 
 }  // namespace
 
-LogWriter::LogWriter(std::filesystem::path path, Mode mode, std::size_t chunk_bytes) : path_(std::move(path)), mode_(mode) {
+LogWriter::LogWriter(std::filesystem::path path, Mode mode, std::size_t chunk_bytes, BeforeWrite before_write)
+    : path_(std::move(path)), mode_(mode), before_write_(std::move(before_write)) {
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error("cannot write " + describe_errno(path_, errno));
   front_.bytes.resize(chunk_bytes);
@@ -102,6 +103,7 @@ void LogWriter::run() noexcept {
 }
 
 void LogWriter::write_chunk(Chunk& c) noexcept {
+  if (before_write_ && c.size > 0) before_write_(c.bytes.data(), c.size, offset_);
   const int e = write_all(fd_, c.bytes.data(), c.size, offset_);
   if (e == 0) {
     offset_ += c.size;

@@ -48,7 +48,8 @@ int run(const ReplayArgs& a) {
   // Beside the recorded run, for `robosync report`. sim logs the swarm's true errors, the replay
   // the agent's own view: a what-if of a sim record is set beside a plain replay of it, so both
   // rows are the agent's view.
-  auto recorded_csv = (r.record.has_parent_path() ? r.record.parent_path() : std::filesystem::path(".")) / (r.robot + ".csv");
+  auto recorded_csv = (r.record.has_parent_path() ? r.record.parent_path() : std::filesystem::path(".")) /
+                      (r.record.stem().string() + ".csv");
   if (r.what_if && r.mode == "sim") {
     swarm::ReplayOptions plain;
     plain.out_dir = std::filesystem::path(a.out) / "recorded";

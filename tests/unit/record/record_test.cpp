@@ -50,6 +50,8 @@ Recorded record_run() {
   }
   const auto ef = Recorder::end_frame({static_cast<std::uint64_t>(kSteps), 0});
   r.bytes.append(ef.data(), ef.size());
+  // What a record's writer does before it writes (the step leaves the checksums to it).
+  Recorder::seal_frames(r.bytes.data(), r.bytes.size(), 0);
   r.counters = s.agents[0]->counters();
   r.header.peer_ids = s.peers[0];
   return r;
@@ -185,6 +187,20 @@ TEST(RecordReader, AKilledWritersRecordReadsUpToItsLastCompleteStep) {
   RecordReader header_only(in, "cut.rec");
   EXPECT_FALSE(header_only.started());
   EXPECT_THROW((void)header_only.start(), RecordError);
+}
+
+TEST(RecordReader, AnUnsealedFrameIsDamage) {
+  RecordingSwarm s;
+  std::string bytes(kMagic);
+  const auto h = s.recorder->header_frame();
+  bytes.append(h.data(), h.size());
+  const auto sf = Recorder::start_frame({});
+  bytes.append(sf.data(), sf.size());
+  bytes.append(s.period(0));
+  std::string text;
+  EXPECT_EQ(read_steps(bytes, &text).second, RecordReader::Ending::Corrupt) << text;
+  Recorder::seal_frames(bytes.data(), bytes.size(), 0);
+  EXPECT_EQ(read_steps(bytes, &text), std::make_pair(std::uint64_t{1}, RecordReader::Ending::Truncated)) << text;
 }
 
 TEST(RecordReader, ADamagedFrameOrAGapEndsTheStepsBeforeIt) {

@@ -39,8 +39,14 @@ class Recorder {
   void begin_step(std::int64_t step, TimeNs run_time, const agent::Measurement& m) noexcept;
   /// After Agent::step: the step as one frame, valid until the next begin_step. Empty when it
   /// could not be kept whole (more clock readings or events than its room, or peer messages
-  /// larger than any the swarm sends): counted in unencodable().
+  /// larger than any the swarm sends): counted in unencodable(). Its checksum is left for
+  /// seal_frames(), which whoever writes it calls (off the control thread: a CRC of a few
+  /// hundred bytes costs about what encoding them does).
   [[nodiscard]] std::string_view end_step() noexcept;
+  /// Fills in the checksum of every frame in [data, data + size), whole frames that start at
+  /// byte `file_offset` of a record (the magic, at 0, is skipped). Frames already sealed stay as
+  /// they are.
+  static void seal_frames(char* data, std::size_t size, std::uint64_t file_offset) noexcept;
   [[nodiscard]] std::uint64_t unencodable() const noexcept { return unencodable_; }
 
  private:

@@ -12,6 +12,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <string_view>
@@ -30,9 +31,14 @@ class LogWriter {
     std::string first_error;  ///< "PATH: strerror (errno N)" of the first failure
   };
 
+  /// Work on a chunk before it is written, in the thread that writes it (the writer's in
+  /// Background mode): (bytes, size, the file offset they go to). An agent record computes its
+  /// frames' checksums here, off the control thread.
+  using BeforeWrite = std::function<void(char*, std::size_t, std::uint64_t)>;
+
   /// Creates (or truncates) `path`. Throws std::runtime_error naming it and the reason when it
   /// cannot: before a run, where a clear error is worth more than a run without its log.
-  LogWriter(std::filesystem::path path, Mode mode, std::size_t chunk_bytes = 256 * 1024);
+  LogWriter(std::filesystem::path path, Mode mode, std::size_t chunk_bytes = 256 * 1024, BeforeWrite before_write = {});
   ~LogWriter();
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
@@ -61,6 +67,7 @@ class LogWriter {
 
   std::filesystem::path path_;
   Mode mode_;
+  BeforeWrite before_write_;
   int fd_ = -1;
   std::uint64_t offset_ = 0;  // bytes written whole: the file is cut back to here after a failure
   Chunk front_;               // the loop's
