@@ -181,7 +181,14 @@ bool RecordReader::next(StepFrame& f) {
       c.deserialize(e.steps);
       c.deserialize(e.frames_lost);
       end_ = e;
-      stop(Ending::End, "the run's end");
+      if (e.steps != steps_read_ || e.frames_lost > 0) {
+        // The steps the writer lost were the last ones before its end frame (a disk that filled up
+        // and had room again at the end): the record is not whole though it ends properly.
+        stop(Ending::Gap, "the run's end after step " + std::to_string(last_step_) + ", which says " + std::to_string(e.steps) +
+                              " steps, " + std::to_string(e.frames_lost) + " of them lost (the recorder lost the steps after it)");
+      } else {
+        stop(Ending::End, "the run's end");
+      }
       return false;
     }
     if (type != static_cast<std::uint8_t>(FrameType::Step)) throw RecordError("frame type " + std::to_string(type));

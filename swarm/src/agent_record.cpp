@@ -148,6 +148,17 @@ ReplayResult replay_record(const std::filesystem::path& path, const ReplayOption
                              ? load_swarm_file(options.swarm_file)
                              : load_swarm_text(header.swarm_text, path.string() + " (its copy of " + header.swarm_source + ")");
   const std::string swarm_name = result.what_if ? options.swarm_file.string() : header.swarm_source;
+  if (result.what_if && !header.swarm_text.empty()) {
+    try {
+      const SwarmSpec recorded = load_swarm_text(header.swarm_text, header.swarm_source);
+      if (recorded.name != spec.name) {
+        spdlog::warn("replay: {} is swarm '{}', the record's is '{}': a what-if on another swarm's file", swarm_name,
+                     spec.name, recorded.name);
+      }
+    } catch (const std::exception&) {
+      // The record's own copy no longer loads (a robosync whose loader changed): nothing to compare.
+    }
+  }
   const int me = spec.index_of(header.robot_id);
   if (me < 0) {
     std::string ids;

@@ -31,7 +31,7 @@ if(ROBOSYNC_WITH_FASTDDS)
     PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
 endif()
 
-# Records of real agent processes (docs/record.md): DDS domains 140-141, one at a time with the
+# Records of real agent processes (docs/record.md): DDS domains 140-142, one at a time with the
 # other process tests.
 if(ROBOSYNC_WITH_FASTDDS)
   add_executable(record_process_test record_process_test.cpp)

@@ -1,9 +1,12 @@
 // Records of real agent processes on Fast DDS (docs/record.md): a launched swarm on an impaired
 // network replays bit for bit, agent by agent; a SIGKILLed agent's record replays up to its last
-// complete step; recording on and off side by side in one run (figures reported, not asserted).
+// complete step; a full disk loses frames, not the loop; recording on and off side by side in one
+// run (figures reported, not asserted).
 // Each test on a DDS domain of its own, one at a time with the other process tests.
 
 #include <gtest/gtest.h>
+
+#include <unistd.h>
 
 #include <cstdio>
 
@@ -94,6 +97,45 @@ TEST(RecordProcesses, ASigkilledAgentsRecordReplaysUpToItsLastCompleteStep) {
   EXPECT_GT(last_t, killed_t - 0.5) << "the record lost more than half a second";
   EXPECT_LE(last_t, killed_t + 0.01);
   fs::remove_all(dir);
+}
+
+// A full disk loses record frames (counted, with the error), never the loop; the record stays
+// readable up to its first lost step and replays that far bit for bit.
+TEST(RecordProcesses, AFullDiskLosesRecordFramesNotTheLoopAndTheRecordReplaysUpToTheFirstLoss) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
+  const auto dir = fresh_dir("record-full-disk");
+  const auto file = test_swarm(dir, "record-full-disk", 142, 4.0, 0.2);
+  std::ofstream(file, std::ios::app) << "record: true\n";
+  const auto small = dir / "small";
+  fs::create_directories(small);
+  // 1 MB: three records of ~0.24 MB/s each (500 Hz) fill it about a second into the run.
+  const auto mounted = run_command("mount -t tmpfs -o size=1m robosync-record-full " + small.string());
+  if (mounted.exit_code != 0) GTEST_SKIP() << "cannot mount a tmpfs here: " << mounted.output;
+  struct Unmount {
+    fs::path at;
+    ~Unmount() { (void)run_command("umount -l " + at.string()); }
+  } unmount{small};
+  const auto run = small / "run";
+  Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", run.string(), "--no-plots"}, dir / "launch.log");
+  ASSERT_EQ(launch.wait(120), 0) << launch.output();
+
+  std::uint64_t lost = 0;
+  for (const char* id : {"arm1", "arm2", "arm3"}) {
+    const auto j = read_json(run / (std::string(id) + ".json"));
+    EXPECT_TRUE(j["completed"].get<bool>()) << id << ": the control loop stopped";
+    lost += j["record"]["frames_lost"].get<std::uint64_t>();
+    if (j["record"]["frames_lost"].get<std::uint64_t>() == 0) continue;
+    EXPECT_NE(j["record"]["error"].get<std::string>().find(std::string(id) + ".rec: No space left on device (errno 28)"), std::string::npos)
+        << j["record"].dump();
+    const auto r = replay_check(run / (std::string(id) + ".rec"), dir / "replay" / id);
+    EXPECT_EQ(r.exit_code, 0) << id << ": " << r.output;
+    EXPECT_NE(r.output.find("check: identical to the recorded run"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("replayed up to its last complete step"), std::string::npos) << r.output;
+    const auto replayed = read_json(dir / "replay" / id / (std::string(id) + ".json"));
+    EXPECT_GT(replayed["steps"].get<long>(), 0) << id;
+    EXPECT_LT(replayed["steps"].get<long>(), j["steps"].get<long>()) << id;
+  }
+  EXPECT_GT(lost, 0U) << "the disk never filled: make the tmpfs smaller";
 }
 
 }  // namespace

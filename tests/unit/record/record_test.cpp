@@ -23,6 +23,7 @@ bool same_bits(const Vector& a, const Vector& b) {
 struct Recorded {
   std::string bytes;
   std::vector<std::size_t> frame_at;  // offset of step k's frame
+  std::size_t end_at = 0;             // of the end frame
   std::vector<Vector> u, reference;
   agent::AgentCounters counters;
   RecordHeader header;
@@ -49,6 +50,7 @@ Recorded record_run() {
     r.reference.push_back(s.agents[0]->last_step().reference_q);
   }
   const auto ef = Recorder::end_frame({static_cast<std::uint64_t>(kSteps), 0});
+  r.end_at = r.bytes.size();
   r.bytes.append(ef.data(), ef.size());
   // What a record's writer does before it writes (the step leaves the checksums to it).
   Recorder::seal_frames(r.bytes.data(), r.bytes.size(), 0);
@@ -212,6 +214,13 @@ TEST(RecordReader, ADamagedFrameOrAGapEndsTheStepsBeforeIt) {
   EXPECT_EQ(steps, 500U);
   EXPECT_EQ(ending, RecordReader::Ending::Corrupt);
   EXPECT_NE(text.find("wrong checksum after step 499"), std::string::npos) << text;
+
+  // Steps lost at the end, before an end frame the writer could still write (a disk that had room again).
+  const std::string tail_lost = r.bytes.substr(0, r.frame_at[900]) + r.bytes.substr(r.end_at);
+  std::tie(steps, ending) = read_steps(tail_lost, &text);
+  EXPECT_EQ(steps, 900U);
+  EXPECT_EQ(ending, RecordReader::Ending::Gap) << text;
+  EXPECT_NE(text.find("the run's end after step 899, which says 1000 steps"), std::string::npos) << text;
 
   const std::string gap = r.bytes.substr(0, r.frame_at[200]) + r.bytes.substr(r.frame_at[201]);
   std::tie(steps, ending) = read_steps(gap, &text);
