@@ -17,6 +17,16 @@ constexpr std::uint32_t kMaxClockReadings = 64;
 constexpr std::uint32_t kMaxEvents = 1U << 16U;
 constexpr Eigen::Index kMaxDof = 4096;
 
+/// A frame's payload being read: its CDR, its type already read.
+struct Payload {
+  fc::FastBuffer buf;
+  fc::Cdr cdr;
+  std::uint8_t type = 0;
+  Payload(std::vector<char>& bytes, std::size_t size) : buf(bytes.data(), size), cdr(codec::make_cdr(buf)) {
+    cdr.deserialize(type);
+  }
+};
+
 Handed get_handed(fc::Cdr& c, const char* what) {
   std::uint8_t h = 0;
   c.deserialize(h);
@@ -49,11 +59,9 @@ RecordReader::RecordReader(std::istream& in, std::string name) : in_(in), name_(
     throw RecordError(name_ + ": no header" + (ending_text_.empty() ? "" : " (" + ending_text_ + ")"));
   }
   try {
-    fc::FastBuffer buf(payload_.data(), size);
-    fc::Cdr c = codec::make_cdr(buf);
-    std::uint8_t type = 0;
-    c.deserialize(type);
-    if (type != static_cast<std::uint8_t>(FrameType::Header)) throw RecordError("the first frame is not a header");
+    Payload payload(payload_, size);
+    fc::Cdr& c = payload.cdr;
+    if (payload.type != static_cast<std::uint8_t>(FrameType::Header)) throw RecordError("the first frame is not a header");
     c.deserialize(header_.format_version);
     if (header_.format_version != kFormatVersion) {
       throw RecordError("record format version " + std::to_string(header_.format_version) +
@@ -68,7 +76,7 @@ RecordReader::RecordReader(std::istream& in, std::string name) : in_(in), name_(
     c.deserialize(peers);
     if (peers > kMaxPeers) throw RecordError(std::to_string(peers) + " peers");
     header_.peer_ids.resize(peers);
-    for (auto& p : header_.peer_ids) c.deserialize(p);
+    for (auto& id : header_.peer_ids) c.deserialize(id);
     c.deserialize(header_.dof);
     c.deserialize(header_.dim);
     if (header_.dof < 1 || header_.dof > kMaxDof || header_.dim < 1 || header_.dim > kMaxDof) {
@@ -88,15 +96,13 @@ RecordReader::RecordReader(std::istream& in, std::string name) : in_(in), name_(
   const auto before = offset_;
   if (!read_frame(size)) return;
   try {
-    fc::FastBuffer buf(payload_.data(), size);
-    fc::Cdr c = codec::make_cdr(buf);
-    std::uint8_t type = 0;
-    c.deserialize(type);
-    if (type == static_cast<std::uint8_t>(FrameType::End)) {
+    Payload payload(payload_, size);
+    fc::Cdr& c = payload.cdr;
+    if (payload.type == static_cast<std::uint8_t>(FrameType::End)) {
       stop(Ending::End, "the run never started");
       return;
     }
-    if (type != static_cast<std::uint8_t>(FrameType::Start)) {
+    if (payload.type != static_cast<std::uint8_t>(FrameType::Start)) {
       throw RecordError("the frame after the header (byte " + std::to_string(before) + ") is not the start");
     }
     RecordStart s;
@@ -172,11 +178,9 @@ bool RecordReader::next(StepFrame& f) {
   std::size_t size = 0;
   if (!read_frame(size)) return false;
   try {
-    fc::FastBuffer buf(payload_.data(), size);
-    fc::Cdr c = codec::make_cdr(buf);
-    std::uint8_t type = 0;
-    c.deserialize(type);
-    if (type == static_cast<std::uint8_t>(FrameType::End)) {
+    Payload payload(payload_, size);
+    fc::Cdr& c = payload.cdr;
+    if (payload.type == static_cast<std::uint8_t>(FrameType::End)) {
       RecordEnd e;
       c.deserialize(e.steps);
       c.deserialize(e.frames_lost);
@@ -191,8 +195,8 @@ bool RecordReader::next(StepFrame& f) {
       }
       return false;
     }
-    if (type != static_cast<std::uint8_t>(FrameType::Step)) throw RecordError("frame type " + std::to_string(type));
-    decode_step(size, f);
+    if (payload.type != static_cast<std::uint8_t>(FrameType::Step)) throw RecordError("frame type " + std::to_string(payload.type));
+    decode_step(c, size, f);
   } catch (const RecordError& e) {
     stop(Ending::Corrupt, "a bad frame after step " + std::to_string(last_step_) + " at byte " + std::to_string(at) + ": " + e.what());
     return false;
@@ -210,11 +214,7 @@ bool RecordReader::next(StepFrame& f) {
   return true;
 }
 
-void RecordReader::decode_step(std::size_t size, StepFrame& f) {
-  fc::FastBuffer buf(payload_.data(), size);
-  fc::Cdr c = codec::make_cdr(buf);
-  std::uint8_t type = 0;
-  c.deserialize(type);
+void RecordReader::decode_step(eprosima::fastcdr::Cdr& c, std::size_t size, StepFrame& f) {
   c.deserialize(f.step);
   std::int64_t t = 0;
   c.deserialize(t);

@@ -229,13 +229,8 @@ TEST(Hardening, AFullDiskLosesLogRowsNotTheControlLoopAndTheSummarySaysSo) {
   text.replace(text.find("log_every: 10"), 13, "log_every: 1 ");  // every step: the CSVs outgrow the disk
   std::ofstream(file) << text;
   const auto small = out / "small";
-  fs::create_directories(small);
-  const auto mounted = run_command("mount -t tmpfs -o size=1m robosync-full-disk " + small.string());
-  if (mounted.exit_code != 0) GTEST_SKIP() << "cannot mount a tmpfs here: " << mounted.output;
-  struct Unmount {
-    fs::path at;
-    ~Unmount() { (void)run_command("umount -l " + at.string()); }
-  } unmount{small};
+  const SmallDisk disk(small, "1m", "robosync-full-disk");
+  if (!disk.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here: " << disk.error();
   const auto run = small / "run";
 
   // Act

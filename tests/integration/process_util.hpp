@@ -135,6 +135,30 @@ inline CommandResult run_command(const std::string& cmd) {
   return r;
 }
 
+/// A tmpfs of `size` ("1m") mounted at `at` for as long as the object lives: a disk that fills up.
+/// Needs root; mounted() says whether it worked, error() why not.
+class SmallDisk {
+ public:
+  SmallDisk(const fs::path& at, const std::string& size, const std::string& name) : at_(at) {
+    fs::create_directories(at);
+    const auto r = run_command("mount -t tmpfs -o size=" + size + " " + name + " " + at.string());
+    mounted_ = r.exit_code == 0;
+    error_ = r.output;
+  }
+  ~SmallDisk() {
+    if (mounted_) (void)run_command("umount -l " + at_.string());
+  }
+  SmallDisk(const SmallDisk&) = delete;
+  SmallDisk& operator=(const SmallDisk&) = delete;
+  [[nodiscard]] bool mounted() const { return mounted_; }
+  [[nodiscard]] const std::string& error() const { return error_; }
+
+ private:
+  fs::path at_;
+  bool mounted_ = false;
+  std::string error_;
+};
+
 inline nlohmann::json read_json(const fs::path& f) {
   std::ifstream in(f);
   return nlohmann::json::parse(in);

@@ -106,15 +106,10 @@ TEST(RecordProcesses, AFullDiskLosesRecordFramesNotTheLoopAndTheRecordReplaysUpT
   const auto dir = fresh_dir("record-full-disk");
   const auto file = test_swarm(dir, "record-full-disk", 142, 4.0, 0.2);
   std::ofstream(file, std::ios::app) << "record: true\n";
-  const auto small = dir / "small";
-  fs::create_directories(small);
   // 1 MB: three records of ~0.24 MB/s each (500 Hz) fill it about a second into the run.
-  const auto mounted = run_command("mount -t tmpfs -o size=1m robosync-record-full " + small.string());
-  if (mounted.exit_code != 0) GTEST_SKIP() << "cannot mount a tmpfs here: " << mounted.output;
-  struct Unmount {
-    fs::path at;
-    ~Unmount() { (void)run_command("umount -l " + at.string()); }
-  } unmount{small};
+  const auto small = dir / "small";
+  const SmallDisk disk(small, "1m", "robosync-record-full");
+  if (!disk.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here: " << disk.error();
   const auto run = small / "run";
   Process launch(ROBOSYNC_BIN, {"launch", file.string(), "--out", run.string(), "--no-plots"}, dir / "launch.log");
   ASSERT_EQ(launch.wait(120), 0) << launch.output();

@@ -14,6 +14,10 @@
 
 #include "robosync/record/record_format.hpp"
 
+namespace eprosima::fastcdr {
+class Cdr;
+}
+
 namespace robosync::record {
 
 class RecordReader {
@@ -52,7 +56,7 @@ class RecordReader {
   /// partial or damaged frame.
   bool read_frame(std::size_t& size);
   void stop(Ending e, std::string text);
-  void decode_step(std::size_t size, StepFrame& f);
+  void decode_step(eprosima::fastcdr::Cdr& c, std::size_t size, StepFrame& f);
 
   std::istream& in_;
   std::string name_;
