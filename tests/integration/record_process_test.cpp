@@ -53,6 +53,12 @@ TEST(RecordProcesses, ALaunchedImpairedSwarmReplaysBitForBitAgentByAgent) {
     EXPECT_NE(r.output.find("check: identical to the recorded run"), std::string::npos) << r.output;
   }
   EXPECT_FALSE(fs::exists(dir / "run/arm3.rec")) << "arm3 does not record";
+  // The whole run folder at once: every record in it.
+  const auto all = replay_check(dir / "run", dir / "replay-all");
+  EXPECT_EQ(all.exit_code, 0) << all.output;
+  EXPECT_NE(all.output.find("replay: 2 records of " + (dir / "run").string() + ": 2 replayed identical to the recorded run, 0 different or refused"),
+            std::string::npos)
+      << all.output;
   // Recording on (arm1, arm2) and off (arm3), same run: reported, not asserted (the machine is shared).
   for (const char* id : {"arm1", "arm2", "arm3"}) {
     const auto j = read_json(dir / "run" / (std::string(id) + ".json"));

@@ -145,6 +145,11 @@ TEST(Replay, BadRecordsAndSwarmFilesThatDoNotFitAreRefusedWithWhatIsWrong) {
   EXPECT_NE(truncated.output.find("replayed up to its last complete step"), std::string::npos) << truncated.output;
   EXPECT_NE(truncated.output.find("lie past the record's last step: not compared"), std::string::npos) << truncated.output;
 
+  // A folder with no record in it.
+  const auto none = robosync("replay " + (dir / "r3").string() + " --out " + (dir / "r5").string());
+  EXPECT_EQ(none.exit_code, 2) << none.output;
+  EXPECT_NE(none.output.find("no <id>.rec in"), std::string::npos) << none.output;
+
   // The recorded run's own folder as --out would overwrite what the replay is checked against.
   const auto over = robosync("replay " + rec.string() + " --out " + (dir / "run").string());
   EXPECT_NE(over.exit_code, 0);
