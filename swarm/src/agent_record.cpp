@@ -174,6 +174,7 @@ ReplayResult replay_record(const std::filesystem::path& path, const ReplayOption
   const int n = robot.dof();
   const int dim = spec.dim();
   result.units = spec.units();
+  result.joints = n;
   const auto graph = make_coupling_graph(spec);
   std::vector<std::string> peer_ids;
   std::vector<Vector> gains;
@@ -316,19 +317,9 @@ void write_replay_summary(const ReplayResult& replay, const std::filesystem::pat
   const nlohmann::json replayed = nlohmann::json::parse(rj);
   nlohmann::json robots = nlohmann::json::object();
   std::vector<ErrorSeries> series;
-  const int joints = [&] {
-    std::ifstream in(replay.csv);
-    std::string header;
-    std::getline(in, header);
-    int n = 0;
-    for (std::size_t at = header.find(",q"); at != std::string::npos; at = header.find(",q", at + 1)) {
-      if (at + 2 < header.size() && std::isdigit(static_cast<unsigned char>(header[at + 2])) != 0) ++n;
-    }
-    return n;
-  }();
   for (const auto& [label, csv] : {std::pair{std::string(" (recorded)"), recorded_csv},
                                    std::pair{std::string(replay.what_if ? " (what-if)" : " (replay)"), replay.csv}}) {
-    const StateLog log = read_state_csv(csv, joints);
+    const StateLog log = read_state_csv(csv, replay.joints);
     control::ErrorStats sync, tracking;
     for (std::size_t i = 0; i < log.t.size(); ++i) {
       sync.add(log.sync_error[i]);

@@ -73,6 +73,7 @@ struct ReplayResult {
   std::string ending_text;
   std::filesystem::path csv, json;
   std::string units;  ///< of the errors: "rad" (joint space) or "m" (task space)
+  int joints = 0;     ///< the arm's (the CSV's q columns)
   std::vector<std::string> unrecorded_peers;  ///< what-if: peers the record never heard from
   /// Steps that read the clock more often than the recorded ones did (a changed step).
   std::uint64_t extra_clock_readings = 0;
