@@ -117,6 +117,19 @@ TEST(Replay, AWhatIfIntoTheSameFileReproducesTheRunAndIntoOtherGainsDiffersAndIs
   fs::remove_all(dir);
 }
 
+// A robot whose clock is off and drifts (clocks:, as on another host): its step read that clock,
+// the record kept the readings, and a replay of the whole run folder is the run.
+TEST(Replay, ARunWithARobotOnAnotherClockReplaysBitForBitFromItsFolder) {
+  const auto dir = fresh_dir("replay-clock");
+  const auto file = recording_copy("three-arms-pdplus", dir);
+  std::ofstream(file, std::ios::app) << "clocks:\n  arm2: {offset: 0.003, drift_ppm: 50}\n";
+  ASSERT_EQ(robosync("sim -q --no-plots --duration 2 " + file.string() + " --out " + (dir / "run").string()).exit_code, 0);
+  const auto r = robosync("replay -q --no-plots " + (dir / "run").string() + " --out " + (dir / "replay").string() + " --check");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("3 replayed identical to the recorded run, 0 different or refused"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
 TEST(Replay, BadRecordsAndSwarmFilesThatDoNotFitAreRefusedWithWhatIsWrong) {
   const auto dir = fresh_dir("bad-records");
   const auto file = recording_copy("three-arms-pdplus", dir);
