@@ -208,9 +208,10 @@ int run(const Args& a) {
   std::filesystem::create_directories(a.out);
   // `record:` (docs/record.md): the step's clock and transport go through the recorder, its
   // frames to <id>.rec from a writer thread of their own, like the CSV's.
+  const auto record_file = std::filesystem::path(a.out) / (robot.id + ".rec");
   std::unique_ptr<rs::swarm::AgentRecordFile> recording;
   if (robot.record) {
-    recording = std::make_unique<rs::swarm::AgentRecordFile>(std::filesystem::path(a.out) / (robot.id + ".rec"), clock, *endpoint,
+    recording = std::make_unique<rs::swarm::AgentRecordFile>(record_file, clock, *endpoint,
                                                              rs::swarm::record_header(spec, me, "agent", peer_ids),
                                                              rs::swarm::LogWriter::Mode::Background);
   }
@@ -246,7 +247,7 @@ int run(const Args& a) {
     st.incarnation = options.incarnation;
     st.initial_sequence = options.initial_sequence;
     recording->start(st);
-    spdlog::info("{}: recording its step to {}", tag, (std::filesystem::path(a.out) / (robot.id + ".rec")).string());
+    spdlog::info("{}: recording its step to {}", tag, record_file.string());
   }
 
   // The CSV from a writer thread: a full or failing disk loses rows (counted), never the loop.

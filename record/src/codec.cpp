@@ -28,12 +28,6 @@ std::uint32_t get_count(fc::Cdr& c, std::size_t size, std::size_t each, std::siz
   return n;
 }
 
-void get_string(fc::Cdr& c, std::string& s, std::size_t size) {
-  // Fast CDR checks the length against the buffer before it copies: no oversized allocation.
-  (void)size;
-  c.deserialize(s);
-}
-
 }  // namespace
 
 fc::Cdr make_cdr(fc::FastBuffer& buf) { return fc::Cdr(buf, fc::Cdr::LITTLE_ENDIANNESS, fc::Cdr::CORBA_CDR); }
@@ -79,7 +73,7 @@ void get_vector(fc::Cdr& c, Vector& v, std::size_t size, Eigen::Index max) {
 constexpr Eigen::Index kMaxEntries = 4096;
 
 void get_state(fc::Cdr& c, transport::StateMessage& m, std::size_t size) {
-  get_string(c, m.robot_id, size);
+  c.deserialize(m.robot_id);  // Fast CDR checks the length against the buffer before it copies
   c.deserialize(m.incarnation);
   c.deserialize(m.sequence);
   std::int64_t t = 0;

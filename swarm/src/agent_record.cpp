@@ -54,18 +54,23 @@ std::size_t chunk_bytes(LogWriter::Mode mode, std::size_t header_bytes) {
 
 std::string_view view(const std::vector<char>& v) { return {v.data(), v.size()}; }
 
+/// What a record starts with: the magic, then the header frame.
+std::string opening(const record::Recorder& r) {
+  const auto header = r.header_frame();
+  return std::string(record::kMagic).append(header.data(), header.size());
+}
+
 }  // namespace
 
 AgentRecordFile::AgentRecordFile(const std::filesystem::path& file, const transport::Clock& clock,
                                  transport::Transport& net, record::RecordHeader header, LogWriter::Mode mode)
     : recorder_(clock, net, std::move(header)),
-      out_(file, mode, chunk_bytes(mode, recorder_.header_frame().size()), &record::Recorder::seal_frames) {
+      opening_(opening(recorder_)),
+      out_(file, mode, chunk_bytes(mode, opening_.size()), &record::Recorder::seal_frames) {
   // Written through at once: a record whose agent dies before its first flush still says whose it is.
-  std::string frame(record::kMagic);
-  const auto h = recorder_.header_frame();
-  frame.append(h.data(), h.size());
-  out_.append(frame, false);
+  out_.append(opening_, false);
   out_.flush();
+  std::string().swap(opening_);
 }
 
 void AgentRecordFile::start(const record::RecordStart& start) {
@@ -107,10 +112,7 @@ namespace {
 struct Ages {
   std::vector<double> all_ns;
   std::vector<std::vector<double>> by_peer_ns;
-  TimeNs min = std::numeric_limits<TimeNs>::max();
-  TimeNs max = std::numeric_limits<TimeNs>::min();
-  double sum = 0.0;
-  std::uint64_t count = 0;
+  AgeStats stats;
 };
 
 std::ifstream open_record(const std::filesystem::path& path) {
@@ -121,10 +123,15 @@ std::ifstream open_record(const std::filesystem::path& path) {
 
 }  // namespace
 
+std::filesystem::path beside_record(const std::filesystem::path& record, const std::string& extension) {
+  const auto dir = record.has_parent_path() ? record.parent_path() : std::filesystem::path(".");
+  return dir / (record.stem().string() + extension);
+}
+
 ReplayResult replay_record(const std::filesystem::path& path, const ReplayOptions& options) {
   {
     std::error_code ec;
-    const auto rec_dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+    const auto rec_dir = beside_record(path, ".rec").parent_path();
     if (std::filesystem::exists(options.out_dir) && std::filesystem::equivalent(options.out_dir, rec_dir, ec)) {
       throw std::runtime_error("replay: --out " + options.out_dir.string() +
                                " is the recorded run's folder: the replay would overwrite the outputs it is compared with");
@@ -253,10 +260,7 @@ ReplayResult replay_record(const std::filesystem::path& path, const ReplayOption
         sync = std::max(sync, (rec.position - *qj).norm());
         const TimeNs age = agent.peer_age(j);
         ages.by_peer_ns[j].push_back(static_cast<double>(age));
-        ages.min = std::min(ages.min, age);
-        ages.max = std::max(ages.max, age);
-        ages.sum += static_cast<double>(age);
-        ++ages.count;
+        ages.stats.add(age);
       }
       if ((qj != nullptr) != in_use[j]) {
         in_use[j] = qj != nullptr;
@@ -280,11 +284,8 @@ ReplayResult replay_record(const std::filesystem::path& path, const ReplayOption
   const auto& c = agent.counters();
   nlohmann::json out = {{"robot", robot.id}, {"run_id", start.run_id}, {"first_step", start.first_step}, {"steps", c.steps}};
   if (header.mode == "sim") {
-    const bool any = ages.count > 0;
-    out["peer_age_us"] = {{"min", finite_or_null(any ? 1e6 * transport::to_seconds(ages.min) : NAN)},
-                          {"mean", finite_or_null(any ? 1e6 * (ages.sum / static_cast<double>(ages.count) * 1e-9) : NAN)},
-                          {"max", finite_or_null(any ? 1e6 * transport::to_seconds(ages.max) : NAN)},
-                          {"count", ages.count}};
+    const AgeStats& a = ages.stats;
+    out["peer_age_us"] = peer_age_summary_json(a.min_s(), a.mean_s(), a.max_s(), a.count);
   } else {
     for (const auto& v : ages.by_peer_ns) ages.all_ns.insert(ages.all_ns.end(), v.begin(), v.end());
     out["peer_age_us"] = distribution_us(ages.all_ns);
@@ -317,24 +318,22 @@ void write_replay_summary(const ReplayResult& replay, const std::filesystem::pat
   const nlohmann::json replayed = nlohmann::json::parse(rj);
   nlohmann::json robots = nlohmann::json::object();
   std::vector<ErrorSeries> series;
-  for (const auto& [label, csv] : {std::pair{std::string(" (recorded)"), recorded_csv},
-                                   std::pair{std::string(replay.what_if ? " (what-if)" : " (replay)"), replay.csv}}) {
+  const std::string replayed_id = replay.robot + (replay.what_if ? " (what-if)" : " (replay)");
+  for (const auto& [id, csv] : {std::pair{replay.robot + " (recorded)", recorded_csv}, std::pair{replayed_id, replay.csv}}) {
     const StateLog log = read_state_csv(csv, replay.joints);
     control::ErrorStats sync, tracking;
     for (std::size_t i = 0; i < log.t.size(); ++i) {
       sync.add(log.sync_error[i]);
       tracking.add(log.tracking_error[i]);
     }
-    const std::string id = replay.robot + label;
     robots[id] = {{"final_sync_error", finite_or_null(sync.final)},   {"max_sync_error", finite_or_null(sync.max)},
                   {"rms_sync_error", finite_or_null(sync.rms())},     {"final_tracking_error", finite_or_null(tracking.final)},
                   {"max_tracking_error", finite_or_null(tracking.max)}, {"rms_tracking_error", finite_or_null(tracking.rms())},
                   {"csv", csv.string()}};
     series.push_back({id, log.t, log.sync_error, log.tracking_error});
   }
-  robots[replay.robot + (replay.what_if ? " (what-if)" : " (replay)")].update(agent_counters_json(agent::AgentCounters{}));
   for (const auto& [k, v] : replayed.items()) {
-    if (k != "replay" && k != "log") robots[replay.robot + (replay.what_if ? " (what-if)" : " (replay)")][k] = v;
+    if (k != "replay" && k != "log") robots[replayed_id][k] = v;
   }
   const nlohmann::json summary = {{"tool", "robosync replay"},
                                   {"record", replayed["replay"]["record"]},
@@ -415,11 +414,7 @@ void compare_json(const nlohmann::json& recorded, const nlohmann::json& replayed
 
 ReplayCheck check_replay(const ReplayResult& replay) {
   ReplayCheck check;
-  const auto dir = replay.record.has_parent_path() ? replay.record.parent_path() : std::filesystem::path(".");
-  // Beside <name>.rec: <name>.csv and <name>.json (a restarted agent's earlier incarnation is
-  // <id>.<n>.*, docs/hardening.md).
-  const std::string base = replay.record.stem().string();
-  const auto original_csv = dir / (base + ".csv");
+  const auto original_csv = beside_record(replay.record, ".csv");
   const CsvRows a = read_rows(original_csv);
   const CsvRows b = read_rows(replay.csv);
   if (a.columns != b.columns) {
@@ -465,7 +460,7 @@ ReplayCheck check_replay(const ReplayResult& replay) {
   if (replay.ending != record::RecordReader::Ending::End) {
     check.notes.push_back("the run's JSON not compared: the record ends before the run did (" + replay.ending_text + ")");
   } else if (replay.mode == "sim") {
-    const auto file = dir / "summary.json";
+    const auto file = beside_record(replay.record, ".rec").parent_path() / "summary.json";
     std::ifstream in(file);
     if (!in) {
       check.notes.push_back(file.string() + " missing: the JSON not compared");
@@ -480,7 +475,7 @@ ReplayCheck check_replay(const ReplayResult& replay) {
       compare_json(robot, replayed, keys, "summary.json robots." + replay.robot, check);
     }
   } else {
-    const auto file = dir / (base + ".json");
+    const auto file = beside_record(replay.record, ".json");
     std::ifstream in(file);
     if (!in) {
       check.notes.push_back(file.string() + " missing (the agent did not finish): the JSON not compared");

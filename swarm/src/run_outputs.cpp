@@ -6,6 +6,7 @@
 
 #include "robosync/agent/agent.hpp"
 #include "robosync/plot/plot.hpp"
+#include "robosync/swarm/measure.hpp"
 
 namespace robosync::swarm {
 
@@ -43,6 +44,11 @@ nlohmann::json safe_stop_json(const agent::SafeStop& s, transport::TimeNs run_st
     j["limit"] = s.limit;
   }
   return j;
+}
+
+nlohmann::json peer_age_summary_json(double min_s, double mean_s, double max_s, std::uint64_t count) {
+  return {{"min", finite_or_null(1e6 * min_s)}, {"mean", finite_or_null(1e6 * mean_s)}, {"max", finite_or_null(1e6 * max_s)},
+          {"count", count}};
 }
 
 std::string describe(const agent::SafeStop& s, transport::TimeNs run_start) {

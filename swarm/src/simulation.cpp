@@ -42,20 +42,6 @@ class SkewedClock final : public transport::Clock {
   double drift_;
 };
 
-/// The ages of the peer samples a robot's steps used: min, mean, max without storing them.
-struct AgeStats {
-  TimeNs min = std::numeric_limits<TimeNs>::max();
-  TimeNs max = std::numeric_limits<TimeNs>::min();
-  double sum = 0.0;
-  std::uint64_t count = 0;
-  void add(TimeNs age) noexcept {
-    min = std::min(min, age);
-    max = std::max(max, age);
-    sum += static_cast<double>(age);
-    ++count;
-  }
-};
-
 struct RobotRuntime {
   std::unique_ptr<SkewedClock> clock;
   AgeStats ages;
@@ -231,9 +217,9 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     rr.counters = rt[static_cast<std::size_t>(i)].agent->counters();
     rr.safe_stop = rt[static_cast<std::size_t>(i)].agent->safe_stop();
     if (const AgeStats& a = rt[static_cast<std::size_t>(i)].ages; a.count > 0) {
-      rr.peer_age_min_s = transport::to_seconds(a.min);
-      rr.peer_age_max_s = transport::to_seconds(a.max);
-      rr.peer_age_mean_s = a.sum / static_cast<double>(a.count) * 1e-9;
+      rr.peer_age_min_s = a.min_s();
+      rr.peer_age_max_s = a.max_s();
+      rr.peer_age_mean_s = a.mean_s();
       rr.peer_age_count = a.count;
     }
     if (rr.safe_stop.tripped()) spdlog::error("sim: {}: {}", rr.id, describe(rr.safe_stop, 0));
@@ -294,8 +280,7 @@ void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::f
         {"samples_lost", r.samples_lost},
         {"samples_sent_by_peers", r.samples_sent},
         // Measured by the receiving robot's own clock: clock errors (clocks:) show here.
-        {"peer_age_us", {{"min", finite_or_null(1e6 * r.peer_age_min_s)}, {"mean", finite_or_null(1e6 * r.peer_age_mean_s)},
-                         {"max", finite_or_null(1e6 * r.peer_age_max_s)}, {"count", r.peer_age_count}}},
+        {"peer_age_us", peer_age_summary_json(r.peer_age_min_s, r.peer_age_mean_s, r.peer_age_max_s, r.peer_age_count)},
     };
     robots[r.id].update(agent_counters_json(c));
     if (!r.log.is_null()) robots[r.id]["log"] = r.log;

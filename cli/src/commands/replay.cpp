@@ -51,8 +51,7 @@ int replay_one(const ReplayArgs& a, const std::filesystem::path& record, const s
   // Beside the recorded run, for `robosync report`. sim logs the swarm's true errors, the replay
   // the agent's own view: a what-if of a sim record is set beside a plain replay of it, so both
   // rows are the agent's view.
-  auto recorded_csv = (r.record.has_parent_path() ? r.record.parent_path() : std::filesystem::path(".")) /
-                      (r.record.stem().string() + ".csv");
+  auto recorded_csv = swarm::beside_record(r.record, ".csv");
   if (r.what_if && r.mode == "sim") {
     swarm::ReplayOptions plain;
     plain.out_dir = out / "recorded";

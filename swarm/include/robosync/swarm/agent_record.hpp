@@ -49,6 +49,7 @@ class AgentRecordFile {
 
  private:
   record::Recorder recorder_;
+  std::string opening_;  // the magic and the header frame, encoded once: they size the chunk and go first
   LogWriter out_;
   bool closed_ = false;
 };
@@ -95,6 +96,10 @@ struct ReplayCheck {
 /// sync and tracking errors of the recorded run (`recorded_csv`) and of the replay, side by
 /// side, as "<id> (recorded)" and "<id> (replay)" or "(what-if)".
 void write_replay_summary(const ReplayResult& replay, const std::filesystem::path& recorded_csv, bool plots);
+
+/// A file beside a record: `<dir>/<name><extension>` for `<dir>/<name>.rec` (the recorded run's
+/// CSV and JSON; a restarted agent's earlier incarnation is `<id>.<n>.*`, docs/hardening.md).
+[[nodiscard]] std::filesystem::path beside_record(const std::filesystem::path& record, const std::string& extension);
 
 /// Compares a replay's outputs with the recorded run's, which sit beside the record: <id>.csv,
 /// and <id>.json (robosync-agent) or summary.json (sim). Throws std::runtime_error when the

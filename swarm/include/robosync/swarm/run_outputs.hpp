@@ -4,7 +4,10 @@
 // process per robot): DIR/<id>.csv, DIR/errors.png; and the reader `launch` merges them with.
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -30,6 +33,27 @@ using Vector = Eigen::VectorXd;
 [[nodiscard]] nlohmann::json safe_stop_json(const agent::SafeStop& stop, transport::TimeNs run_start);
 /// One line for logs: "safe stop at t = 1.234 s: joint_limit (joint 2: q 1.6 beyond 1.5)".
 [[nodiscard]] std::string describe(const agent::SafeStop& stop, transport::TimeNs run_start);
+
+/// The ages of the peer samples a robot's steps used (the robot's clock at the step − the
+/// sample's stamp): min, mean, max without storing them.
+struct AgeStats {
+  transport::TimeNs min = std::numeric_limits<transport::TimeNs>::max();
+  transport::TimeNs max = std::numeric_limits<transport::TimeNs>::min();
+  double sum = 0.0;
+  std::uint64_t count = 0;
+  void add(transport::TimeNs age) noexcept {
+    min = std::min(min, age);
+    max = std::max(max, age);
+    sum += static_cast<double>(age);
+    ++count;
+  }
+  /// [s]; NaN when no sample was used.
+  [[nodiscard]] double min_s() const noexcept { return count > 0 ? transport::to_seconds(min) : NAN; }
+  [[nodiscard]] double mean_s() const noexcept { return count > 0 ? sum / static_cast<double>(count) * 1e-9 : NAN; }
+  [[nodiscard]] double max_s() const noexcept { return count > 0 ? transport::to_seconds(max) : NAN; }
+};
+/// summary.json's "peer_age_us": {"min", "mean", "max", "count"} from ages in seconds (null where NaN).
+[[nodiscard]] nlohmann::json peer_age_summary_json(double min_s, double mean_s, double max_s, std::uint64_t count);
 
 /// DIR/<robot id>.csv: t, then per joint q, dq, ddq, qdes, qref, tau; in a task-space swarm then
 /// x1, x2, xdes1, xdes2, xref1, xref2 (end-effector, x_d, x_ri in metres; qdes and qref are
