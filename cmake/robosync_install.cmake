@@ -1,7 +1,7 @@
 # What `cmake --install` puts where (docs/install.md), and the Debian packages CPack makes of it.
 #
 # Two components, one per package:
-#   runtime  robosync, robosync-agent, robosync-coordinator and the example swarm files
+#   runtime  robosync, robosync-agent, robosync-coordinator, robosync-robot and the example swarm files
 #            (share/robosync/config): what a robot host needs.
 #   dev      the public libraries (static), their headers and the CMake package: what a program
 #            linking robosync's control or plant code needs.
@@ -33,7 +33,7 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/robosyncConfigVersion.cma
 install(FILES ${PROJECT_BINARY_DIR}/robosyncConfig.cmake ${PROJECT_BINARY_DIR}/robosyncConfigVersion.cmake
   DESTINATION ${ROBOSYNC_CMAKE_DIR} COMPONENT dev)
 
-foreach(exe robosync robosync-agent robosync-coordinator)
+foreach(exe robosync robosync-agent robosync-coordinator robosync-robot)
   if(TARGET ${exe})
     install(TARGETS ${exe} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
   endif()

@@ -26,6 +26,7 @@ set(ROBOSYNC_LAYOUT
   "ros2|ros2|swarm transport_dds"
   "robosync-agent|processes/agent_main.cpp|swarm ros2 transport_dds"
   "robosync-coordinator|processes/coordinator_main.cpp|swarm ros2 transport_dds"
+  "robosync-robot|processes/robot_main.cpp|swarm transport_dds"
   "deploy|deploy|swarm"
   "lab|lab|deploy transport_dds"
   "robosync|cli|lab deploy swarm ros2")

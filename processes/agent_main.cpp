@@ -1,4 +1,5 @@
-// robosync-agent: one robot of a swarm as its own process. It simulates its arm, publishes its
+// robosync-agent: one robot of a swarm as its own process. It reaches its arm through one seam
+// (agent/hardware.hpp: simulated here, or a driver over ros2_control's topics), publishes its
 // state on DDS, waits for the coordinator's start command, then runs the same Agent step as
 // `robosync sim` at the swarm's control period on absolute deadlines of the steady clock.
 #include <CLI/CLI.hpp>
@@ -14,6 +15,7 @@
 #include <random>
 
 #include "robosync/agent/agent.hpp"
+#include "robosync/agent/hardware.hpp"
 #include "robosync/agent/realtime.hpp"
 #include "robosync/agent/swarm_clock.hpp"
 #include "robosync/swarm/agent_record.hpp"
@@ -22,6 +24,7 @@
 #include "robosync/swarm/health_file.hpp"
 #include "robosync/swarm/measure.hpp"
 #include "robosync/swarm/process_main.hpp"
+#include "robosync/ros2/ros2_control_hardware.hpp"
 #include "robosync/ros2/ros2_mirror.hpp"
 #include "robosync/swarm/swarm_spec.hpp"
 #include "robosync/plants/simulator.hpp"
@@ -121,9 +124,21 @@ int run(const Args& a) {
   }
   const rs::agent::Vector no_torque = rs::agent::Vector::Zero(n);
 
+  // The arm, through the hardware seam (plant.hardware); the controller's model of it, for the
+  // kinematics and the input gain, whatever the hardware.
+  const auto model = rs::swarm::make_plant(robot.plant);
+  const auto expected_steps = static_cast<std::size_t>(std::lround(spec.duration_s / spec.control_period_s)) + 1;
+  const auto hardware = rs::ros2::make_hardware(spec, me, middleware, rs::swarm::dds_config(spec, robot.id), expected_steps);
+  auto* simulated = dynamic_cast<rs::agent::SimulatedHardware*>(hardware.get());
+  auto* external = dynamic_cast<rs::ros2::Ros2ControlHardware*>(hardware.get());
+  if (external != nullptr) {
+    const auto rc = spec.ros2_control(me);
+    spdlog::info("{}: hardware ros2_control: JointState from {}, effort commands to {} (joints {})", tag, rc.joint_states,
+                 rc.commands, fmt::join(rc.joints, ", "));
+  }
+  rs::agent::Measurement measured;
+
   // Wait for the start command, announcing ourselves so peers hear us before the run.
-  rs::plants::PlantSimulator plant(rs::swarm::make_plant(robot.plant), rs::plants::JointState{robot.q0, robot.qd0},
-                                   spec.integration_substeps);
   rs::transport::StateMessage hold;
   hold.robot_id = robot.id;
   hold.incarnation = incarnation;
@@ -134,6 +149,7 @@ int run(const Args& a) {
   const TimeNs waited_from = rs::agent::steady_now();
   TimeNs endpoint_since = waited_from;
   TimeNs all_heard_at = 0;  // first instant every peer's samples had arrived
+  bool driver_warned = false;
   rs::swarm::HealthFile health;
   while (true) {
     if (rs::swarm::g_stop_requested) return 0;
@@ -141,23 +157,31 @@ int run(const Args& a) {
     health.beat(now);
     clock.resync();
     const TimeNs stamp = clock.now();
-    hold.sequence += 1;
-    hold.source_time = stamp;
-    hold.q = plant.state().q;
-    hold.qd = plant.state().qd;
-    hold.qdd = rs::agent::Vector::Zero(n);
-    if (spec.task_space()) {
-      // Task-space peers validate x: announce it too, so the pre-run samples are not counted
-      // as malformed once their agents start.
-      const auto& model = plant.model();
-      rs::plants::TaskJacobian J(2, n);
-      model.jacobian(plant.state().q, J);
-      hold.x = model.end_effector(plant.state().q);
-      hold.xd = J * plant.state().qd;
-      hold.xdd = rs::agent::Vector::Zero(dim);
+    hardware->read(now, measured);
+    // An external arm not measured yet has no state to announce (a zero one would mislead).
+    const bool has_state = external == nullptr || external->measured();
+    if (has_state) {
+      hold.sequence += 1;
+      hold.source_time = stamp;
+      hold.q = *measured.q;
+      hold.qd = *measured.qd;
+      hold.qdd = rs::agent::Vector::Zero(n);
+      if (spec.task_space()) {
+        // Task-space peers validate x: announce it too, so the pre-run samples are not counted
+        // as malformed once their agents start.
+        rs::plants::TaskJacobian J(2, n);
+        model->jacobian(hold.q, J);
+        hold.x = model->end_effector(hold.q);
+        hold.xd = J * hold.qd;
+        hold.xdd = rs::agent::Vector::Zero(dim);
+      }
+      endpoint->publish_state(hold);
+      if (mirror) mirror->publish(stamp, hold.q, hold.qd, no_torque);
     }
-    endpoint->publish_state(hold);
-    if (mirror) mirror->publish(stamp, hold.q, hold.qd, no_torque);
+    if (external != nullptr && !has_state && rs::transport::to_seconds(now - waited_from) > 5.0 && !driver_warned) {
+      driver_warned = true;
+      spdlog::warn("{}: waiting for its driver: {}", tag, hardware->problem());
+    }
     // A peer that has never been heard from is not matched yet: "ready" means every peer's
     // samples reach us, so the coupling can start complete.
     std::uint32_t heard = 0;
@@ -176,7 +200,8 @@ int run(const Args& a) {
       endpoint_since = now;
     }
     status.time = stamp;
-    status.phase = heard == peer_ids.size() ? rs::transport::AgentPhase::Ready : rs::transport::AgentPhase::Waiting;
+    // Ready: every peer heard, and the arm measured (an external one's driver is up).
+    status.phase = heard == peer_ids.size() && has_state ? rs::transport::AgentPhase::Ready : rs::transport::AgentPhase::Waiting;
     status.coordinator_alive = endpoint->coordinator_alive();
     endpoint->publish_status(status);
     if (endpoint->latest_command(cmd) && cmd.kind == rs::transport::CommandKind::Start) break;
@@ -281,35 +306,31 @@ int run(const Args& a) {
   status.run_duration_s = duration_s;
   status.phase = rs::transport::AgentPhase::Running;
   rs::transport::RunCommand latest;
-  TimeNs last_wake = 0;
   std::uint64_t fallbacks_seen = 0;
   long k = first;
   const double cpu_run_begin = rs::swarm::process_cpu_s();
   const TimeNs run_begin = rs::agent::steady_now();
+  hardware->activate(run_begin);
+  std::uint64_t refused_seen = 0;
   for (; k <= last && !rs::swarm::g_stop_requested; ++k) {
     const TimeNs deadline = start_mono + k * period;
     rs::agent::sleep_until(deadline, &rs::swarm::g_stop_requested);
     const TimeNs wake = rs::agent::steady_now();
-    // The simulated arm lives in real time, as a physical one would: it moves under the held
-    // command for as long as actually passed since the last step (a late step means a longer
-    // zero-order hold, not a slower world), in RK4 steps no longer than the nominal ones.
-    if (last_wake != 0) {
-      const double dt = rs::transport::to_seconds(wake - last_wake);
-      const int pieces = std::max(1, static_cast<int>(std::ceil(dt / spec.control_period_s - 1e-9)));
-      for (int i = 0; i < pieces; ++i) plant.advance(u, dt / pieces);
-    }
-    last_wake = wake;
     lateness_ns.push_back(static_cast<double>(wake - deadline));
     if (wake - deadline > period / 5) ++late_wakeups;
 
-    const auto& s = plant.state();
-    const rs::agent::Measurement measured{&s.q, &s.qd, &plant.acceleration()};
+    // A simulated arm moves here under the command it held since the last step, for as long as
+    // actually passed (agent/hardware.hpp); an external one hands its driver's newest state.
+    hardware->read(wake, measured);
     if (recording) recording->begin_step(k, wake - start_mono, measured);
     agent.step(measured, u);
     if (recording) recording->end_step();
-    tau = plant.model().input_gain().cwiseProduct(u);
+    hardware->write(wake, u);
+    tau = model->input_gain().cwiseProduct(u);
+    const rs::agent::Vector& q_now = *measured.q;
+    const rs::agent::Vector& qd_now = *measured.qd;
     const auto& rec = agent.last_step();
-    if (mirror) mirror->step(k - first, rec.time, s.q, s.qd, tau);
+    if (mirror) mirror->step(k - first, rec.time, q_now, qd_now, tau);
     double sync = 0.0;
     for (std::size_t j = 0; j < agent.peer_count(); ++j) {
       const auto* qj = agent.peer_position(j);
@@ -326,14 +347,24 @@ int run(const Args& a) {
     }
     const double tracking = (rec.position - rec.desired_q).norm();
     if ((k - first) % spec.log_every == 0 || k == last) {
-      plant.acceleration_under(u, qdd_logged);
-      csv.row(rs::transport::to_seconds(wake - start_mono), s.q, s.qd, qdd_logged, rec.desired_q,
+      if (simulated != nullptr) {
+        simulated->plant().acceleration_under(u, qdd_logged);
+      } else {
+        qdd_logged = *measured.qdd;  // an external arm's: estimated from its velocities
+      }
+      csv.row(rs::transport::to_seconds(wake - start_mono), q_now, qd_now, qdd_logged, rec.desired_q,
               rec.reference_q, tau, rec.position, sync, tracking, k);
     }
     if (agent.safe_stop().tripped() && !stop_reported) {
       stop_reported = true;
-      spdlog::error("{}: {}: holding the arm at rest (zero velocity) until the run ends", tag,
-                    rs::swarm::describe(agent.safe_stop(), cmd.start_time));
+      if (agent.safe_stop().measurement_lost()) {
+        spdlog::error("{}: {}: {}; commanding nothing and no longer publishing its state (its peers drop it)", tag,
+                      rs::swarm::describe(agent.safe_stop(), cmd.start_time), hardware->problem());
+        hardware->deactivate(wake);
+      } else {
+        spdlog::error("{}: {}: holding the arm at rest (zero velocity) until the run ends", tag,
+                      rs::swarm::describe(agent.safe_stop(), cmd.start_time));
+      }
       status.phase = rs::transport::AgentPhase::Failed;
     }
 
@@ -341,6 +372,15 @@ int run(const Args& a) {
       // A killed agent loses at most a status period of rows (the soak test checks the rest), and of its record.
       csv.flush();
       if (recording) recording->flush();
+      if (external != nullptr) {
+        std::uint64_t refused = 0;
+        for (const auto c : external->stats().refused) refused += c;
+        if (refused > refused_seen) {
+          spdlog::warn("{}: {} JointState(s) from its driver refused since the last report (the last: {}); none reached the controller",
+                       tag, refused - refused_seen, rs::ros2::to_string(external->last_refusal()));
+          refused_seen = refused;
+        }
+      }
       for (std::size_t j = 0; j < peer_ids.size(); ++j) {
         const auto st = endpoint->peer_stats(j);
         if (st.duplicate > 0 && !duplicate_reported[j]) {
@@ -383,6 +423,7 @@ int run(const Args& a) {
     }
     if (rs::agent::steady_now() > deadline + period) ++overruns;
   }
+  hardware->deactivate(rs::agent::steady_now());
   const double cpu_run_s = rs::swarm::process_cpu_s() - cpu_run_begin;
   const double run_wall_s = rs::transport::to_seconds(rs::agent::steady_now() - run_begin);
   csv.flush();
@@ -463,6 +504,31 @@ int run(const Args& a) {
   out["dropped"]["backwards_at_receive"] = backwards;  // of those, what the transport refused
   out["duplicate_ids"] = duplicate_ids;
   out["safe_stop"] = rs::swarm::safe_stop_json(agent.safe_stop(), cmd.start_time);
+  out["hardware"] = {{"type", robot.plant.hardware}};
+  if (external != nullptr) {
+    const auto& hs = external->stats();
+    auto ages = hs.age_ns;
+    auto round_trips = hs.round_trip_ns;
+    const auto rc = spec.ros2_control(me);
+    nlohmann::json refused = nlohmann::json::object();
+    for (int p = 1; p < 6; ++p) refused[rs::ros2::to_string(static_cast<rs::ros2::JointStateProblem>(p))] = hs.refused[p];
+    out["hardware"].update({{"joint_states", rc.joint_states},
+                            {"commands", rc.commands},
+                            {"joints", rc.joints},
+                            {"received", hs.received},
+                            {"superseded", hs.superseded},
+                            {"refused", refused},
+                            {"fresh_steps", hs.fresh_steps},
+                            {"held_steps", hs.held_steps},
+                            {"stale_steps", hs.stale_steps},
+                            {"commands_written", hs.commands},
+                            {"measurement_age_us", distribution_us(ages)},
+                            {"round_trip_us", distribution_us(round_trips)},
+                            {"round_trips", hs.round_trip_ns.size()},
+                            {"matched_drivers_at_end", external->matched_drivers()},
+                            {"matched_controllers_at_end", external->matched_controllers()}});
+    if (agent.safe_stop().measurement_lost()) out["hardware"]["problem"] = hardware->problem();
+  }
   if (mirror) {
     const bool flushed = mirror->flush(std::chrono::milliseconds(500));
     if (!flushed) spdlog::warn("{}: ROS 2 mirror: not every reader acknowledged the last samples within 0.5 s", tag);

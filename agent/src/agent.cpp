@@ -143,6 +143,18 @@ const char* to_string(SafeStopReason r) noexcept {
     case SafeStopReason::StateNotFinite: return "state_not_finite";
     case SafeStopReason::JointLimit: return "joint_limit";
     case SafeStopReason::VelocityLimit: return "velocity_limit";
+    case SafeStopReason::MeasurementStale: return "measurement_stale";
+    case SafeStopReason::HardwareFault: return "hardware_fault";
+  }
+  return "?";
+}
+
+const char* to_string(MeasurementStatus s) noexcept {
+  switch (s) {
+    case MeasurementStatus::Fresh: return "fresh";
+    case MeasurementStatus::Held: return "held";
+    case MeasurementStatus::Stale: return "stale";
+    case MeasurementStatus::Fault: return "fault";
   }
   return "?";
 }
@@ -344,6 +356,8 @@ void Agent::trip(SafeStopReason reason, TimeNs now, int joint, double value, dou
 }
 
 void Agent::check_own_state(const Measurement& m, TimeNs now) noexcept {
+  if (m.status == MeasurementStatus::Stale) return trip(SafeStopReason::MeasurementStale, now);
+  if (m.status == MeasurementStatus::Fault) return trip(SafeStopReason::HardwareFault, now);
   if (!m.q->allFinite() || !m.qd->allFinite()) {
     trip(SafeStopReason::StateNotFinite, now);
     return;
@@ -416,7 +430,17 @@ StepStatus Agent::step(const Measurement& m, Vector& u) noexcept {
       status = StepStatus::ControllerFault;
     }
   }
-  if (safe_stop_.tripped()) {
+  // Also when another reason tripped first and the measurement was lost later.
+  const bool lost = safe_stop_.measurement_lost() || m.status == MeasurementStatus::Stale ||
+                    m.status == MeasurementStatus::Fault;
+  if (lost) {
+    // The arm's state is unknown: holding it would feed the controller a stale state. Command
+    // nothing, and say nothing about it either (below): the driver's own stop takes the arm.
+    u.setZero();
+    record_.qdd_expected.setZero();
+    own_ydd_.setZero();
+    status = StepStatus::SafeStop;
+  } else if (safe_stop_.tripped()) {
     hold(in, u, m);
     if (status == StepStatus::Ok) status = StepStatus::SafeStop;
   }
@@ -429,7 +453,7 @@ StepStatus Agent::step(const Measurement& m, Vector& u) noexcept {
     own_.xd = own_yd_;
     own_.xdd = own_ydd_;
   }
-  net_.publish_state(own_);
+  if (!lost) net_.publish_state(own_);
 
   ++counters_.steps;
   record_.time = now;

@@ -41,6 +41,9 @@ namespace fs = std::filesystem;
 volatile sig_atomic_t g_interrupted = 0;
 void on_sigint(int) { g_interrupted = 1; }
 
+/// An agent, the coordinator, or a robot process (robosync-robot: a simulated driver).
+enum class Kind { Agent, Coordinator, Robot };
+
 struct Child {
   std::string name;  // robot id or "coordinator"
   pid_t pid = -1;
@@ -48,6 +51,8 @@ struct Child {
   int status = 0;
   std::vector<std::string> args;      // an agent's, to start it again
   nlohmann::json restarts = nlohmann::json::array();
+  Kind kind = Kind::Agent;
+  nlohmann::json death = nullptr;  // a robot process that died during the run: how and when
 };
 
 /// How launch supervises: where the agents' files are, and whether a dead agent is started again.
@@ -125,9 +130,33 @@ void signal_all(std::vector<Child>& children, int sig) {
   }
 }
 
+/// SIGTERM to the robot processes still running (each writes its <id>.robot.json), SIGKILL to
+/// any still there after 3 s.
+void stop_robot_processes(std::vector<Child>& children) {
+  for (auto& c : children) {
+    if (c.kind == Kind::Robot && c.running) ::kill(c.pid, SIGTERM);
+  }
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  for (auto& c : children) {
+    if (c.kind != Kind::Robot || !c.running) continue;
+    while (c.running && std::chrono::steady_clock::now() < until) {
+      if (::waitpid(c.pid, &c.status, WNOHANG) == c.pid) c.running = false;
+      if (c.running) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (c.running) {
+      spdlog::warn("launch: {}'s robot process (pid {}) did not stop within 3 s of SIGTERM: killed", c.name, c.pid);
+      ::kill(c.pid, SIGKILL);
+      ::waitpid(c.pid, &c.status, 0);
+      c.running = false;
+    }
+  }
+}
+
 /// Waits for every child, forwarding Ctrl-C; with `restart: on-failure`, starts a dead agent
 /// again while the run goes on. Returns false when one failed (already reported).
 bool supervise(std::vector<Child>& children, const Supervision& sv) {
+  // Robot processes are drivers: they run until told to stop, once the agents are done.
+  auto run_goes = [](const Child& c) { return c.running && c.kind != Kind::Robot; };
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(sv.timeout_s);
   bool forwarded = false;
   bool ok = true;
@@ -136,7 +165,7 @@ bool supervise(std::vector<Child>& children, const Supervision& sv) {
   };
   const bool coordinator_here =
       std::any_of(children.begin(), children.end(), [](const Child& c) { return c.name == "coordinator"; });
-  while (std::any_of(children.begin(), children.end(), [](const Child& c) { return c.running; })) {
+  while (std::any_of(children.begin(), children.end(), run_goes)) {
     if (g_interrupted && !forwarded) {
       spdlog::warn("launch: interrupted: stopping every process");
       signal_all(children, SIGINT);
@@ -157,7 +186,19 @@ bool supervise(std::vector<Child>& children, const Supervision& sv) {
       c.status = status;
       const bool clean = WIFEXITED(status) && (WEXITSTATUS(status) == 0 || (forwarded && WEXITSTATUS(status) == 130));
       if (clean || !ok) continue;
-      const bool agent = c.name != "coordinator";
+      if (c.kind == Kind::Robot) {
+        // A dead driver is the arm's fault, not the swarm's: its agent trips its safe stop
+        // (measurement_stale) and stops publishing, the others drop it and go on.
+        const fs::path log = sv.out / (c.name + ".robot.log");
+        const std::string message = death_message(log);
+        const double at = transport::to_seconds(agent::steady_now() - sv.started);
+        c.death = {{"at_s", at}, {"cause", describe_exit(status)}, {"message", message}};
+        spdlog::error("launch: {}'s robot process (pid {}) {}{}; its agent trips its safe stop and the swarm goes on "
+                      "without it; see {}",
+                      c.name, c.pid, describe_exit(status), message.empty() ? "" : ": " + message, log.string());
+        continue;
+      }
+      const bool agent = c.kind == Kind::Agent;
       const fs::path log = agent ? sv.out / (c.name + ".log") : fs::path();
       const std::string message = agent ? death_message(log) : "";
       const std::string why = describe_exit(status) + (message.empty() ? "" : ": " + message);
@@ -186,6 +227,7 @@ bool supervise(std::vector<Child>& children, const Supervision& sv) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+  stop_robot_processes(children);
   return ok && !g_interrupted;
 }
 
@@ -250,6 +292,7 @@ LaunchResult launch(const LaunchOptions& a) {
     fs::remove(out / (id + ".csv"));
     fs::remove(out / (id + ".json"));
     fs::remove(out / (id + ".rec"));
+    fs::remove(out / (id + ".robot.json"));
     remove_incarnations(out, id);  // an earlier run's restarted agents
   }
   if (here.coordinator) fs::remove(out / "coordinator.json");
@@ -281,6 +324,16 @@ LaunchResult launch(const LaunchOptions& a) {
   sigaction(SIGTERM, &sa, nullptr);
 
   std::vector<Child> children;
+  // The robot processes first (plant.robot_process): an agent waits for its driver's first
+  // JointState before it is ready.
+  for (const auto& id : here.robots) {
+    if (!spec.robots[static_cast<std::size_t>(spec.index_of(id))].plant.robot_process) continue;
+    const fs::path robot_exe = bin / "robosync-robot";
+    if (!fs::exists(robot_exe)) throw std::runtime_error("launch: " + robot_exe.string() + " is missing (build it: it sits next to robosync)");
+    auto args = common;
+    args.insert(args.end(), {"--robot", id, "--out", out.string()});
+    children.push_back({id, spawn(robot_exe, args, out / (id + ".robot.log")), true, 0, args, nlohmann::json::array(), Kind::Robot});
+  }
   for (const auto& id : here.robots) {
     auto args = common;
     args.insert(args.end(), {"--robot", id, "--out", out.string()});
@@ -289,11 +342,13 @@ LaunchResult launch(const LaunchOptions& a) {
   if (here.coordinator) {
     auto coordinator_args = common;
     coordinator_args.insert(coordinator_args.end(), {"--out", out.string()});
-    children.push_back({"coordinator", spawn(coordinator_exe, coordinator_args, std::nullopt), true, 0, coordinator_args});
+    children.push_back({"coordinator", spawn(coordinator_exe, coordinator_args, std::nullopt), true, 0, coordinator_args,
+                        nlohmann::json::array(), Kind::Coordinator});
   }
-  spdlog::info("launch: swarm '{}': {}{} of its {} agents started on DDS domain {} (logs in {})", spec.name,
-               here.coordinator ? "coordinator and " : "", here.robots.size(), spec.robots.size(), spec.dds.domain,
-               out.string());
+  const auto drivers = std::count_if(children.begin(), children.end(), [](const Child& c) { return c.kind == Kind::Robot; });
+  spdlog::info("launch: swarm '{}': {}{} of its {} agents{} started on DDS domain {} (logs in {})", spec.name,
+               here.coordinator ? "coordinator and " : "", here.robots.size(), spec.robots.size(),
+               drivers > 0 ? fmt::format(" and {} robot process(es)", drivers) : "", spec.dds.domain, out.string());
 
   Supervision sv;
   sv.out = out;
@@ -326,7 +381,22 @@ LaunchResult launch(const LaunchOptions& a) {
   summary_options.mode = "launch";
   summary_options.plots = !a.no_plots;
   summary_options.started_at = launch_start;
-  for (const auto& c : children) summary_options.per_robot[c.name] = {{"pid", c.pid}, {"restarts", c.restarts}};
+  for (const auto& c : children) {
+    if (c.kind != Kind::Robot) summary_options.per_robot[c.name] = {{"pid", c.pid}, {"restarts", c.restarts}};
+  }
+  for (const auto& c : children) {
+    if (c.kind != Kind::Robot) continue;
+    nlohmann::json rp = {{"pid", c.pid}, {"died", c.death}};
+    // What the driver measured of itself (robot_main.cpp), when it could write it.
+    std::ifstream in(out / (c.name + ".robot.json"));
+    const auto own = nlohmann::json::parse(in, nullptr, false);
+    if (!own.is_discarded()) {
+      for (const char* k : {"steps", "overruns", "commands_received", "brake_engaged", "cpu_s", "cpu_per_wall"}) {
+        if (own.contains(k)) rp[k] = own[k];
+      }
+    }
+    summary_options.per_robot[c.name]["robot_process"] = rp;
+  }
   log_run_summary(spec, write_run_summary(spec, out, summary_options), "launch");
   return {0, true};
 }

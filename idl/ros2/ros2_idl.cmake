@@ -17,4 +17,7 @@ set(ROBOSYNC_ROS2_IDL
   geometry_msgs/msg/Quaternion
   geometry_msgs/msg/Transform
   geometry_msgs/msg/TransformStamped
-  tf2_msgs/msg/TFMessage)
+  tf2_msgs/msg/TFMessage
+  std_msgs/msg/MultiArrayDimension
+  std_msgs/msg/MultiArrayLayout
+  std_msgs/msg/Float64MultiArray)

@@ -63,9 +63,9 @@ RecordReader::RecordReader(std::istream& in, std::string name) : in_(in), name_(
     fc::Cdr& c = payload.cdr;
     if (payload.type != static_cast<std::uint8_t>(FrameType::Header)) throw RecordError("the first frame is not a header");
     c.deserialize(header_.format_version);
-    if (header_.format_version != kFormatVersion) {
-      throw RecordError("record format version " + std::to_string(header_.format_version) +
-                        "; this robosync reads version " + std::to_string(kFormatVersion) +
+    if (header_.format_version < kOldestFormatVersion || header_.format_version > kFormatVersion) {
+      throw RecordError("record format version " + std::to_string(header_.format_version) + "; this robosync reads versions " +
+                        std::to_string(kOldestFormatVersion) + " to " + std::to_string(kFormatVersion) +
                         " (replay it with the robosync that recorded it)");
     }
     c.deserialize(header_.robosync_version);
@@ -238,6 +238,13 @@ void RecordReader::decode_step(eprosima::fastcdr::Cdr& c, std::size_t size, Step
     if (f.qdd.size() != dof) throw RecordError("a measured acceleration of another joint count");
   } else {
     f.qdd.resize(0);
+  }
+  f.status = agent::MeasurementStatus::Fresh;
+  if (header_.format_version >= 2) {
+    std::uint8_t status = 0;
+    c.deserialize(status);
+    if (status > static_cast<std::uint8_t>(agent::MeasurementStatus::Fault)) throw RecordError("an unknown measurement status");
+    f.status = static_cast<agent::MeasurementStatus>(status);
   }
   c.deserialize(n);
   if (n > kMaxEvents) throw RecordError(std::to_string(n) + " events");

@@ -136,13 +136,14 @@ void Recorder::begin_step(std::int64_t step, TimeNs run_time, const agent::Measu
     cur_.qd = *m.qd;
     qdd_present_ = m.qdd != nullptr;
     if (qdd_present_) cur_.qdd = *m.qdd;
+    cur_.status = m.status;
   }
   cur_.desired_handed = Handed::Nothing;
   for (auto& h : cur_.peer_handed) h = Handed::Nothing;
 }
 
 std::string_view Recorder::end_step() noexcept {
-  std::size_t bound = 64 + 8 * clock_count_ + 3 * codec::vector_bound(cur_.q.size()) + 4 + event_count_ * 24 + 1 + 4;
+  std::size_t bound = 64 + 8 * clock_count_ + 3 * codec::vector_bound(cur_.q.size()) + 4 + event_count_ * 24 + 1 + 4 + 1;
   if (cur_.desired_handed == Handed::New) bound += codec::desired_bound(cur_.desired);
   for (std::size_t s = 0; s < cur_.peers.size(); ++s) {
     bound += 1;
@@ -165,6 +166,7 @@ std::string_view Recorder::end_step() noexcept {
     codec::put_vector(c, cur_.qd);
     c.serialize(static_cast<std::uint8_t>(qdd_present_ ? 1 : 0));
     if (qdd_present_) codec::put_vector(c, cur_.qdd);
+    c.serialize(static_cast<std::uint8_t>(cur_.status));
     c.serialize(static_cast<std::uint32_t>(event_count_));
     for (std::size_t i = 0; i < event_count_; ++i) {
       const auto& e = cur_.events[i];

@@ -249,7 +249,7 @@ ReplayResult replay_record(const std::filesystem::path& path, const ReplayOption
       qdd = &plant->acceleration();
     }
     last_run_time = f.run_time;
-    agent.step(agent::Measurement{q, qd, qdd}, u);
+    agent.step(agent::Measurement{q, qd, qdd, result.what_if ? agent::MeasurementStatus::Fresh : f.status}, u);
     ++result.steps;
     tau = model->input_gain().cwiseProduct(u);
     const auto& rec = agent.last_step();

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "robosync/agent/hardware.hpp"
 #include "robosync/plot/plot.hpp"
 #include "robosync/swarm/agent_record.hpp"
 #include "robosync/swarm/measure.hpp"
@@ -48,6 +49,8 @@ struct RobotRuntime {
   std::unique_ptr<transport::Transport> endpoint;
   std::unique_ptr<AgentRecordFile> record;  // `record:`: between the agent and its clock and endpoint
   std::unique_ptr<plants::PlantSimulator> plant;
+  /// hardware ros2_control: what the step gets is the arm's state this much earlier (docs/hardware.md).
+  std::unique_ptr<agent::MeasurementDelay> delay;
   std::unique_ptr<agent::Agent> agent;
   std::unique_ptr<StateCsv> log;
   Vector u;
@@ -93,6 +96,9 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     r.endpoint = net.connect(spec.id, peer_ids);
     r.plant = std::make_unique<plants::PlantSimulator>(make_plant(spec.plant), plants::JointState{spec.q0, spec.qd0},
                                                        swarm.integration_substeps);
+    if (spec.plant.external()) {
+      r.delay = std::make_unique<agent::MeasurementDelay>(spec.dof(), swarm.sim_measurement_delay_s(i), swarm.control_period_s);
+    }
     agent::AgentOptions agent_options = swarm.agent;
     agent_options.limits = spec.limits;
     // Each robot reads its own clock (clocks:, exact when none is given); the network and the
@@ -158,7 +164,11 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     for (int i = 0; i < p; ++i) {
       auto& r = rt[static_cast<std::size_t>(i)];
       const auto& s = r.plant->state();
-      const agent::Measurement m{&s.q, &s.qd, &r.plant->acceleration()};
+      agent::Measurement m{&s.q, &s.qd, &r.plant->acceleration()};
+      if (r.delay) {
+        r.delay->push(s.q, s.qd, r.plant->acceleration());
+        m = r.delay->measurement();
+      }
       if (r.record) r.record->begin_step(k, now, m);
       r.agent->step(m, r.u);
       if (r.record) r.record->end_step();
@@ -216,6 +226,7 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     rr.tracking = metrics.tracking(i);
     rr.counters = rt[static_cast<std::size_t>(i)].agent->counters();
     rr.safe_stop = rt[static_cast<std::size_t>(i)].agent->safe_stop();
+    if (const auto& d = rt[static_cast<std::size_t>(i)].delay) rr.measurement_delay_s = d->delay_s();
     if (const AgeStats& a = rt[static_cast<std::size_t>(i)].ages; a.count > 0) {
       rr.peer_age_min_s = a.min_s();
       rr.peer_age_max_s = a.max_s();
@@ -285,6 +296,9 @@ void write_summary(const SwarmSpec& swarm, const SimResult& result, const std::f
     robots[r.id].update(agent_counters_json(c));
     if (!r.log.is_null()) robots[r.id]["log"] = r.log;
     if (!r.record.is_null()) robots[r.id]["record"] = r.record;
+    if (r.measurement_delay_s >= 0.0) {
+      robots[r.id]["hardware"] = {{"type", "ros2_control"}, {"modeled_measurement_delay_s", r.measurement_delay_s}};
+    }
     robots[r.id]["safe_stop"] = safe_stop_json(r.safe_stop, 0);
     if (r.safe_stop.tripped()) {
       json e = robots[r.id]["safe_stop"];

@@ -37,6 +37,22 @@ std::vector<std::string> SwarmSpec::ros2_joint_names(int robot) const {
   return names;
 }
 
+Ros2ControlSpec SwarmSpec::ros2_control(int robot) const {
+  const auto& r = robots[static_cast<std::size_t>(robot)];
+  Ros2ControlSpec o = r.plant.ros2_control;
+  const std::string ns = "/" + transport::ros2::ros_token(r.id);
+  if (o.joint_states.empty()) o.joint_states = ns + "/joint_states";
+  if (o.commands.empty()) o.commands = ns + "/forward_effort_controller/commands";
+  if (o.joints.empty()) o.joints = ros2_joint_names(robot);
+  return o;
+}
+
+double SwarmSpec::sim_measurement_delay_s(int robot) const {
+  const auto& p = robots[static_cast<std::size_t>(robot)].plant;
+  if (!p.external()) return 0.0;
+  return p.ros2_control.measurement_delay_s < 0.0 ? control_period_s : p.ros2_control.measurement_delay_s;
+}
+
 long SwarmSpec::ros2_mirror_every() const {
   if (ros2.period_s <= 0.0) return 1;
   return std::max(1L, std::lround(ros2.period_s / control_period_s));
@@ -203,7 +219,7 @@ class Reader {
 };
 
 PlantSpec read_plant(const Reader& r, const YAML::Node& n, const std::string& key) {
-  r.only_keys(n, key, {"type", "plane", "gravity", "links"});
+  r.only_keys(n, key, {"type", "plane", "gravity", "links", "hardware", "robot_process", "ros2_control"});
   PlantSpec p;
   p.type = r.choice(r.required(n, key, "type"), key + ".type", {"planar", "seed_b_scara", "seed_c_redundant"});
   if (p.type != "planar") {
@@ -238,6 +254,71 @@ PlantSpec read_plant(const Reader& r, const YAML::Node& n, const std::string& ke
   }
   r.check(n, key, [&] { (void)plants::PlanarArm(p.links, p.plane, p.gravity); });
   return p;
+}
+
+std::vector<std::string> read_joint_names(const Reader& r, const YAML::Node& n, const std::string& key, int dof);
+
+/// An absolute ROS 2 topic name: '/', then tokens ROS 2 accepts, separated by '/'.
+std::string read_ros_topic(const Reader& r, const YAML::Node& n, const std::string& key) {
+  const std::string topic = r.text(n, key);
+  if (topic.size() < 2 || topic.front() != '/') r.fail(n, key, "'" + topic + "' is not an absolute ROS 2 topic (/...)");
+  std::size_t from = 1;
+  while (from <= topic.size()) {
+    const std::size_t to = std::min(topic.find('/', from), topic.size());
+    if (const auto why = transport::ros2::token_problem(topic.substr(from, to - from))) {
+      r.fail(n, key, "'" + topic + "': '" + topic.substr(from, to - from) + "' " + *why + " (ROS 2 refuses it)");
+    }
+    from = to + 1;
+  }
+  return topic;
+}
+
+/// `plant.hardware`, `plant.robot_process` and `plant.ros2_control` (docs/hardware.md), once the
+/// model's joint count is known.
+void read_hardware(const Reader& r, const YAML::Node& n, const std::string& key, int dof, double control_period_s, PlantSpec& p) {
+  if (n["hardware"].IsDefined()) p.hardware = r.choice(n["hardware"], key + ".hardware", {"sim", "ros2_control"});
+  const YAML::Node rc = n["ros2_control"];
+  if (!p.external()) {
+    if (rc.IsDefined()) r.fail(rc, key + ".ros2_control", "only for hardware: ros2_control (this plant's hardware is sim)");
+    if (n["robot_process"].IsDefined()) {
+      r.fail(n["robot_process"], key + ".robot_process", "only for hardware: ros2_control (a sim arm lives in its agent)");
+    }
+    return;
+  }
+  if (n["robot_process"].IsDefined()) p.robot_process = r.boolean(n["robot_process"], key + ".robot_process");
+  if (!rc.IsDefined()) return;
+  const std::string k = key + ".ros2_control";
+  r.only_keys(rc, k, {"joint_states", "commands", "joints", "command_interface", "measurement_timeout", "measurement_delay",
+                      "command_timeout"});
+  auto& o = p.ros2_control;
+  if (rc["joint_states"].IsDefined()) o.joint_states = read_ros_topic(r, rc["joint_states"], k + ".joint_states");
+  if (rc["commands"].IsDefined()) o.commands = read_ros_topic(r, rc["commands"], k + ".commands");
+  if (!o.joint_states.empty() && o.joint_states == o.commands) r.fail(rc["commands"], k + ".commands", "the same topic as joint_states");
+  if (rc["joints"].IsDefined()) {
+    const YAML::Node j = rc["joints"];
+    if (j.IsSequence() && static_cast<int>(j.size()) != dof) {
+      r.fail(j, k + ".joints", "the hardware has " + std::to_string(j.size()) + " joints but the plant model has " +
+                                   std::to_string(dof) + ": model and hardware must agree on the joint count");
+    }
+    o.joints = read_joint_names(r, j, k + ".joints", dof);
+  }
+  if (rc["command_interface"].IsDefined()) {
+    const YAML::Node ci = rc["command_interface"];
+    o.command_interface = r.text(ci, k + ".command_interface");
+    if (o.command_interface != "effort") {
+      r.fail(ci, k + ".command_interface", "'" + o.command_interface + "': robosync's controllers compute joint effort (τ = K u); "
+                                            "use a forward effort controller (position and velocity interfaces need the "
+                                            "driver's own inner loop, which robosync does not model)");
+    }
+  }
+  o.measurement_timeout_s = r.number_or(rc, k, "measurement_timeout", o.measurement_timeout_s, 0.0, 10.0, true);
+  if (o.measurement_timeout_s < 2.0 * control_period_s) {
+    r.fail(rc["measurement_timeout"], k + ".measurement_timeout",
+           fmt_double(o.measurement_timeout_s) + " s is under two control periods (" + fmt_double(2.0 * control_period_s) +
+               " s): a driver's ordinary jitter would trip the safe stop");
+  }
+  o.measurement_delay_s = r.number_or(rc, k, "measurement_delay", o.measurement_delay_s, 0.0, 10.0);
+  o.command_timeout_s = r.number_or(rc, k, "command_timeout", o.command_timeout_s, 0.0, 3600.0, true);
 }
 
 /// Seed B's sliding-mode controller: every key optional, the seed's values by default. Each value
@@ -520,6 +601,7 @@ void read_robots(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
     const auto [pn, pk] = section("plant");
     robot.plant = read_plant(r, pn, pk);
     const int dof = static_cast<int>(robot.plant.links.size());
+    read_hardware(r, pn, pk, dof, s.control_period_s, robot.plant);
     // In task space robots couple on the end-effector, so their joint counts may differ.
     if (!s.robots.empty() && dof != s.dof() && !s.task_space()) {
       r.fail(pn, pk, "has " + std::to_string(dof) + " joints but robots[0] has " + std::to_string(s.dof()) +
@@ -1082,6 +1164,21 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
   read_realtime(r, root, s);
   read_runtime(r, root, s);
   read_ros2(r, root, s);
+  for (int i = 0; i < static_cast<int>(s.robots.size()); ++i) {
+    // The driver's joint_states and the agent's own mirror are both sensor_msgs/JointState: on
+    // one topic the agent would read its own mirror as its measurement.
+    if (!s.robots[static_cast<std::size_t>(i)].plant.external() || !s.ros2_mirror(i)) continue;
+    const std::string topic = s.ros2_control(i).joint_states;
+    if (topic == transport::ros2::joint_states_topic(s.name, s.robots[static_cast<std::size_t>(i)].id)) {
+      const std::string key = "robots[" + std::to_string(i) + "]";
+      const YAML::Node own = root["robots"][i]["plant"];
+      const YAML::Node plant = own.IsDefined() ? own : root["defaults"]["plant"];
+      const YAML::Node at = plant["ros2_control"]["joint_states"].IsDefined() ? plant["ros2_control"]["joint_states"] : plant;
+      r.fail(at, (own.IsDefined() ? key + ".plant" : std::string("defaults.plant")) + ".ros2_control.joint_states",
+             "'" + topic + "' is also this robot's ROS 2 mirror topic: the agent would read its own mirror; "
+             "give the driver another topic or turn the mirror off (" + key + ".ros2.mirror: false)");
+    }
+  }
   return s;
 }
 

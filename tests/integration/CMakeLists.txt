@@ -31,6 +31,33 @@ if(ROBOSYNC_WITH_FASTDDS)
     PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
 endif()
 
+# The ros2_control hardware on real DDS participants (docs/hardware.md): domains 210-219, one at
+# a time with the process tests (the pairs share the domain numbers).
+if(ROBOSYNC_WITH_FASTDDS)
+  add_executable(ros2_control_test ros2_control_test.cpp)
+  target_link_libraries(ros2_control_test PRIVATE robosync::ros2 GTest::gtest GTest::gtest_main robosync_warnings)
+  target_include_directories(ros2_control_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  gtest_discover_tests(ros2_control_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS integration RESOURCE_LOCK dds_processes TIMEOUT 120)
+endif()
+
+# Agents driving robot processes over ros2_control's topics (docs/hardware.md): domains 215-219,
+# one at a time with the other process tests.
+if(ROBOSYNC_WITH_FASTDDS)
+  add_executable(hardware_process_test hardware_process_test.cpp)
+  target_link_libraries(hardware_process_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
+  target_include_directories(hardware_process_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(hardware_process_test PRIVATE
+    ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ROBOSYNC_BIN="$<TARGET_FILE:robosync>"
+    ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>"
+    ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>"
+    ROBOSYNC_ROBOT_BIN="$<TARGET_FILE:robosync-robot>")
+  add_dependencies(hardware_process_test robosync robosync-agent robosync-coordinator robosync-robot)
+  gtest_discover_tests(hardware_process_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 300)
+endif()
+
 # Records of real agent processes (docs/record.md): DDS domains 140-142, one at a time with the
 # other process tests.
 if(ROBOSYNC_WITH_FASTDDS)

@@ -92,6 +92,15 @@ const std::map<std::string, Type>& types() {
          {"transform", kNested, "geometry_msgs/msg/Transform"}}}},
       {"tf2_msgs/msg/TFMessage",
        {"tf2_msgs/msg/TFMessage", {{"transforms", kNested + kUnboundedSequence, "geometry_msgs/msg/TransformStamped"}}}},
+      // ros2_control's forward command controllers (the `ros2_control` hardware's commands).
+      {"std_msgs/msg/MultiArrayDimension",
+       {"std_msgs/msg/MultiArrayDimension", {{"label", kString}, {"size", kUint32}, {"stride", kUint32}}}},
+      {"std_msgs/msg/MultiArrayLayout",
+       {"std_msgs/msg/MultiArrayLayout",
+        {{"dim", kNested + kUnboundedSequence, "std_msgs/msg/MultiArrayDimension"}, {"data_offset", kUint32}}}},
+      {"std_msgs/msg/Float64MultiArray",
+       {"std_msgs/msg/Float64MultiArray",
+        {{"layout", kNested, "std_msgs/msg/MultiArrayLayout"}, {"data", kFloat64 + kUnboundedSequence}}}},
   };
   return t;
 }

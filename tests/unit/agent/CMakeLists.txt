@@ -1,5 +1,6 @@
 robosync_test(agent_test
   SOURCES agent_test.cpp task_space_agent_test.cpp prediction_test.cpp fuzz_regression_test.cpp realtime_test.cpp
+          hardware_test.cpp
   LIBS robosync::agent
   LABELS unit)
 

@@ -145,7 +145,7 @@ TEST(RecordReader, RefusesWhatIsNotARecordAnotherVersionOrADamagedHeader) {
 
   RecordingSwarm s;
   RecordHeader h;
-  h.format_version = 2;
+  h.format_version = 3;
   h.mode = "sim";
   h.robot_id = "a";
   h.dof = h.dim = 2;
@@ -153,7 +153,7 @@ TEST(RecordReader, RefusesWhatIsNotARecordAnotherVersionOrADamagedHeader) {
   Recorder v2(clock, *s.eps[0], h);
   const auto frame = v2.header_frame();
   const std::string err = read_error(std::string(kMagic) + std::string(frame.data(), frame.size()));
-  EXPECT_NE(err.find("record format version 2; this robosync reads version 1"), std::string::npos) << err;
+  EXPECT_NE(err.find("record format version 3; this robosync reads versions 1 to 2"), std::string::npos) << err;
 
   std::string damaged = recorded().bytes.substr(0, recorded().frame_at[0]);
   damaged[kMagic.size() + 20] = static_cast<char>(damaged[kMagic.size() + 20] ^ 0x10);

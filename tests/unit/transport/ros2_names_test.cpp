@@ -87,6 +87,15 @@ TEST(Ros2TypeHash, TheHashesAreThoseRosidlGenerates) {
   EXPECT_EQ(type_hash("std_msgs/msg/String"), "RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18");
   EXPECT_EQ(type_hash("tf2_msgs/msg/TFMessage"),
             "RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087");
+  // The forward command controllers' type: hpmicro/hpm_sdk @ a52d08d1, middleware/microros/kilted/
+  // include/std_msgs/std_msgs/msg/detail/float64_multi_array__description.c (rosidl_generator_c
+  // output for ROS 2 Kilted): its own hash and the EXPECTED_HASHes of the two types it references.
+  EXPECT_EQ(type_hash("std_msgs/msg/Float64MultiArray"),
+            "RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f");
+  EXPECT_EQ(type_hash("std_msgs/msg/MultiArrayLayout"),
+            "RIHS01_4c66e6f78e740ac103a94cf63259f968e48c617e7699e829b63c21a5cb50dac6");
+  EXPECT_EQ(type_hash("std_msgs/msg/MultiArrayDimension"),
+            "RIHS01_5e773a60a4c7fc8a54985f307c7837aa2994252a126c301957a24e31282c9cbe");
   EXPECT_EQ(type_hash_user_data("sensor_msgs/msg/JointState"), "typehash=" + type_hash("sensor_msgs/msg/JointState") + ";");
   EXPECT_THROW((void)type_hash("geometry_msgs/msg/Pose"), std::invalid_argument);
 }

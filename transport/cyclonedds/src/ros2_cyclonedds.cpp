@@ -1,6 +1,7 @@
 // ROS 2 endpoints on Cyclone DDS 0.10 (ros2.hpp), with the types idlc generates from idl/ros2/:
 // the same topic names, type names, XCDR1, default partition and rmw_qos_profile_default as the
 // Fast DDS side (ros2_fastdds.cpp; docs/ros2.md).
+#include <chrono>
 #include <cstring>
 #include <stdexcept>
 
@@ -9,6 +10,7 @@
 #include "robosync/transport/ros2.hpp"
 #include "robosync/transport/ros2_cyclonedds.hpp"
 #include "sensor_msgs/msg/JointState.h"
+#include "std_msgs/msg/Float64MultiArray.h"
 #include "std_msgs/msg/String.h"
 #include "tf2_msgs/msg/TFMessage.h"
 #include "trajectory_msgs/msg/JointTrajectory.h"
@@ -237,7 +239,114 @@ class CycloneJointTrajectoryReader final : public JointTrajectoryReader {
   dds_entity_t reader_ = 0;
 };
 
+TimeNs steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+/// A ROS 2 reader whose listener keeps the newest sample (ros2.hpp, NewestSample): `Wire` the
+/// type idlc generated, `convert` the sample into `Message`.
+template <class Wire, class Message, class Base>
+class NewestReader final : public Base {
+ public:
+  using Convert = void (*)(const Wire&, Message&);
+  NewestReader(const DdsConfig& c, const std::string& participant_name, const NodeName& node, const std::string& topic,
+               const dds_topic_descriptor_t& desc, const char* ros_type, Convert convert)
+      : dds_(ros2_participant_config(c), participant_name), convert_(convert) {
+    const dds_entity_t t = dds_.topic(desc, topic.c_str());
+    Qos q;
+    ros2_default_qos(q.q, Base::kHistoryDepth, ros_type);
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_data_available(l, [](dds_entity_t rd, void* arg) {
+      auto* self = static_cast<NewestReader*>(arg);
+      void* buf[1] = {nullptr};
+      dds_sample_info_t info[1];
+      while (dds_take(rd, buf, info, 1, 1) > 0) {
+        if (info[0].valid_data) {
+          self->convert_(*static_cast<const Wire*>(buf[0]), self->plain_);
+          self->newest_.put(self->plain_, steady_ns());
+        }
+        dds_return_loan(rd, buf, 1);
+        buf[0] = nullptr;
+      }
+    });
+    dds_lset_subscription_matched(l, [](dds_entity_t, const dds_subscription_matched_status_t st, void* arg) {
+      static_cast<NewestReader*>(arg)->newest_.set_matched(static_cast<int>(st.current_count));
+    });
+    reader_ = dds_.reader(t, q.q, l, topic.c_str());
+    announce(dds_, {gid_of(dds_.entity()), node, {gid_of(reader_)}, {}});
+  }
+
+  bool latest(Message& out) noexcept override { return newest_.take(out); }
+  [[nodiscard]] int matched() const override { return newest_.matched(); }
+
+ private:
+  // Declared before the participant, so they outlive it: deleting it waits for the listener.
+  Message plain_;
+  NewestSample<Message> newest_;
+  Participant dds_;
+  Convert convert_;
+  dds_entity_t reader_ = 0;
+};
+
+void joint_state_from_wire(const sensor_msgs_msg_dds__JointState_& w, JointStateMessage& m) {
+  m.stamp = {w.header.stamp.sec, w.header.stamp.nanosec};
+  m.name.resize(w.name._length);
+  for (std::uint32_t i = 0; i < w.name._length; ++i) m.name[i] = w.name._buffer[i] != nullptr ? w.name._buffer[i] : "";
+  copy(w.position, m.position);
+  copy(w.velocity, m.velocity);
+  copy(w.effort, m.effort);
+}
+
+void float64_array_from_wire(const std_msgs_msg_dds__Float64MultiArray_& w, Float64ArrayMessage& m) { copy(w.data, m.data); }
+
+class CycloneFloat64ArrayWriter final : public Float64ArrayWriter {
+ public:
+  CycloneFloat64ArrayWriter(const DdsConfig& c, const std::string& participant_name, const NodeName& node, const std::string& topic)
+      : dds_(ros2_participant_config(c), participant_name) {
+    const dds_entity_t t = dds_.topic(std_msgs_msg_dds__Float64MultiArray__desc, topic.c_str());
+    Qos q;
+    ros2_default_qos(q.q, kHistoryDepth, "std_msgs/msg/Float64MultiArray");
+    writer_ = dds_.writer(t, q.q, topic.c_str());
+    announce(dds_, {gid_of(dds_.entity()), node, {}, {gid_of(writer_)}});
+  }
+
+  void publish(const Vector& data) noexcept override {
+    std_msgs_msg_dds__Float64MultiArray_ w{};  // an empty layout: dim empty, data_offset 0
+    w.data = view(data);
+    dds_write(writer_, &w);
+  }
+
+  [[nodiscard]] int matched() const override {
+    dds_publication_matched_status_t st{};
+    dds_get_publication_matched_status(writer_, &st);
+    return static_cast<int>(st.current_count);
+  }
+
+ private:
+  Participant dds_;
+  dds_entity_t writer_ = 0;
+};
+
 }  // namespace
+
+std::unique_ptr<JointStateReader> make_cyclonedds_joint_state_reader(const DdsConfig& config, const std::string& participant_name,
+                                                                     const NodeName& node, const std::string& topic) {
+  return std::make_unique<NewestReader<sensor_msgs_msg_dds__JointState_, JointStateMessage, JointStateReader>>(
+      config, participant_name, node, topic, sensor_msgs_msg_dds__JointState__desc, "sensor_msgs/msg/JointState",
+      joint_state_from_wire);
+}
+
+std::unique_ptr<Float64ArrayWriter> make_cyclonedds_float64_array_writer(const DdsConfig& config, const std::string& participant_name,
+                                                                         const NodeName& node, const std::string& topic) {
+  return std::make_unique<CycloneFloat64ArrayWriter>(config, participant_name, node, topic);
+}
+
+std::unique_ptr<Float64ArrayReader> make_cyclonedds_float64_array_reader(const DdsConfig& config, const std::string& participant_name,
+                                                                         const NodeName& node, const std::string& topic) {
+  return std::make_unique<NewestReader<std_msgs_msg_dds__Float64MultiArray_, Float64ArrayMessage, Float64ArrayReader>>(
+      config, participant_name, node, topic, std_msgs_msg_dds__Float64MultiArray__desc, "std_msgs/msg/Float64MultiArray",
+      float64_array_from_wire);
+}
 
 std::unique_ptr<JointStateWriter> make_cyclonedds_joint_state_writer(const DdsConfig& config, const std::string& participant_name,
                                                                      const NodeName& node,

@@ -46,4 +46,40 @@ std::unique_ptr<JointTrajectoryReader> make_joint_trajectory_reader(Middleware m
   missing(m);
 }
 
+std::unique_ptr<JointStateReader> make_joint_state_reader(Middleware m, const DdsConfig& config, const std::string& participant_name,
+                                     const NodeName& node, const std::string& topic) {
+#ifdef ROBOSYNC_HAVE_FASTDDS
+  if (m == Middleware::FastDds) return make_fastdds_joint_state_reader(config, participant_name, node, topic);
+#endif
+#ifdef ROBOSYNC_HAVE_CYCLONEDDS
+  if (m == Middleware::CycloneDds) return make_cyclonedds_joint_state_reader(config, participant_name, node, topic);
+#endif
+  (void)config, (void)participant_name, (void)node, (void)topic;
+  missing(m);
+}
+
+std::unique_ptr<Float64ArrayWriter> make_float64_array_writer(Middleware m, const DdsConfig& config, const std::string& participant_name,
+                                     const NodeName& node, const std::string& topic) {
+#ifdef ROBOSYNC_HAVE_FASTDDS
+  if (m == Middleware::FastDds) return make_fastdds_float64_array_writer(config, participant_name, node, topic);
+#endif
+#ifdef ROBOSYNC_HAVE_CYCLONEDDS
+  if (m == Middleware::CycloneDds) return make_cyclonedds_float64_array_writer(config, participant_name, node, topic);
+#endif
+  (void)config, (void)participant_name, (void)node, (void)topic;
+  missing(m);
+}
+
+std::unique_ptr<Float64ArrayReader> make_float64_array_reader(Middleware m, const DdsConfig& config, const std::string& participant_name,
+                                     const NodeName& node, const std::string& topic) {
+#ifdef ROBOSYNC_HAVE_FASTDDS
+  if (m == Middleware::FastDds) return make_fastdds_float64_array_reader(config, participant_name, node, topic);
+#endif
+#ifdef ROBOSYNC_HAVE_CYCLONEDDS
+  if (m == Middleware::CycloneDds) return make_cyclonedds_float64_array_reader(config, participant_name, node, topic);
+#endif
+  (void)config, (void)participant_name, (void)node, (void)topic;
+  missing(m);
+}
+
 }  // namespace robosync::transport::ros2

@@ -9,6 +9,7 @@
 // carries the type hash as Iron and later do ("typehash=RIHS01_...;").
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include <chrono>
 #include <cstring>
 #include <stdexcept>
 
@@ -19,6 +20,8 @@
 #include "robosync/transport/ros2_fastdds.hpp"
 #include "sensor_msgs/msg/JointState.h"
 #include "sensor_msgs/msg/JointStatePubSubTypes.h"
+#include "std_msgs/msg/Float64MultiArray.h"
+#include "std_msgs/msg/Float64MultiArrayPubSubTypes.h"
 #include "std_msgs/msg/String.h"
 #include "std_msgs/msg/StringPubSubTypes.h"
 #include "tf2_msgs/msg/TFMessage.h"
@@ -271,7 +274,117 @@ class FastDdsJointTrajectoryReader final : public JointTrajectoryReader {
   trajectory_msgs::msg::dds_::JointTrajectory_ sample_;
 };
 
+TimeNs steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+/// A ROS 2 reader whose listener keeps the newest sample (ros2.hpp, NewestSample): `Wire` the
+/// generated type, `convert` the sample into `Message`.
+template <class PubSubType, class Wire, class Message, class Base>
+class NewestReader : public Base, private dds::DataReaderListener {
+ public:
+  using Convert = void (*)(const Wire&, Message&);
+  NewestReader(const DdsConfig& c, const std::string& participant_name, const NodeName& node, const std::string& topic,
+               const char* ros_type, Convert convert)
+      : dds_(ros2_participant_config(c), participant_name), convert_(convert) {
+    dds::Topic* t = dds_.topic<PubSubType>(topic.c_str());
+    reader_ = dds_.reader(t, ros2_default_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT), c, Base::kHistoryDepth, ros_type),
+                          this);
+    announce(dds_, c, {gid_of(dds_.guid()), node, {gid_of(reader_->guid())}, {}});
+  }
+  ~NewestReader() override { reader_->set_listener(nullptr); }
+  NewestReader(const NewestReader&) = delete;
+  NewestReader& operator=(const NewestReader&) = delete;
+
+  bool latest(Message& out) noexcept override { return newest_.take(out); }
+  [[nodiscard]] int matched() const override { return newest_.matched(); }
+
+ private:
+  void on_data_available(dds::DataReader* reader) override {
+    dds::SampleInfo info;
+    while (reader->take_next_sample(&wire_, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      convert_(wire_, plain_);
+      newest_.put(plain_, steady_ns());
+    }
+  }
+  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& st) override {
+    newest_.set_matched(st.current_count);
+  }
+
+  // Declared before the participant, so they outlive it: deleting it stops the listener.
+  Wire wire_;
+  Message plain_;
+  NewestSample<Message> newest_;
+  Participant dds_;
+  Convert convert_;
+  dds::DataReader* reader_ = nullptr;
+};
+
+void joint_state_from_wire(const sensor_msgs::msg::dds_::JointState_& w, JointStateMessage& m) {
+  m.stamp = {w.header().stamp().sec(), w.header().stamp().nanosec()};
+  m.name = w.name();
+  copy_vector(w.position(), m.position);
+  copy_vector(w.velocity(), m.velocity);
+  copy_vector(w.effort(), m.effort);
+}
+
+void float64_array_from_wire(const std_msgs::msg::dds_::Float64MultiArray_& w, Float64ArrayMessage& m) {
+  copy_vector(w.data(), m.data);
+}
+
+using FastDdsJointStateReader = NewestReader<sensor_msgs::msg::dds_::JointState_PubSubType, sensor_msgs::msg::dds_::JointState_,
+                                             JointStateMessage, JointStateReader>;
+using FastDdsFloat64ArrayReader =
+    NewestReader<std_msgs::msg::dds_::Float64MultiArray_PubSubType, std_msgs::msg::dds_::Float64MultiArray_,
+                 Float64ArrayMessage, Float64ArrayReader>;
+
+class FastDdsFloat64ArrayWriter final : public Float64ArrayWriter {
+ public:
+  FastDdsFloat64ArrayWriter(const DdsConfig& c, const std::string& participant_name, const NodeName& node, const std::string& topic)
+      : dds_(ros2_participant_config(c), participant_name) {
+    dds::Topic* t = dds_.topic<std_msgs::msg::dds_::Float64MultiArray_PubSubType>(topic.c_str());
+    writer_ = dds_.writer(t, ros2_default_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c, kHistoryDepth,
+                                              "std_msgs/msg/Float64MultiArray"));
+    announce(dds_, c, {gid_of(dds_.guid()), node, {}, {gid_of(writer_->guid())}});
+  }
+
+  void publish(const Vector& data) noexcept override {
+    if (static_cast<std::size_t>(data.size()) > kMaxSequence) return;  // refused at creation (the joint count)
+    copy_vector(data, sample_.data());
+    writer_->write(&sample_);
+  }
+
+  [[nodiscard]] int matched() const override {
+    dds::PublicationMatchedStatus st;
+    writer_->get_publication_matched_status(st);
+    return st.current_count;
+  }
+
+ private:
+  Participant dds_;
+  dds::DataWriter* writer_ = nullptr;
+  std_msgs::msg::dds_::Float64MultiArray_ sample_;
+};
+
 }  // namespace
+
+std::unique_ptr<JointStateReader> make_fastdds_joint_state_reader(const DdsConfig& config, const std::string& participant_name,
+                                                                  const NodeName& node, const std::string& topic) {
+  return std::make_unique<FastDdsJointStateReader>(config, participant_name, node, topic, "sensor_msgs/msg/JointState",
+                                                   joint_state_from_wire);
+}
+
+std::unique_ptr<Float64ArrayWriter> make_fastdds_float64_array_writer(const DdsConfig& config, const std::string& participant_name,
+                                                                      const NodeName& node, const std::string& topic) {
+  return std::make_unique<FastDdsFloat64ArrayWriter>(config, participant_name, node, topic);
+}
+
+std::unique_ptr<Float64ArrayReader> make_fastdds_float64_array_reader(const DdsConfig& config, const std::string& participant_name,
+                                                                      const NodeName& node, const std::string& topic) {
+  return std::make_unique<FastDdsFloat64ArrayReader>(config, participant_name, node, topic, "std_msgs/msg/Float64MultiArray",
+                                                     float64_array_from_wire);
+}
 
 std::unique_ptr<JointStateWriter> make_fastdds_joint_state_writer(const DdsConfig& config, const std::string& participant_name,
                                                                   const NodeName& node,

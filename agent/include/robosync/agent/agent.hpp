@@ -99,7 +99,12 @@ struct AgentCounters {
   std::uint64_t hold_faults = 0;        ///< steps of a safe stop in which even the hold failed (zero command)
 };
 
-enum class SafeStopReason : std::uint8_t { None, ControllerOutput, StateNotFinite, JointLimit, VelocityLimit };
+/// Why the safe stop tripped. MeasurementStale and HardwareFault mean the arm's measurement is
+/// lost (an external hardware, docs/hardware.md): the step then commands nothing and stops
+/// publishing its state, so its peers drop it as they drop a dead agent.
+enum class SafeStopReason : std::uint8_t {
+  None, ControllerOutput, StateNotFinite, JointLimit, VelocityLimit, MeasurementStale, HardwareFault
+};
 [[nodiscard]] const char* to_string(SafeStopReason r) noexcept;
 
 /// Why and when the agent stopped itself. Latched: once tripped, every later step holds the arm
@@ -112,13 +117,27 @@ struct SafeStop {
   double value = 0.0;    ///< its q or q̇ (limits)
   double limit = 0.0;    ///< the limit it crossed
   [[nodiscard]] bool tripped() const noexcept { return reason != SafeStopReason::None; }
+  /// The arm's measurement is lost: nothing can be computed for it.
+  [[nodiscard]] bool measurement_lost() const noexcept {
+    return reason == SafeStopReason::MeasurementStale || reason == SafeStopReason::HardwareFault;
+  }
 };
+
+/// What the hardware says of the measurement it hands to a step (hardware.hpp).
+enum class MeasurementStatus : std::uint8_t {
+  Fresh,  ///< taken since the last step
+  Held,   ///< nothing new since the last step, the last one still inside its timeout: used again
+  Stale,  ///< nothing inside the timeout: the step trips its safe stop (MeasurementStale)
+  Fault,  ///< the hardware reports a fault: the step trips its safe stop (HardwareFault)
+};
+[[nodiscard]] const char* to_string(MeasurementStatus s) noexcept;
 
 /// The measured state of the agent's own arm at the sample instant.
 struct Measurement {
   const Vector* q = nullptr;
   const Vector* qd = nullptr;
   const Vector* qdd = nullptr;  ///< last measured or estimated acceleration
+  MeasurementStatus status = MeasurementStatus::Fresh;
 };
 
 /// Ok, or the step ran the safe-stop hold (SafeStop says why; the step that tripped it returns

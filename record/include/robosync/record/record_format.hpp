@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "robosync/agent/agent.hpp"
 #include "robosync/transport/messages.hpp"
 
 namespace robosync::record {
@@ -22,8 +23,11 @@ using transport::TimeNs;
 using Vector = Eigen::VectorXd;
 
 inline constexpr std::string_view kMagic = "robosync-record\n";
-/// Bumped whenever a frame's layout changes; a reader refuses any other version.
-inline constexpr std::uint32_t kFormatVersion = 1;
+/// Bumped whenever a frame's layout changes; a reader reads this one and the older ones from
+/// kOldestFormatVersion on, and refuses any other. 2: a step frame carries the measurement's
+/// status after its q̈ (agent::MeasurementStatus; version 1's were all fresh).
+inline constexpr std::uint32_t kFormatVersion = 2;
+inline constexpr std::uint32_t kOldestFormatVersion = 1;
 
 enum class FrameType : std::uint8_t { Header = 1, Start = 2, Step = 3, End = 4 };
 
@@ -77,6 +81,7 @@ struct StepFrame {
   TimeNs run_time = 0;        ///< since the start, on the loop's clock: the CSV's t
   std::vector<TimeNs> clock;  ///< every reading the step took of its clock, in order
   Vector q, qd, qdd;          ///< the measurement; qdd empty when the step had none
+  agent::MeasurementStatus status = agent::MeasurementStatus::Fresh;  ///< what the hardware said of it
   std::vector<transport::PeerEvent> events;  ///< liveliness events polled, in order
   Handed desired_handed = Handed::Nothing;
   transport::DesiredMessage desired;

@@ -31,6 +31,8 @@ struct RobotResult {
   nlohmann::json log;
   /// The record's "record" entry (AgentRecordFile::health_json); null when it kept none.
   nlohmann::json record;
+  /// hardware ros2_control: the measurement delay the sim modeled [s]; negative for hardware sim.
+  double measurement_delay_s = -1.0;
 };
 
 struct SimResult {

@@ -41,11 +41,38 @@ class SwarmFileError : public std::runtime_error {
   std::string reason_;
 };
 
+/// `plant.ros2_control`: a driver reached over ros2_control's topics (docs/hardware.md).
+struct Ros2ControlSpec {
+  /// Absolute ROS 2 topics; empty: /<robot>/joint_states and
+  /// /<robot>/forward_effort_controller/commands (a controller_manager in namespace /<robot>).
+  std::string joint_states, commands;
+  /// The joints the agent commands, in the command controller's order; the JointState's are
+  /// matched to them by name. Empty: the robot's ROS 2 joint names (ros2.joint_names).
+  std::vector<std::string> joints;
+  std::string command_interface = "effort";  ///< what robosync's controllers compute: joint effort
+  /// A measurement older than this (its stamp against this host's clock) is stale: the agent
+  /// trips its safe stop. At least two control periods.
+  double measurement_timeout_s = 0.01;
+  /// What `robosync sim` models for this hardware: its measurement reaches the step this late.
+  /// Negative: one control period (a driver publishing at the control rate, on average).
+  double measurement_delay_s = -1.0;
+  /// What robosync-robot does once no command came for this long: zero effort (a driver's watchdog).
+  double command_timeout_s = 0.1;
+};
+
 struct PlantSpec {
   std::string type = "planar";  ///< planar | seed_b_scara | seed_c_redundant
   plants::Plane plane = plants::Plane::Horizontal;
   double gravity = 9.81;
   std::vector<plants::PlanarLink> links;
+  /// How the agent reaches its arm: `sim` (simulated in its process) or `ros2_control` (a
+  /// driver's joint_states in, effort commands out). The controller always uses the model above.
+  std::string hardware = "sim";
+  Ros2ControlSpec ros2_control;  ///< hardware ros2_control
+  /// `robosync launch` starts robosync-robot for this arm (hardware ros2_control only): a
+  /// simulated driver speaking exactly the topics above.
+  bool robot_process = false;
+  [[nodiscard]] bool external() const { return hardware != "sim"; }
 };
 
 struct ControllerSpec {
@@ -249,6 +276,10 @@ struct SwarmSpec {
   /// Whether robots[i]'s agent mirrors its joint state to ROS 2, and under which joint names.
   [[nodiscard]] bool ros2_mirror(int robot) const;
   [[nodiscard]] std::vector<std::string> ros2_joint_names(int robot) const;
+  /// robots[robot]'s ros2_control topics and joints, the defaults filled in.
+  [[nodiscard]] Ros2ControlSpec ros2_control(int robot) const;
+  /// The delay `robosync sim` models for robots[robot]'s measurement: 0 for hardware sim.
+  [[nodiscard]] double sim_measurement_delay_s(int robot) const;
   /// Control steps between two mirror samples (ros2.period in control periods, at least 1).
   [[nodiscard]] long ros2_mirror_every() const;
 

@@ -7,9 +7,11 @@
 // build time; no vendor header and no ROS 2 header leaks through here (docs/ros2.md).
 
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -25,6 +27,7 @@ inline constexpr const char* kJointStateType = "sensor_msgs::msg::dds_::JointSta
 inline constexpr const char* kJointTrajectoryType = "trajectory_msgs::msg::dds_::JointTrajectory_";
 inline constexpr const char* kStringType = "std_msgs::msg::dds_::String_";
 inline constexpr const char* kTfMessageType = "tf2_msgs::msg::dds_::TFMessage_";
+inline constexpr const char* kFloat64MultiArrayType = "std_msgs::msg::dds_::Float64MultiArray_";
 /// tf2's topics: absolute, one for the whole ROS graph (every robot's frames go on them).
 inline constexpr const char* kTfTopic = "/tf";
 inline constexpr const char* kTfStaticTopic = "/tf_static";
@@ -166,6 +169,92 @@ class JointTrajectoryReader {
   /// The oldest message not taken yet; false when there is none. Not real-time safe (allocates).
   virtual bool take(JointTrajectoryMessage& out) = 0;
   [[nodiscard]] virtual int matched() const = 0;
+};
+
+/// One sensor_msgs/msg/JointState as a driver sent it (not validated: the `ros2_control`
+/// hardware maps it by joint name and refuses what does not fit, docs/hardware.md).
+struct JointStateMessage {
+  Stamp stamp;
+  std::vector<std::string> name;
+  Vector position, velocity, effort;  ///< the message's sizes (empty: not given)
+  /// CLOCK_MONOTONIC when it arrived (taken by the vendor's receive thread).
+  TimeNs received = 0;
+  /// How many JointState samples had arrived, this one included.
+  std::uint64_t count = 0;
+};
+
+/// Receives sensor_msgs/msg/JointState on one DDS topic in the default partition, with the QoS a
+/// ros2_control joint_state_broadcaster offers (reliable, volatile; keep last `kHistoryDepth`
+/// here; a best-effort driver matches too). The vendor's thread keeps only the newest sample.
+class JointStateReader {
+ public:
+  static constexpr int kHistoryDepth = 10;
+  virtual ~JointStateReader() = default;
+  /// The newest JointState when one arrived since the last call that returned true; false
+  /// otherwise. A controller wants the latest measurement, so older ones are skipped (counted
+  /// by the gaps in `count`). Once `out` has the message's sizes, copying allocates nothing.
+  virtual bool latest(JointStateMessage& out) noexcept = 0;
+  [[nodiscard]] virtual int matched() const = 0;
+};
+
+/// Publishes std_msgs/msg/Float64MultiArray (an empty layout, `data` one entry per joint) on
+/// one DDS topic: what a forward command controller's `~/commands` subscription takes
+/// (rmw_qos_profile_default: reliable, volatile, keep last 10).
+class Float64ArrayWriter {
+ public:
+  static constexpr int kHistoryDepth = 10;
+  virtual ~Float64ArrayWriter() = default;
+  /// noexcept, and free of allocation once the size is set by a first call.
+  virtual void publish(const Vector& data) noexcept = 0;
+  [[nodiscard]] virtual int matched() const = 0;
+};
+
+/// One std_msgs/msg/Float64MultiArray as received (its layout ignored, as forward command
+/// controllers ignore it).
+struct Float64ArrayMessage {
+  Vector data;
+  TimeNs received = 0;      ///< CLOCK_MONOTONIC when it arrived
+  std::uint64_t count = 0;  ///< how many had arrived, this one included
+};
+
+/// Receives std_msgs/msg/Float64MultiArray on one DDS topic (robosync-robot's command input, as
+/// a forward command controller's): reliable, volatile, keep last 10; the newest sample kept.
+class Float64ArrayReader {
+ public:
+  static constexpr int kHistoryDepth = 10;
+  virtual ~Float64ArrayReader() = default;
+  /// The newest message when one arrived since the last call that returned true.
+  virtual bool latest(Float64ArrayMessage& out) noexcept = 0;
+  [[nodiscard]] virtual int matched() const = 0;
+};
+
+/// The newest sample of a listener-fed ROS 2 reader: the vendor's thread puts, the control
+/// thread takes it when it is newer than what it took last.
+template <class Message>
+class NewestSample {
+ public:
+  /// Vendor thread: `m` with `received` and `count` filled in here.
+  void put(Message& m, TimeNs received) {
+    std::lock_guard lock(mutex_);
+    m.received = received;
+    m.count = ++count_;
+    newest_ = m;
+  }
+  bool take(Message& out) noexcept {
+    std::lock_guard lock(mutex_);
+    if (count_ == taken_) return false;
+    taken_ = count_;
+    out = newest_;  // same sizes as last time: no allocation
+    return true;
+  }
+  void set_matched(int n) noexcept { matched_.store(n, std::memory_order_relaxed); }
+  [[nodiscard]] int matched() const noexcept { return matched_.load(std::memory_order_relaxed); }
+
+ private:
+  std::mutex mutex_;
+  Message newest_;
+  std::uint64_t count_ = 0, taken_ = 0;
+  std::atomic<int> matched_{0};
 };
 
 }  // namespace robosync::transport::ros2

@@ -21,4 +21,17 @@ namespace robosync::transport::ros2 {
                                                                                           const NodeName& node,
                                                                                           const std::string& topic);
 
+[[nodiscard]] std::unique_ptr<JointStateReader> make_cyclonedds_joint_state_reader(const DdsConfig& config,
+                                                                                const std::string& participant_name,
+                                                                                const NodeName& node,
+                                                                                const std::string& topic);
+[[nodiscard]] std::unique_ptr<Float64ArrayWriter> make_cyclonedds_float64_array_writer(const DdsConfig& config,
+                                                                                    const std::string& participant_name,
+                                                                                    const NodeName& node,
+                                                                                    const std::string& topic);
+[[nodiscard]] std::unique_ptr<Float64ArrayReader> make_cyclonedds_float64_array_reader(const DdsConfig& config,
+                                                                                    const std::string& participant_name,
+                                                                                    const NodeName& node,
+                                                                                    const std::string& topic);
+
 }  // namespace robosync::transport::ros2

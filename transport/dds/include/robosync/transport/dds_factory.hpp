@@ -47,6 +47,21 @@ namespace ros2 {
                                                                                   const NodeName& node,
                                                                                   const std::string& topic);
 
+/// A participant of its own with a JointState reader on DDS topic `topic` (a driver's
+/// joint_states), announcing node `node` with it.
+[[nodiscard]] std::unique_ptr<JointStateReader> make_joint_state_reader(Middleware m, const DdsConfig& config,
+                                                                        const std::string& participant_name,
+                                                                        const NodeName& node, const std::string& topic);
+/// A participant of its own with a Float64MultiArray writer on DDS topic `topic` (a forward
+/// command controller's commands). Throws std::invalid_argument for more than 100 entries' worth of joints.
+[[nodiscard]] std::unique_ptr<Float64ArrayWriter> make_float64_array_writer(Middleware m, const DdsConfig& config,
+                                                                            const std::string& participant_name,
+                                                                            const NodeName& node, const std::string& topic);
+/// A participant of its own with a Float64MultiArray reader on DDS topic `topic`.
+[[nodiscard]] std::unique_ptr<Float64ArrayReader> make_float64_array_reader(Middleware m, const DdsConfig& config,
+                                                                            const std::string& participant_name,
+                                                                            const NodeName& node, const std::string& topic);
+
 }  // namespace ros2
 
 }  // namespace robosync::transport
