@@ -4,6 +4,10 @@
 # (robot_process: true), a simulated driver speaking exactly those topics; with a real arm, drop
 # robot_process and point joint_states, commands and joints at its controller_manager.
 # `robosync sim` models each driver's measurement delay (measurement_delay, default one period).
+# K_d is 10, not the 20 of three-arms-pdplus: a driver adds its measurement's age and its
+# command's hold to the loop (about 1-2 ms at 1 kHz, docs/hardware.md), and the velocity loop of
+# these light arms tolerates about (pi/2) lambda_min(M) / K_d of delay: 1.3 ms with K_d = 20
+# (`robosync sim` diverges from 1.5 ms on), 3 ms and more with K_d = 10.
 name: external-hardware
 control_period: 0.001        # s
 duration: 10.0               # s
@@ -22,7 +26,7 @@ defaults:
   controller:
     type: pdplus
     kp: [100, 100]
-    kd: [20, 20]
+    kd: [10, 10]
     acceleration: implicit
 
 robots:

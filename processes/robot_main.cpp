@@ -80,7 +80,8 @@ int run(const Args& a) {
   rs::swarm::Vector applied = rs::swarm::Vector::Zero(n), u = rs::swarm::Vector::Zero(n);
   TimeNs command_at = 0;  // arrival of the command in force (CLOCK_MONOTONIC); 0: none yet
   bool braked = true;
-  std::uint64_t steps = 0, overruns = 0, received = 0, refused = 0, brake_engaged = 0, braked_steps = 0;
+  std::uint64_t steps = 0, overruns = 0, received = 0, superseded = 0, refused = 0, brake_engaged = 0, braked_steps = 0;
+  std::uint64_t last_count = 0;
   const auto expected = static_cast<std::size_t>(std::max(1.0, std::min(1e7, (a.duration_s > 0 ? a.duration_s : 600.0) / period_s)));
   std::vector<double> lateness_ns, command_age_ns;
   lateness_ns.reserve(expected);
@@ -96,6 +97,9 @@ int run(const Args& a) {
     const TimeNs now = rs::agent::steady_now();
     if (lateness_ns.size() < lateness_ns.capacity()) lateness_ns.push_back(static_cast<double>(now - deadline));
     while (commands->latest(cmd)) {
+      // Two commands within one period: the older was never applied (a forward controller's way too).
+      if (cmd.count > last_count + 1) superseded += cmd.count - last_count - 1;
+      last_count = cmd.count;
       if (cmd.data.size() != n || !cmd.data.allFinite()) {
         if (refused++ == 0) {
           spdlog::warn("{}: command refused ({} entries{}; {} joints expected): the one in force stays", tag, cmd.data.size(),
@@ -151,6 +155,7 @@ int run(const Args& a) {
       {"overruns", overruns},
       {"wakeup_lateness_us", rs::swarm::distribution_us(lateness_ns)},
       {"commands_received", received},
+      {"commands_superseded", superseded},
       {"commands_refused", refused},
       {"command_age_us", rs::swarm::distribution_us(command_age_ns)},
       {"brake_engaged", brake_engaged},

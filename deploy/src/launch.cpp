@@ -391,7 +391,7 @@ LaunchResult launch(const LaunchOptions& a) {
     std::ifstream in(out / (c.name + ".robot.json"));
     const auto own = nlohmann::json::parse(in, nullptr, false);
     if (!own.is_discarded()) {
-      for (const char* k : {"steps", "overruns", "commands_received", "brake_engaged", "cpu_s", "cpu_per_wall"}) {
+      for (const char* k : {"steps", "overruns", "commands_received", "commands_superseded", "brake_engaged", "cpu_s", "cpu_per_wall"}) {
         if (own.contains(k)) rp[k] = own[k];
       }
     }

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -180,6 +181,7 @@ ReplayResult replay_record(const std::filesystem::path& path, const ReplayOption
   }
   const int n = robot.dof();
   const int dim = spec.dim();
+  result.logged_truth = header.mode == "sim" && spec.sim_measurement_delay_s(me) > 0.0;
   result.units = spec.units();
   result.joints = n;
   const auto graph = make_coupling_graph(spec);
@@ -428,6 +430,14 @@ ReplayCheck check_replay(const ReplayResult& replay) {
       if (a.columns[i] == "sync_error" || a.columns[i] == "tracking_error") skipped.insert(i);
     }
     check.notes.push_back("sync_error and tracking_error not compared: sim logs the swarm's true errors, which only the simulator knows");
+  }
+  if (replay.logged_truth) {
+    static const std::regex measured("(q|dq|ddq)[0-9]+");
+    for (std::size_t i = 0; i < a.columns.size(); ++i) {
+      if (std::regex_match(a.columns[i], measured)) skipped.insert(i);
+    }
+    check.notes.push_back("q, dq and ddq not compared: sim logs the arm's true state, its step saw it delayed "
+                          "(hardware ros2_control, measurement_delay; docs/hardware.md)");
   }
   std::uint64_t missing = 0, beyond = 0;
   for (const auto& [seq, row] : a.by_seq) {

@@ -176,7 +176,16 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
         if (r.agent->peer_position(j) != nullptr) r.ages.add(r.agent->peer_age(j));
       }
       r.tau = r.plant->model().input_gain().cwiseProduct(r.u);
-      y[static_cast<std::size_t>(i)] = r.agent->last_step().position;
+      // The errors are the arms' true ones: a delayed measurement (r.delay) is what the step saw.
+      if (r.delay) {
+        if (swarm.task_space()) {
+          y[static_cast<std::size_t>(i)] = r.plant->model().end_effector(s.q);
+        } else {
+          y[static_cast<std::size_t>(i)] = s.q;
+        }
+      } else {
+        y[static_cast<std::size_t>(i)] = r.agent->last_step().position;
+      }
       desired[static_cast<std::size_t>(i)] = truth.pos;
     }
     metrics.add(y, desired);

@@ -14,7 +14,7 @@ namespace {
 const fs::path kSource = ROBOSYNC_SOURCE_DIR;
 
 /// config/external-hardware.yaml (arm1 simulated, arm2 and arm3 behind robot processes) or, with
-/// `all_simulated`, the same swarm with every arm simulated: 500 Hz, `duration` s, on `domain`.
+/// `all_simulated`, the same swarm with every arm simulated: 1 kHz as shipped, `duration` s, on `domain`.
 fs::path hardware_swarm(const fs::path& dir, const std::string& name, int domain, double duration, bool all_simulated) {
   std::string text = slurp(kSource / "config/external-hardware.yaml");
   auto replace = [&](const std::string& from, const std::string& to) {
@@ -22,7 +22,6 @@ fs::path hardware_swarm(const fs::path& dir, const std::string& name, int domain
       text.replace(at, from.size(), to);
     }
   };
-  replace("control_period: 0.001", "control_period: 0.002");
   replace("name: external-hardware", "name: " + unique_name(name));
   replace("duration: 10.0", "duration: " + std::to_string(duration));
   if (all_simulated) {
@@ -79,9 +78,11 @@ TEST(HardwareProcesses, ASwarmWithArmsBehindRobotProcessesConvergesLikeTheAllSim
     const auto& hw = r["hardware"];
     ASSERT_EQ(hw["type"], "ros2_control") << id;
     const auto steps = r["steps"].get<double>();
-    EXPECT_GT(hw["received"].get<double>(), 0.9 * steps) << id << ": a JointState per step, nearly";
+    // Arrived: taken by a step, or replaced by a newer one first (driver and agent are not in phase).
+    EXPECT_GT(hw["received"].get<double>() + hw["superseded"].get<double>(), 0.9 * steps) << id << ": a JointState per step, nearly";
+    EXPECT_GT(hw["received"].get<double>(), 0.5 * steps) << id;
     EXPECT_EQ(hw["stale_steps"].get<int>(), 0) << id;
-    EXPECT_GT(hw["round_trips"].get<double>(), 0.5 * steps) << id << ": robosync-robot echoes the effort it applies";
+    EXPECT_GT(hw["round_trips"].get<double>(), 0.3 * steps) << id << ": robosync-robot echoes the effort it applies";
     EXPECT_LT(hw["measurement_age_us"]["p50"].get<double>(), 5000.0) << id;
     std::printf("%s: measurement age p50 %.0f us p99 %.0f us max %.0f us; round trip p50 %.0f us p99 %.0f us\n", id,
                 hw["measurement_age_us"]["p50"].get<double>(), hw["measurement_age_us"]["p99"].get<double>(),
@@ -90,11 +91,11 @@ TEST(HardwareProcesses, ASwarmWithArmsBehindRobotProcessesConvergesLikeTheAllSim
     const auto& rp = external["robots"][id]["robot_process"];
     EXPECT_GT(rp["pid"].get<int>(), 0) << id;
     EXPECT_TRUE(rp["died"].is_null()) << id;
-    EXPECT_GT(rp["commands_received"].get<double>(), 0.9 * steps) << id;
+    EXPECT_GT(rp["commands_received"].get<double>() + rp["commands_superseded"].get<double>(), 0.9 * steps) << id;
     std::printf("%s: robot process CPU %.2f s (%.1f %% of a core)\n", id, rp["cpu_s"].get<double>(),
                 100.0 * rp["cpu_per_wall"].get<double>());
   }
-  EXPECT_EQ(external["robots"]["arm1"]["hardware"], nullptr);  // the summary says nothing of arm1's sim
+  EXPECT_EQ(external["robots"]["arm1"]["hardware"]["type"], "sim");
 }
 
 TEST(HardwareProcesses, AKilledRobotProcessTripsItsAgentsSafeStopAndTheSwarmDropsIt) {
@@ -129,7 +130,7 @@ TEST(HardwareProcesses, AKilledRobotProcessTripsItsAgentsSafeStopAndTheSwarmDrop
   // The bound docs/hardware.md states: the measurement timeout (10 ms) plus a control period,
   // plus 50 ms of scheduling on this shared machine.
   EXPECT_GT(tripped_after, 0.0);
-  EXPECT_LE(tripped_after, 0.010 + 0.002 + 0.05);
+  EXPECT_LE(tripped_after, 0.010 + 0.001 + 0.05);
   EXPECT_NE(arm2["hardware"]["problem"].get<std::string>().find("ms old"), std::string::npos) << arm2["hardware"].dump(2);
   EXPECT_NE(agents[1]->output().find("measurement_stale"), std::string::npos) << agents[1]->output();
   // Its peers drop it as they drop a dead agent (it no longer publishes), and go on together.
@@ -142,11 +143,11 @@ TEST(HardwareProcesses, AKilledRobotProcessTripsItsAgentsSafeStopAndTheSwarmDrop
       if (e["peer"] == "arm2" && e["event"] == "left" && e["t"].get<double>() > 1.0) left = e["t"].get<double>();
     }
     ASSERT_GT(left, 0) << id << ": " << r["peer_events"].dump();
-    EXPECT_LE(left - arm2["safe_stop"]["t"].get<double>(), 0.05 + 0.002 + 0.05) << id << ": within its peer timeout";
+    EXPECT_LE(left - arm2["safe_stop"]["t"].get<double>(), 0.05 + 0.001 + 0.05) << id << ": within its peer timeout";
   }
   EXPECT_LT(max_q_difference(out / "arm1.csv", out / "arm3.csv", 2, 5.0, 6.1), 1e-3);
   const auto arm3_robot = read_json(out / "arm3.robot.json");
-  EXPECT_GT(arm3_robot["commands_received"].get<int>(), 2000);
+  EXPECT_GT(arm3_robot["commands_received"].get<int>(), 4000);
 }
 
 }  // namespace

@@ -58,7 +58,7 @@ docker run --rm -e SOURCES=$sources -v "$work/repo:/repo:ro" -v "$work/out:/out"
   DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends /repo/robosync_*_amd64.deb > /out/apt-install.log 2>&1
   dpkg-query -W -f "\${Package}\n" | sort -u > /tmp/after
   comm -13 /tmp/before /tmp/after > /out/installed.txt
-  for exe in robosync robosync-agent robosync-coordinator; do
+  for exe in robosync robosync-agent robosync-coordinator robosync-robot; do
     ! ldd "/usr/bin/$exe" | grep "not found" || { echo "$exe: a library is missing"; exit 1; }
   done
   robosync launch /usr/share/robosync/config/three-arms-pdplus.yaml --out /tmp/run --no-plots > /out/launch.log 2>&1

@@ -91,7 +91,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"DuplicateJoint", "joints: [elbow_b, shoulder_a]", "joints: [a, a]", 25, "robots[1].plant.ros2_control.joints[1]",
                 "duplicate joint name 'a'"},
         BadCase{"UnknownHardware", "hardware: ros2_control", "hardware: ethercat", 22, "robots[1].plant.hardware",
-                "expected one of sim, ros2_control"},
+                "is not one of: sim, ros2_control"},
         BadCase{"PositionInterface", "measurement_delay: 0.002", "command_interface: position", 27,
                 "robots[1].plant.ros2_control.command_interface", "robosync's controllers compute joint effort"},
         BadCase{"TimeoutUnderTwoPeriods", "measurement_timeout: 0.005", "measurement_timeout: 0.0015", 26,
@@ -104,7 +104,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "robots[1].plant.ros2_control.measurement_dealy", "unknown key"},
         BadCase{"RobotProcessOnSim", "    type: planar\n    plane: vertical\n    links:", "    type: planar\n    robot_process: true\n    plane: vertical\n    links:",
                 7, "defaults.plant.robot_process", "only for hardware: ros2_control"},
-        BadCase{"Ros2ControlOnSim", "      hardware: ros2_control\n", "", 23, "robots[1].plant.ros2_control",
+        BadCase{"Ros2ControlOnSim", "      hardware: ros2_control\n", "", 24, "robots[1].plant.ros2_control",
                 "only for hardware: ros2_control"}),
     [](const auto& param_info) { return param_info.param.name; });
 

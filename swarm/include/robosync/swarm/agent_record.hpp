@@ -78,6 +78,9 @@ struct ReplayResult {
   std::vector<std::string> unrecorded_peers;  ///< what-if: peers the record never heard from
   /// Steps that read the clock more often than the recorded ones did (a changed step).
   std::uint64_t extra_clock_readings = 0;
+  /// A sim record of an arm whose measurement sim delayed (hardware ros2_control): its CSV's q,
+  /// q̇, q̈ are the arm's true state, the step's measurement was the delayed one.
+  bool logged_truth = false;
 };
 
 /// Runs the agent of `record` again, offline, as fast as the CPU allows, writing <id>.csv and
