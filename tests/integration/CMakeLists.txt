@@ -14,24 +14,33 @@ robosync_test(replay_cli_test
 target_compile_definitions(replay_cli_test PRIVATE ROBOSYNC_BIN="$<TARGET_FILE:robosync>")
 add_dependencies(replay_cli_test robosync)
 
-# Real agent and coordinator processes on Fast DDS. They load the CPU (four 1 kHz loops), so they
-# run one at a time.
-if(ROBOSYNC_WITH_FASTDDS)
-  add_executable(processes_test processes_test.cpp)
-  target_link_libraries(processes_test PRIVATE robosync::transport_dds nlohmann_json::nlohmann_json GTest::gtest
-                        GTest::gtest_main robosync_warnings)
-  target_include_directories(processes_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_definitions(processes_test PRIVATE
+# A test executable that runs robosync's processes: the paths of the four executables (built
+# first), the source tree, one at a time with the other process tests (their CPU load and DDS
+# domains); LIBS beyond JSON and GoogleTest, the ctest TIMEOUT in seconds.
+function(robosync_process_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "LIBS" ${ARGN})
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main
+                        robosync_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
     ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ROBOSYNC_BIN="$<TARGET_FILE:robosync>"
     ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>"
-    ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
-  add_dependencies(processes_test robosync robosync-agent robosync-coordinator)
-  gtest_discover_tests(processes_test DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
+    ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>"
+    ROBOSYNC_ROBOT_BIN="$<TARGET_FILE:robosync-robot>")
+  add_dependencies(${name} robosync robosync-agent robosync-coordinator robosync-robot)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT ${ARG_TIMEOUT})
+endfunction()
+
+# Real agent and coordinator processes on Fast DDS. They load the CPU (four 1 kHz loops), so they
+# run one at a time.
+if(ROBOSYNC_WITH_FASTDDS)
+  robosync_process_test(processes_test LIBS robosync::transport_dds TIMEOUT 180)
 endif()
 
-# The ros2_control hardware on real DDS participants (docs/hardware.md): domains 210-219, one at
+# The ros2_control hardware on real DDS participants (docs/hardware.md): domains 210-214, one at
 # a time with the process tests (the pairs share the domain numbers).
 if(ROBOSYNC_WITH_FASTDDS)
   add_executable(ros2_control_test ros2_control_test.cpp)
@@ -44,50 +53,19 @@ endif()
 # Agents driving robot processes over ros2_control's topics (docs/hardware.md): domains 215-219,
 # one at a time with the other process tests.
 if(ROBOSYNC_WITH_FASTDDS)
-  add_executable(hardware_process_test hardware_process_test.cpp)
-  target_link_libraries(hardware_process_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
-  target_include_directories(hardware_process_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_definitions(hardware_process_test PRIVATE
-    ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    ROBOSYNC_BIN="$<TARGET_FILE:robosync>"
-    ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>"
-    ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>"
-    ROBOSYNC_ROBOT_BIN="$<TARGET_FILE:robosync-robot>")
-  add_dependencies(hardware_process_test robosync robosync-agent robosync-coordinator robosync-robot)
-  gtest_discover_tests(hardware_process_test DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 300)
+  robosync_process_test(hardware_process_test TIMEOUT 300)
 endif()
 
 # Records of real agent processes (docs/record.md): DDS domains 140-142, one at a time with the
 # other process tests.
 if(ROBOSYNC_WITH_FASTDDS)
-  add_executable(record_process_test record_process_test.cpp)
-  target_link_libraries(record_process_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
-  target_include_directories(record_process_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_definitions(record_process_test PRIVATE
-    ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    ROBOSYNC_BIN="$<TARGET_FILE:robosync>"
-    ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>"
-    ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
-  add_dependencies(record_process_test robosync robosync-agent robosync-coordinator)
-  gtest_discover_tests(record_process_test DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
+  robosync_process_test(record_process_test TIMEOUT 180)
 endif()
 
 # Hosts whose clocks differ (docs/hosts.md): agents in time namespaces of their own (unshare
 # --time), real processes on loopback, one at a time with the other process tests.
 if(ROBOSYNC_WITH_FASTDDS)
-  add_executable(hosts_test hosts_test.cpp)
-  target_link_libraries(hosts_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main robosync_warnings)
-  target_include_directories(hosts_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_definitions(hosts_test PRIVATE
-    ROBOSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    ROBOSYNC_BIN="$<TARGET_FILE:robosync>"
-    ROBOSYNC_AGENT_BIN="$<TARGET_FILE:robosync-agent>"
-    ROBOSYNC_COORDINATOR_BIN="$<TARGET_FILE:robosync-coordinator>")
-  add_dependencies(hosts_test robosync robosync-agent robosync-coordinator)
-  gtest_discover_tests(hosts_test DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS process RESOURCE_LOCK dds_processes TIMEOUT 180)
+  robosync_process_test(hosts_test TIMEOUT 180)
 endif()
 
 # Discovery servers, unicast peers, a namespace without multicast, vendor configuration from the

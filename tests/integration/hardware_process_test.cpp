@@ -41,7 +41,11 @@ fs::path hardware_swarm(const fs::path& dir, const std::string& name, int domain
     std::replace(ns.begin(), ns.end(), '-', '_');  // a ROS 2 name token
     replace("joints: [shoulder, elbow]", "joints: [shoulder, elbow]\n        joint_states: /" + ns + "_arm2/js\n"
             "        commands: /" + ns + "_arm2/cmd");
-    replace("joint_states: /arm3/joint_states", "joint_states: /" + ns + "_arm3/js");
+    // On this shared machine, with other tests running beside, a process can stall for 10 ms
+    // (seen: a measurement 10.04 ms old tripped arm2 in a full ctest run); the tests give their
+    // drivers the agents' own peer timeout instead (agent.peer_timeout, 0.05 s).
+    replace("measurement_timeout: 0.01 ", "measurement_timeout: 0.05 ");
+    replace("joint_states: /arm3/joint_states", "measurement_timeout: 0.05\n        joint_states: /" + ns + "_arm3/js");
     replace("commands: /arm3/forward_effort_controller/commands", "commands: /" + ns + "_arm3/cmd");
   }
   text += "\ndds: {domain: " + std::to_string(domain) + ", lease: 0.2}\nruntime: {ready_timeout: 30, start_delay: 0.3}\n";
@@ -127,10 +131,10 @@ TEST(HardwareProcesses, AKilledRobotProcessTripsItsAgentsSafeStopAndTheSwarmDrop
   EXPECT_EQ(arm2["safe_stop"]["reason"], "measurement_stale");
   const double tripped_after = arm2["safe_stop"]["t"].get<double>() - kill_t;
   std::printf("arm2's safe stop %.1f ms after its driver was killed\n", 1e3 * tripped_after);
-  // The bound docs/hardware.md states: the measurement timeout (10 ms) plus a control period,
-  // plus 50 ms of scheduling on this shared machine.
+  // The bound docs/hardware.md states: the measurement timeout (50 ms here) plus a control
+  // period, plus 50 ms of scheduling on this shared machine.
   EXPECT_GT(tripped_after, 0.0);
-  EXPECT_LE(tripped_after, 0.010 + 0.001 + 0.05);
+  EXPECT_LE(tripped_after, 0.050 + 0.001 + 0.05);
   EXPECT_NE(arm2["hardware"]["problem"].get<std::string>().find("ms old"), std::string::npos) << arm2["hardware"].dump(2);
   EXPECT_NE(agents[1]->output().find("measurement_stale"), std::string::npos) << agents[1]->output();
   // Its peers drop it as they drop a dead agent (it no longer publishes), and go on together.

@@ -2,7 +2,7 @@
 // sensor_msgs/msg/JointState (written by robosync's own JointState writer, as a
 // joint_state_broadcaster would) reaches the hardware, which maps it by name and refuses what
 // does not fit; its std_msgs/msg/Float64MultiArray commands reach a forward controller's reader.
-// Both vendors and across them. DDS domains 210-219.
+// Both vendors and across them. DDS domains 210-214.
 #include <gtest/gtest.h>
 
 #include <chrono>

@@ -77,7 +77,8 @@ struct RecordingSwarm {
   }
 
   /// One control period; returns a's frame (empty when it could not be encoded or a does not record).
-  std::string_view period(long k) {
+  /// `a_status`: what a's hardware says of its measurement this period.
+  std::string_view period(long k, agent::MeasurementStatus a_status = agent::MeasurementStatus::Fresh) {
     const transport::TimeNs now = k * 1'000'000;
     clock.set(now);
     net.set_offline("c", k >= 300 && k < 450);  // a dropout: c leaves a's coupling and rejoins
@@ -92,7 +93,8 @@ struct RecordingSwarm {
     std::string_view frame;
     for (std::size_t i = 0; i < agents.size(); ++i) {
       const auto& s = plants_[i]->state();
-      const agent::Measurement m{&s.q, &s.qd, &plants_[i]->acceleration()};
+      const agent::Measurement m{&s.q, &s.qd, &plants_[i]->acceleration(),
+                                 i == 0 ? a_status : agent::MeasurementStatus::Fresh};
       if (i == 0 && recorder) recorder->begin_step(k, now, m);
       agents[i]->step(m, u[i]);
       if (i == 0 && recorder) frame = recorder->end_step();

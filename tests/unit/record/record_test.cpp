@@ -85,7 +85,7 @@ TEST(Record, AReplayedAgentDecidesBitForBitWhatTheRecordedOneDid) {
   while (reader.next(f)) {
     clock.set_frame(f);
     net.set_frame(f);
-    replayed.step(agent::Measurement{&f.q, &f.qd, &f.qdd}, u);
+    replayed.step(agent::Measurement{&f.q, &f.qd, &f.qdd, f.status}, u);
     ASSERT_TRUE(same_bits(u, r.u[k])) << "step " << k << ": u " << u.transpose() << " recorded " << r.u[k].transpose();
     ASSERT_TRUE(same_bits(replayed.last_step().reference_q, r.reference[k])) << "step " << k;
     ++k;
@@ -101,6 +101,51 @@ TEST(Record, AReplayedAgentDecidesBitForBitWhatTheRecordedOneDid) {
   EXPECT_EQ(c.stale_peer_steps, r.counters.stale_peer_steps);
   EXPECT_EQ(c.dropped_backwards, r.counters.dropped_backwards);
   EXPECT_EQ(clock.extra_readings(), 0U);
+}
+
+TEST(Record, TheMeasurementsStatusIsRecordedAndTheReplayTripsWhereTheRunDid) {
+  // An external arm (docs/hardware.md): fresh, then held for a while, then its driver gone.
+  auto status_at = [](long k) {
+    return k < 200 ? agent::MeasurementStatus::Fresh : k < 230 ? agent::MeasurementStatus::Held : agent::MeasurementStatus::Stale;
+  };
+  RecordingSwarm s;
+  std::string bytes(kMagic);
+  const auto h = s.recorder->header_frame();
+  bytes.append(h.data(), h.size());
+  RecordStart st;
+  st.last_step = 299;
+  const auto sf = Recorder::start_frame(st);
+  bytes.append(sf.data(), sf.size());
+  std::vector<Vector> u;
+  for (long k = 0; k < 300; ++k) {
+    const auto frame = s.period(k, status_at(k));
+    bytes.append(frame);
+    u.push_back(s.u[0]);
+  }
+  ASSERT_EQ(s.agents[0]->safe_stop().reason, agent::SafeStopReason::MeasurementStale);
+  Recorder::seal_frames(bytes.data(), bytes.size(), 0);
+
+  std::istringstream in(bytes);
+  RecordReader reader(in, "mem.rec");
+  ASSERT_EQ(reader.header().format_version, kFormatVersion);
+  ReplayClock clock;
+  ReplayTransport net("a", s.peers[0], reader.header().peer_ids);
+  agent::Agent replayed(clock, net, test::controller(), std::vector<Vector>(2, Vector::Ones(2)), agent::AgentOptions{},
+                        s.traj.clone(), 0);
+  StepFrame f;
+  Vector v = Vector::Zero(2);
+  long k = 0;
+  while (reader.next(f)) {
+    ASSERT_EQ(f.status, status_at(k)) << "step " << k;
+    clock.set_frame(f);
+    net.set_frame(f);
+    replayed.step(agent::Measurement{&f.q, &f.qd, &f.qdd, f.status}, v);
+    ASSERT_TRUE(same_bits(v, u[static_cast<std::size_t>(k)])) << "step " << k;
+    ++k;
+  }
+  EXPECT_EQ(k, 300);
+  EXPECT_EQ(replayed.safe_stop().reason, agent::SafeStopReason::MeasurementStale);
+  EXPECT_EQ(replayed.safe_stop().step, s.agents[0]->safe_stop().step);
 }
 
 TEST(Record, AReplayIntoFewerPeersHandsOnlyTheirSamplesAndEvents) {
