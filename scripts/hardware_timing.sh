@@ -61,7 +61,7 @@ PY
   done
 done
 python3 - "$out" <<'PY'
-import glob, json, statistics as st, sys
+import csv, glob, json, statistics as st, sys
 out = sys.argv[1]
 med = st.median
 for period in ("0.001", "0.004"):
@@ -76,9 +76,20 @@ for period in ("0.001", "0.004"):
               f"round trip {k}: {med(h['round_trip_us'][k] for h in hw):8.0f} us")
     print(f"  steps: fresh {med(h['fresh_steps'] for h in hw):.0f}, held {med(h['held_steps'] for h in hw):.0f}, "
           f"stale {max(h['stale_steps'] for h in hw)} (max); JointStates superseded {med(h['superseded'] for h in hw):.0f}")
-    for name, runs in (("external", ext), ("all simulated", sim)):
+    def settled(mode):
+        # RMS of the agents' own sync_error column once the swarm has pulled together (t >= 2 s),
+        # over the three arms: the steady lag a delayed measurement leaves.
+        out_rms = []
+        for r in sorted(glob.glob(f"{out}/run-{mode}-{period}-*")):
+            vals = []
+            for a in ("arm1", "arm2", "arm3"):
+                rows = list(csv.DictReader(open(f"{r}/{a}.csv")))
+                vals += [float(x["sync_error"]) ** 2 for x in rows if float(x["t"]) >= 2.0]
+            out_rms.append((sum(vals) / len(vals)) ** 0.5)
+        return med(out_rms)
+    for name, mode, runs in (("external", "external", ext), ("all simulated", "simulated", sim)):
         print(f"  {name:13}: final sync {med(s['max_final_sync_error'] for s in runs):.3g} rad, "
-              f"RMS sync (arm2) {med(s['robots']['arm2']['rms_sync_error'] for s in runs):.3g} rad, "
+              f"settled RMS sync (t >= 2 s) {settled(mode):.3g} rad, "
               f"RMS tracking (arm2) {med(s['robots']['arm2']['rms_tracking_error'] for s in runs):.3g} rad")
     print(f"  robot process CPU: {100 * med(p['cpu_per_wall'] for p in rp):.1f} % of a core (median), "
           f"overruns {med(p['overruns'] for p in rp):.0f}")

@@ -96,6 +96,12 @@ ComposePlan plan_compose(const SwarmSpec& spec, const ComposeOptions& options) {
   plan.hosts.push_back({"coordinator", plan.project + "-coordinator", ipv4_text(net + 2), ""});
   for (std::size_t i = 0; i < spec.robots.size(); ++i) {
     const auto& id = spec.robots[i].id;
+    if (spec.robots[i].plant.robot_process) {
+      // Its agent would wait for a driver no container runs: say so now, not after ready_timeout.
+      throw std::invalid_argument("compose: robot '" + id + "' has plant.robot_process: true, and compose starts no robot "
+                                  "processes: use robosync launch, or drop robot_process and run its driver (robosync-robot "
+                                  "or a real one) where the arm is (docs/hardware.md)");
+    }
     if (id == "coordinator") {
       throw std::invalid_argument("compose: robot id 'coordinator' is the coordinator's service name: rename the robot");
     }

@@ -71,6 +71,17 @@ TEST_F(Compose, MalformedOrTooSmallSubnetsAndBadProjectNamesAreRefusedWithTheRea
   refused("10.0.0.0/30", "outside 8..29");
 }
 
+TEST_F(Compose, ASwarmWhoseRobotsNeedRobotProcessesIsRefusedWithTheReason) {
+  // compose runs no robosync-robot: the agent would wait for its driver until ready_timeout.
+  const auto external = load_swarm_file(kSource / "config/external-hardware.yaml");
+  try {
+    (void)plan_compose(external, {});
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("robot 'arm2' has plant.robot_process: true"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(Compose, ASubnetWithRoomForTheSwarmIsAcceptedAndOneWithoutIsNot) {
   ComposeOptions options;
   options.subnet = "10.0.0.0/29";  // 8 addresses: network, gateway, 5 containers, broadcast
