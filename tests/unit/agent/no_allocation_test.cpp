@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "robosync/agent/agent.hpp"
+#include "robosync/agent/hardware.hpp"
 #include "robosync/control/optimal_torque.hpp"
 #include "robosync/control/pd_plus.hpp"
 #include "robosync/control/tracker.hpp"
@@ -106,6 +107,39 @@ TEST(AgentStep, TrippingTheSafeStopAndHoldingAllocatesNothing) {
   ASSERT_TRUE(agents[0]->safe_stop().tripped());
   EXPECT_GT(agents[0]->safe_stop().time, 500'000'000);  // within the counted periods
   EXPECT_EQ(agents[0]->safe_stop().reason, SafeStopReason::JointLimit);
+}
+
+TEST(Hardware, TheSimulatedArmTheDelayModelAndALostMeasurementAllocateNothing) {
+  SimulatedHardware hw(std::make_unique<plants::PlanarArm>(arm()), {Vector::Constant(2, 0.2), Vector::Zero(2)}, 2, 0.001);
+  MeasurementDelay delay(2, 0.0025, 0.001);
+  transport::SimNetwork net(1, 0.1);
+  transport::ManualClock clock;
+  auto a = net.connect("a", {"b"});
+  auto b = net.connect("b", {"a"});
+  Agent agent(clock, *a,
+              std::make_unique<control::PdPlusController>(std::make_unique<plants::PlanarArm>(arm()), Vector::Constant(2, 100.0),
+                                                          Vector::Constant(2, 20.0)),
+              std::vector<Vector>(1, Vector::Ones(2)), AgentOptions{});
+  Vector u = Vector::Zero(2);
+  Measurement m;
+  transport::StateMessage got;  // b's inbox, kept
+  hw.activate(0);
+  auto period = [&](long k) {
+    clock.set(k * 1'000'000);
+    net.deliver_until(k * 1'000'000);
+    (void)b->latest_peer_state(0, got);
+    hw.read(k * 1'000'000 + (k % 3) * 200'000, m);  // late wake-ups: more than one RK4 piece
+    delay.push(*m.q, *m.qd, *m.qdd);
+    Measurement seen = delay.measurement();
+    if (k >= 2000) seen.status = MeasurementStatus::Stale;  // the driver gone: the lost-measurement path
+    agent.step(seen, u);
+    hw.write(k * 1'000'000, u);
+  };
+  for (long k = 0; k < 500; ++k) period(k);
+  const long before = robosync::testing::allocation_count();
+  for (long k = 500; k < 3000; ++k) period(k);
+  EXPECT_EQ(robosync::testing::allocation_count() - before, 0);
+  EXPECT_EQ(agent.safe_stop().reason, SafeStopReason::MeasurementStale);
 }
 
 TEST(AgentStep, ATaskSpaceMixedSwarmAllocatesNothingOnceWarmedUp) {

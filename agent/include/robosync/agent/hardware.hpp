@@ -27,7 +27,8 @@ class Hardware {
   virtual void deactivate(TimeNs now) noexcept = 0;
   /// ros2_control's read(): the measurement for the step at `now` (CLOCK_MONOTONIC) into `m`,
   /// whose vectors point into the hardware until the next read(); m.status says how fresh it
-  /// is. Real-time safe: noexcept, no allocation.
+  /// is. Real-time safe: noexcept, and no allocation in robosync's code once running (tested
+  /// for SimulatedHardware; a middleware's own calls are the vendor's).
   virtual void read(TimeNs now, Measurement& m) noexcept = 0;
   /// write(): the step's command `u` in the controller's units (the plant model's input gain
   /// turns it into joint effort, τ = K u). Real-time safe.
