@@ -4,6 +4,7 @@
 // `robosync sim` at the swarm's control period on absolute deadlines of the steady clock.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 

@@ -1,4 +1,5 @@
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <iostream>
 #include <memory>
@@ -37,6 +38,15 @@ void add_validate(CLI::App& app, Result& result) {
         "{:.3g}), {} trajectory, {} s at {} s period\n",
         *file, s.name, s.robots.size(), joints(s), control::to_string(s.coupling.space), s.coupling.topology, graph.edges().size(), graph.condition_number(),
         s.trajectory.type, s.duration_s, s.control_period_s);
+    // The arms behind a driver (docs/hardware.md): where the agent expects it.
+    for (int i = 0; i < static_cast<int>(s.robots.size()); ++i) {
+      const auto& r = s.robots[static_cast<std::size_t>(i)];
+      if (!r.plant.external()) continue;
+      const auto rc = s.ros2_control(i);
+      std::cout << fmt::format("  {}: hardware ros2_control: JointState from {}, effort to {}, joints {}{}\n", r.id,
+                               rc.joint_states, rc.commands, fmt::join(rc.joints, ", "),
+                               r.plant.robot_process ? " (launch starts robosync-robot for it)" : "");
+    }
     result.exit_code = 0;
   });
 }
