@@ -43,12 +43,7 @@ coupling: {topology: all-to-all, gain: 1.0}
 trajectory: {type: sinusoid, amplitude: [0.5, 0.3], frequency: 0.25}
 )";
 
-std::string edit(const std::string& from, const std::string& to) {
-  std::string s = kValid;
-  const auto pos = s.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  return s.replace(pos, from.size(), to);
-}
+std::string edit(const std::string& from, const std::string& to) { return test_support::edited(kValid, from, to); }
 
 TEST(HardwareConfig, TheDefaultIsSimAndRos2ControlFillsInItsTopicsAndJoints) {
   const SwarmSpec s = load_swarm_text(kValid, "hw.yaml");

@@ -16,12 +16,7 @@ const std::string kOnHosts =
                                               "  - id: arm3\n    host: 10.0.0.2\n    initial: {q: [0.0, 0.05]}\n") +
     "coordinator: {host: 10.0.0.1}\n";
 
-std::string edited(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
+using robosync::swarm::test_support::edited;
 
 TEST(HostsConfig, RobotsOnHostsLeaveLoopbackAndDiscoverEachHostByUnicast) {
   const SwarmSpec s = load_swarm_text(kOnHosts, "hosts.yaml");

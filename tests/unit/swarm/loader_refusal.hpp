@@ -18,6 +18,15 @@ struct BadCase {
   std::string reason;  // a substring of the reason
 };
 
+/// `text` with the first `from` replaced by `to`; a test failure when `from` is not in it (the
+/// test's own text changed under it).
+inline std::string edited(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
 /// `text` (called bad.yaml) must be refused at c.line with c.key and a reason containing c.reason.
 inline void expect_refused_as(const std::string& text, const BadCase& c) {
   try {

@@ -29,12 +29,7 @@ ros2:
   period: 0.01
 )";
 
-std::string edited(const std::string& from, const std::string& to) {
-  std::string s = kValid;
-  const auto pos = s.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  return s.replace(pos, from.size(), to);
-}
+std::string edited(const std::string& from, const std::string& to) { return test_support::edited(kValid, from, to); }
 
 TEST(Ros2Config, OffUnlessAsked) {
   const std::string without = kValid.substr(0, kValid.find("ros2:\n  mirror"));

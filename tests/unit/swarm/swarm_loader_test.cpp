@@ -38,12 +38,7 @@ network:
   default: {delay: 0.001}
 )";
 
-std::string edit(const std::string& from, const std::string& to) {
-  std::string s = kValid;
-  const auto pos = s.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  return s.replace(pos, from.size(), to);
-}
+std::string edit(const std::string& from, const std::string& to) { return test_support::edited(kValid, from, to); }
 
 /// The error a text is refused with; a test failure when it is accepted.
 SwarmFileError refusal(const std::string& text, const std::string& file) {

@@ -32,12 +32,7 @@ coupling: {space: task, topology: all-to-all, gain: 0.5}
 trajectory: {type: line, start: [0.30, 0.10], goal: [0.25, -0.05], max_speed: 0.2, accel_time: 0.3}
 )";
 
-std::string edit(const std::string& from, const std::string& to) {
-  std::string s = kTask;
-  const auto pos = s.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  return s.replace(pos, from.size(), to);
-}
+std::string edit(const std::string& from, const std::string& to) { return test_support::edited(kTask, from, to); }
 
 TEST(TaskSpaceSwarm, LoadsMixedArmsWithTheirControllersAndALine) {
   const SwarmSpec s = load_swarm_text(kTask, "task.yaml");
