@@ -512,7 +512,7 @@ int run(const Args& a) {
     auto round_trips = hs.round_trip_ns;
     const auto rc = spec.ros2_control(me);
     nlohmann::json refused = nlohmann::json::object();
-    for (int p = 1; p < 6; ++p) refused[rs::ros2::to_string(static_cast<rs::ros2::JointStateProblem>(p))] = hs.refused[p];
+    for (int p = 1; p < rs::ros2::kJointStateProblems; ++p) refused[rs::ros2::to_string(static_cast<rs::ros2::JointStateProblem>(p))] = hs.refused[p];
     out["hardware"].update({{"joint_states", rc.joint_states},
                             {"commands", rc.commands},
                             {"joints", rc.joints},

@@ -29,6 +29,8 @@ enum class JointStateProblem : std::uint8_t {
   Older,         ///< stamped before the measurement already used
 };
 [[nodiscard]] const char* to_string(JointStateProblem p) noexcept;
+/// How many JointStateProblem values there are (None included): the size of a count per reason.
+inline constexpr int kJointStateProblems = static_cast<int>(JointStateProblem::Older) + 1;
 
 /// Maps a JointState to the hardware's joints by name, whatever the message's order and
 /// whatever other joints it carries. No allocation.
@@ -51,7 +53,7 @@ class JointStateMapping {
 struct Ros2ControlStats {
   std::uint64_t received = 0;    ///< JointStates taken
   std::uint64_t superseded = 0;  ///< arrived but replaced by a newer one before a step took them
-  std::uint64_t refused[6] = {};  ///< by JointStateProblem
+  std::uint64_t refused[kJointStateProblems] = {};  ///< by JointStateProblem
   std::uint64_t fresh_steps = 0, held_steps = 0, stale_steps = 0;
   std::uint64_t commands = 0;  ///< Float64MultiArray written
   std::vector<double> age_ns;         ///< measurement age (this host's clock − stamp) at each step that had one
