@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "process_util.hpp"
@@ -149,7 +150,14 @@ TEST(HardwareProcesses, AKilledRobotProcessTripsItsAgentsSafeStopAndTheSwarmDrop
     ASSERT_GT(left, 0) << id << ": " << r["peer_events"].dump();
     EXPECT_LE(left - arm2["safe_stop"]["t"].get<double>(), 0.05 + 0.001 + 0.05) << id << ": within its peer timeout";
   }
-  EXPECT_LT(max_q_difference(out / "arm1.csv", out / "arm3.csv", 2, 5.0, 6.1), 1e-3);
+  // arm3's log holds its driver's measurement, which lags the arm by the measurement's age: the
+  // two end apart by up to |q̇| · age (docs/hardware.md, "Measured") beyond the 1 mrad an
+  // all-simulated pair settles within. |q̇| at most that of external-hardware.yaml's q_d, joint 1:
+  // 0.5 rad at 0.25 Hz. (A bound of 1 mrad alone failed 2 runs in 4: 1.06 and 2.01 mrad.)
+  const double peak_speed = 0.5 * 2.0 * M_PI * 0.25;
+  const double age_max_s = 1e-6 * read_json(out / "arm3.json")["hardware"]["measurement_age_us"]["max"].get<double>();
+  EXPECT_LT(max_q_difference(out / "arm1.csv", out / "arm3.csv", 2, 5.0, 6.1), 1e-3 + peak_speed * age_max_s)
+      << "arm3's measurement age reached " << 1e3 * age_max_s << " ms";
   const auto arm3_robot = read_json(out / "arm3.robot.json");
   EXPECT_GT(arm3_robot["commands_received"].get<int>(), 4000);
 }
