@@ -67,6 +67,16 @@ TEST(HardwareProcesses, ASwarmWithArmsBehindRobotProcessesConvergesLikeTheAllSim
   const auto simulated = launched(hardware_swarm(out, "hw-sim", 215, duration, true), out / "sim", 215, out / "sim.log");
   const auto external = launched(hardware_swarm(out, "hw-ext", 216, duration, false), out / "ext", 216, out / "ext.log");
   ASSERT_TRUE(external.contains("robots")) << slurp(out / "ext.log");
+  // The driven arms' logs hold their drivers' measurements, which lag by the measurement's age:
+  // the swarm can end apart by up to |q̇| · age beyond the 1 mrad floor (as in the kill test
+  // below; seen in a clean-clone run: 3.9 mrad with a 12.2 ms age spike). |q̇| at most that of
+  // external-hardware.yaml's q_d, joint 1: 0.5 rad at 0.25 Hz.
+  double age_max_s = 0.0;
+  for (const char* id : {"arm2", "arm3"}) {
+    const auto r = read_json(out / "ext" / (std::string(id) + ".json"));
+    age_max_s = std::max(age_max_s, 1e-6 * r["hardware"]["measurement_age_us"]["max"].get<double>());
+  }
+  const double lag_bound = 1e-3 + 0.5 * 2.0 * M_PI * 0.25 * age_max_s;
   for (const char* id : {"arm1", "arm2", "arm3"}) {
     const auto& e = external["robots"][id];
     const auto& s = simulated["robots"][id];
@@ -74,7 +84,8 @@ TEST(HardwareProcesses, ASwarmWithArmsBehindRobotProcessesConvergesLikeTheAllSim
                 s["final_sync_error"].get<double>(), e["rms_tracking_error"].get<double>(), s["rms_tracking_error"].get<double>());
     // Within the factors docs/hardware.md states: the driver adds up to a period of measurement
     // age and one of command delay, which the coupling and PD+ absorb at these gains.
-    EXPECT_LT(e["final_sync_error"].get<double>(), std::max(3.0 * s["final_sync_error"].get<double>(), 1e-3)) << id;
+    EXPECT_LT(e["final_sync_error"].get<double>(), std::max(3.0 * s["final_sync_error"].get<double>(), lag_bound))
+        << id << ": the driven arms' measurement age reached " << 1e3 * age_max_s << " ms";
     EXPECT_LT(e["rms_tracking_error"].get<double>(), 1.5 * s["rms_tracking_error"].get<double>()) << id;
     EXPECT_FALSE(e["safe_stop"]["tripped"].get<bool>()) << id;
   }
