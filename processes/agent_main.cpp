@@ -24,6 +24,7 @@
 #include "robosync/swarm/dds_config.hpp"
 #include "robosync/swarm/health_file.hpp"
 #include "robosync/swarm/measure.hpp"
+#include "robosync/swarm/thread_switches.hpp"
 #include "robosync/swarm/process_main.hpp"
 #include "robosync/ros2/ros2_control_hardware.hpp"
 #include "robosync/ros2/ros2_mirror.hpp"
@@ -310,6 +311,9 @@ int run(const Args& a) {
   std::uint64_t fallbacks_seen = 0;
   long k = first;
   const double cpu_run_begin = rs::swarm::process_cpu_s();
+  // Wake-ups per control step, thread by thread (the control loop runs on this one).
+  const auto switches_begin = rs::swarm::thread_switches();
+  const int control_tid = rs::swarm::current_tid();
   const TimeNs run_begin = rs::agent::steady_now();
   hardware->activate(run_begin);
   std::uint64_t refused_seen = 0;
@@ -427,6 +431,8 @@ int run(const Args& a) {
   hardware->deactivate(rs::agent::steady_now());
   const double cpu_run_s = rs::swarm::process_cpu_s() - cpu_run_begin;
   const double run_wall_s = rs::transport::to_seconds(rs::agent::steady_now() - run_begin);
+  const auto context_switches = rs::swarm::thread_switches_json(switches_begin, rs::swarm::thread_switches(),
+                                                                static_cast<double>(k - first), control_tid);
   csv.flush();
   status.phase = rs::transport::AgentPhase::Done;
   status.steps = agent.counters().steps;
@@ -481,6 +487,7 @@ int run(const Args& a) {
       {"all_peers_heard_ns", all_heard_at},
       {"cpu_run_s", cpu_run_s},
       {"run_wall_s", run_wall_s},
+      {"context_switches", context_switches},
       {"cpu_total_s", rs::swarm::process_cpu_s()},
   };
   out.update(rs::swarm::agent_counters_json(c));

@@ -3,4 +3,4 @@
 # the fuzz targets run.
 set(robosync_swarm_file_sources src/swarm_loader.cpp src/swarm_builder.cpp)
 set(robosync_swarm_sources ${robosync_swarm_file_sources} src/simulation.cpp src/run_outputs.cpp src/run_summary.cpp
-  src/security.cpp src/clock_check.cpp src/log_writer.cpp src/agent_record.cpp)
+  src/security.cpp src/clock_check.cpp src/log_writer.cpp src/agent_record.cpp src/thread_switches.cpp)

@@ -60,7 +60,7 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
   fs::create_directories(dir);
   const std::string name = fmt::format("scale-{}-{}", ::getpid() % 100000, index);
   const fs::path swarm = dir / "swarm.yaml";
-  std::ofstream(swarm) << scale_swarm_yaml(name, n, rate, o.duration_s, o.domain, v.middleware, v.transports, v.fifo_priority);
+  std::ofstream(swarm) << scale_swarm_yaml(name, n, rate, o.duration_s, o.domain, v, o.topology);
   fs::remove(dir / "summary.json");
   const std::int64_t t_launch = agent::steady_now();
   const int status = spawn_and_wait(own_exe(), {"launch", swarm.string(), "--out", dir.string(), "--no-plots"}, dir / "launch.log");
@@ -71,6 +71,8 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
               {"middleware", v.middleware},
               {"transports", v.transports},
               {"fifo_priority", v.fifo_priority},
+              {"state_layout", v.state_layout},
+              {"topology", o.topology},
               {"repeat", repeat},
               {"dir", tag},
               {"launch_exit", describe_exit(status)},
@@ -83,8 +85,8 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
     return row;
   }
   const json s = json::parse(in);
-  double steps = 0, overruns = 0, lost = 0, received = 0, late = 0;
-  std::vector<double> age_p50, age_p99, cpu_pct, heard;
+  double steps = 0, overruns = 0, lost = 0, received = 0, late = 0, unknown = 0;
+  std::vector<double> age_p50, age_p99, cpu_pct, heard, wakeups, switches, control_wakeups;
   std::set<std::string> refused;  // what the OS refused of `realtime` (no CAP_SYS_NICE ...), once each
   for (const auto& [id, r] : s["robots"].items()) {
     steps += get(r, "steps");
@@ -92,6 +94,13 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
     late += get(r, "late_wakeups");
     lost += get(r, "samples_lost");
     received += get(r, "samples_received");
+    // Samples of robots it is not coupled to: what a shared state partition costs it.
+    unknown += get(r, "dropped", "unknown_robot");
+    if (r.contains("context_switches")) {
+      wakeups.push_back(get(r["context_switches"], "per_step", "wakeups"));
+      switches.push_back(get(r["context_switches"], "per_step", "total"));
+      control_wakeups.push_back(get(r["context_switches"], "control_per_step", "wakeups"));
+    }
     if (r.contains("peer_age_us")) {
       age_p50.push_back(get(r["peer_age_us"], "p50"));
       age_p99.push_back(get(r["peer_age_us"], "p99"));
@@ -116,6 +125,12 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
   row["samples_lost"] = lost;
   row["samples_received"] = received;
   row["lost_pct"] = num(lost + received > 0 ? 100.0 * lost / (lost + received) : NAN);
+  row["samples_not_coupled"] = unknown;
+  // Per agent and control step, median over agents: every thread's wake-ups (voluntary context
+  // switches), all switches, the control thread's own wake-ups.
+  row["per_step"] = {{"wakeups", num(median_of(wakeups))},
+                     {"switches", num(median_of(switches))},
+                     {"control_wakeups", num(median_of(control_wakeups))}};
   // All matched: the last agent to have heard every peer, from the launch command.
   row["discovery_ms"] = num(static_cast<int>(heard.size()) == n ? maxv(heard) : NAN);
   row["peer_age_us"] = {{"p50", num(median_of(age_p50))}, {"p99", num(median_of(age_p99))}, {"p99_max", num(maxv(age_p99))}};
@@ -166,7 +181,11 @@ void write_plots(const ScaleOptions& o, const std::vector<ScaleVariant>& variant
       panel("peer sample age p99 (median over agents)", "us", true, [&](const json& r) { return get(r, "peer_age_us", "p99"); }),
       panel("CPU per agent during the run (median)", "% of one core", false,
             [&](const json& r) { return get(r, "cpu_pct_per_agent", "median"); }),
-      panel("lost samples (sequence gaps)", "% of samples", false, [&](const json& r) { return get(r, "lost_pct"); })};
+      panel("lost samples (sequence gaps)", "% of samples", false, [&](const json& r) { return get(r, "lost_pct"); }),
+      panel("wake-ups per agent and control step, all threads (median)", "per step", false,
+            [&](const json& r) { return get(r, "per_step", "wakeups"); }),
+      panel("samples of uncoupled robots received, all agents", "samples", false,
+            [&](const json& r) { return get(r, "samples_not_coupled"); })};
   write_png(panels, o.out / "scale.png", 2, 1200, 360);
 }
 
@@ -184,14 +203,19 @@ ScaleVariant parse_scale_variant(const std::string& spec, int default_fifo) {
   }
   auto bad = [&](const std::string& why) {
     return std::invalid_argument("scale: --variants: '" + spec + "': " + why +
-                                 " (a variant is <fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P], e.g. cyclonedds+fifo)");
+                                 " (a variant is <fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P][+shared|+per_robot],"
+                                 " e.g. cyclonedds+fifo)");
   };
   if (parts[0] != "fastdds" && parts[0] != "cyclonedds") throw bad("unknown middleware '" + parts[0] + "'");
   v.middleware = parts[0];
-  bool transports_given = false;
+  bool transports_given = false, layout_given = false;
   for (std::size_t i = 1; i < parts.size(); ++i) {
     const std::string& p = parts[i];
-    if (p == "udp" || p == "shm") {
+    if (p == "shared" || p == "per_robot") {
+      if (layout_given) throw bad("two state layouts");
+      layout_given = true;
+      v.state_layout = p;
+    } else if (p == "udp" || p == "shm") {
       if (v.middleware != "fastdds") throw bad("'+" + p + "' is a Fast DDS transport setting");
       if (transports_given) throw bad("two transport settings");
       transports_given = true;
@@ -247,7 +271,7 @@ json measure_scheduling_floor(int rate_hz, double duration_s, int fifo_priority)
 }
 
 std::string scale_swarm_yaml(const std::string& name, int agents, int rate_hz, double duration_s, int domain,
-                             const std::string& middleware, const std::string& transports, int fifo_priority) {
+                             const ScaleVariant& v, const std::string& topology) {
   // Gains the sampled loop holds at this rate. PD+ held for a period T diverges once kd·T is a
   // sizeable fraction of the smallest joint inertia (~0.08 kg m² for the second link): kp 100,
   // kd 20 diverged at 100 Hz from N = 2 on (kd·T = 0.2), kd 5 stayed finite but ended 4 rad off
@@ -257,21 +281,23 @@ std::string scale_swarm_yaml(const std::string& name, int agents, int rate_hz, d
   const double kd = std::min(20.0, 0.02 * rate_hz);
   const double kp = std::min(100.0, kd * kd);
   std::string y = fmt::format(
-      "# Generated by `robosync scale`: {} two-link arms, all-to-all, {} Hz.\n"
+      "# Generated by `robosync scale`: {} two-link arms, {}, {} Hz.\n"
       "name: {}\ncontrol_period: {}\nduration: {}\nintegration_substeps: 1\nlog_every: {}\n"
       "defaults:\n  plant: {{type: planar, plane: vertical, links: [{{length: 0.5, mass: 2.0}}, {{length: 0.4, mass: 1.5}}]}}\n"
       "  controller: {{type: pdplus, kp: {:g}, kd: {:g}}}\nrobots:\n",
-      agents, rate_hz, name, 1.0 / rate_hz, duration_s, std::max(1, rate_hz / 100), kp, kd);
+      agents, topology, rate_hz, name, 1.0 / rate_hz, duration_s, std::max(1, rate_hz / 100), kp, kd);
   for (int i = 0; i < agents; ++i) {
     y += fmt::format("  - {{id: a{:02d}, initial: {{q: [{:.3f}, {:.3f}]}}}}\n", i, 0.4 - 0.8 * i / std::max(1, agents - 1),
                      -0.3 + 0.6 * i / std::max(1, agents - 1));
   }
-  y += "coupling: {topology: all-to-all, gain: 1.0}\n"
-       "trajectory: {type: sinusoid, amplitude: [0.5, 0.3], frequency: 0.25}\n";
-  y += fmt::format("dds: {{domain: {}, middleware: {}, transports: {}}}\n", domain, middleware, transports);
+  // The star's center is the first robot (the loader's default).
+  y += fmt::format("coupling: {{topology: {}, gain: 1.0}}\n", topology);
+  y += "trajectory: {type: sinusoid, amplitude: [0.5, 0.3], frequency: 0.25}\n";
+  y += fmt::format("dds: {{domain: {}, middleware: {}, transports: {}, state_layout: {}}}\n", domain, v.middleware,
+                   v.transports, v.state_layout);
   // 32 processes discover each other slowly on 2 cores: give the barrier time.
   y += "runtime: {ready_timeout: 90}\n";
-  if (fifo_priority > 0) y += fmt::format("realtime: {{fifo_priority: {}}}\n", fifo_priority);
+  if (v.fifo_priority > 0) y += fmt::format("realtime: {{fifo_priority: {}}}\n", v.fifo_priority);
   return y;
 }
 
@@ -321,7 +347,11 @@ json medians(const ScaleOptions& o, const std::vector<ScaleVariant>& variants, c
                        {"peer_age_p50_us", med("peer_age_us", "p50")},
                        {"peer_age_p99_us", med("peer_age_us", "p99")},
                        {"lost_pct", med("lost_pct")},
-                       {"discovery_ms", med("discovery_ms")}});
+                       {"discovery_ms", med("discovery_ms")},
+                       {"wakeups_per_step", med("per_step", "wakeups")},
+                       {"switches_per_step", med("per_step", "switches")},
+                       {"control_wakeups_per_step", med("per_step", "control_wakeups")},
+                       {"samples_not_coupled", med("samples_not_coupled")}});
       }
     }
   }
@@ -332,7 +362,7 @@ void write_csv(const fs::path& file, const json& rows) {
   std::ofstream csv(file);
   // New columns go at the end: scripts read the first twelve by position.
   csv << "agents,rate_hz,ok,steps,overruns,overrun_pct,discovery_ms,peer_age_p50_us,peer_age_p99_us,cpu_pct_per_agent,"
-         "samples_lost,lost_pct,variant,fifo_priority\n";
+         "samples_lost,lost_pct,variant,fifo_priority,topology,state_layout,wakeups_per_step\n";
   auto f = [](const json& j) { return j.is_number() ? fmt::format("{:.3f}", j.get<double>()) : std::string("nan"); };
   for (const auto& r : rows) {
     const bool full = r.contains("peer_age_us");
@@ -341,7 +371,8 @@ void write_csv(const fs::path& file, const json& rows) {
         << f(r.value("discovery_ms", json())) << ',' << (full ? f(r["peer_age_us"]["p50"]) : "nan") << ','
         << (full ? f(r["peer_age_us"]["p99"]) : "nan") << ',' << (full ? f(r["cpu_pct_per_agent"]["median"]) : "nan")
         << ',' << f(r.value("samples_lost", json())) << ',' << f(r.value("lost_pct", json())) << ','
-        << r["variant"].get<std::string>() << ',' << r["fifo_priority"] << '\n';
+        << r["variant"].get<std::string>() << ',' << r["fifo_priority"] << ',' << r["topology"].get<std::string>() << ','
+        << r["state_layout"].get<std::string>() << ',' << (full ? f(r["per_step"]["wakeups"]) : "nan") << '\n';
   }
 }
 
@@ -356,11 +387,14 @@ int run_scale(const ScaleOptions& o) {
   }
   if (o.fifo_priority < 0 || o.fifo_priority > 99) throw std::invalid_argument("scale: --fifo-priority: 0..99");
   if (o.repeats < 1 || o.repeats > 100) throw std::invalid_argument("scale: --repeats: 1..100");
+  if (o.topology != "all-to-all" && o.topology != "ring" && o.topology != "star") {
+    throw std::invalid_argument("scale: --topology: '" + o.topology + "' (all-to-all | ring | star)");
+  }
   std::vector<ScaleVariant> variants;
   if (o.variants.empty()) {
     std::string name = o.middleware + (o.middleware == "fastdds" && o.transports != "udp" ? "+" + o.transports : "");
     if (o.fifo_priority > 0) name += "+fifo=" + std::to_string(o.fifo_priority);
-    variants.push_back({name, o.middleware, o.transports, o.fifo_priority});
+    variants.push_back({name, o.middleware, o.transports, o.fifo_priority, "per_robot"});
   }
   for (const auto& spec : o.variants) {
     variants.push_back(parse_scale_variant(spec, o.fifo_priority));
@@ -422,11 +456,12 @@ int run_scale(const ScaleOptions& o) {
   json variants_json = json::array();
   for (const auto& v : variants) {
     variants_json.push_back({{"name", v.name}, {"middleware", v.middleware}, {"transports", v.transports},
-                             {"fifo_priority", v.fifo_priority}});
+                             {"fifo_priority", v.fifo_priority}, {"state_layout", v.state_layout}});
   }
   const json summary = {{"tool", "robosync scale"},
                         {"command", o.command_line},
                         {"duration_s", o.duration_s},
+                        {"topology", o.topology},
                         {"middleware", variants.front().middleware},
                         {"transports", variants.front().transports},
                         {"domain", o.domain},

@@ -912,7 +912,8 @@ void read_dds(const Reader& r, const YAML::Node& root, SwarmSpec& s, const std::
   const YAML::Node n = root["dds"];
   if (!n.IsDefined()) return;
   const std::string key = "dds";
-  r.only_keys(n, key, {"domain", "lease", "deadline", "transports", "loopback_only", "middleware", "discovery", "security"});
+  r.only_keys(n, key, {"domain", "lease", "deadline", "transports", "loopback_only", "middleware", "state_layout", "discovery",
+                      "security"});
   auto& d = s.dds;
   if (n["domain"].IsDefined()) d.domain = static_cast<int>(r.integer(n["domain"], key + ".domain", 0, 232));
   d.lease_s = r.number_or(n, key, "lease", d.lease_s, 0.0, 3600.0, true);
@@ -920,8 +921,13 @@ void read_dds(const Reader& r, const YAML::Node& root, SwarmSpec& s, const std::
   if (n["transports"].IsDefined()) d.transports = r.choice(n["transports"], key + ".transports", {"udp", "shm", "builtin"});
   if (n["loopback_only"].IsDefined()) d.loopback_only = r.boolean(n["loopback_only"], key + ".loopback_only");
   if (n["middleware"].IsDefined()) d.middleware = r.choice(n["middleware"], key + ".middleware", {"fastdds", "cyclonedds"});
+  if (n["state_layout"].IsDefined()) d.state_layout = r.choice(n["state_layout"], key + ".state_layout", {"per_robot", "shared"});
   if (n["discovery"].IsDefined()) read_discovery(r, n["discovery"], key + ".discovery", s);
   if (n["security"].IsDefined()) read_security(r, n["security"], key + ".security", s, source);
+  if (d.secured() && d.state_layout == "shared") {
+    r.fail(n["state_layout"], key + ".state_layout",
+           "a secured swarm grants each robot its own partition to publish in: it is always per_robot (leave the key out)");
+  }
 }
 
 /// A robosync name that ROS 2 must accept once mapped ('-' -> '_').

@@ -49,14 +49,15 @@ TEST(LatencyCommand, MeasuresEveryPathAndWritesFiniteRatios) {
   const Outcome r = robosync("latency --out " + dir.string() + " --samples 40 --warmup 5 --joints 2,6 --rates 1000,0 --domain 81");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json s = read_json(dir / "summary.json");
-  for (const char* key : {"robosync_vs_fastdds", "robosync_vs_udp", "robosync_cyclonedds_vs_cyclonedds", "mixed_vs_robosync_fastdds"}) {
+  for (const char* key : {"robosync_vs_fastdds", "robosync_vs_udp", "robosync_cyclonedds_vs_cyclonedds", "mixed_vs_robosync_fastdds",
+                          "robosync_vs_fastdds_plain", "robosync_cyclonedds_vs_cyclonedds_plain", "fastdds_state_qos_vs_plain"}) {
     ASSERT_TRUE(s.contains(key)) << key;
     EXPECT_TRUE(positive(s[key]["p50"])) << key << " " << s[key].dump();
     EXPECT_TRUE(positive(s[key]["p99"])) << key << " " << s[key].dump();
   }
-  EXPECT_EQ(s["paths"].size(), 9U);
+  EXPECT_EQ(s["paths"].size(), 11U);
   EXPECT_TRUE(s["paths_failed"].empty());
-  ASSERT_EQ(s["cases"].size(), 9U * 2 * 2);
+  ASSERT_EQ(s["cases"].size(), 11U * 2 * 2);
   for (const auto& c : s["cases"]) {
     EXPECT_GT(c["round_trips"].get<int>(), 0) << c.dump();
     for (const char* k : {"min", "p50", "p99", "p99_9", "max"}) EXPECT_TRUE(positive(c["rtt_us"][k])) << c.dump();
@@ -133,8 +134,8 @@ TEST(ScaleCommand, RunsVariantsSideBySideWithTheMachineFloor) {
     EXPECT_TRUE(positive(f["wakeup_lateness_us"]["p50"])) << policy;
   }
   const std::string csv = slurp(dir / "scale.csv");
-  EXPECT_NE(csv.find(",variant,fifo_priority\n"), std::string::npos);
-  EXPECT_NE(csv.find(",cyclonedds+fifo=20,20\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",variant,fifo_priority,topology,state_layout,wakeups_per_step\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",cyclonedds+fifo=20,20,all-to-all,per_robot,"), std::string::npos) << csv;
   expect_report(dir, {"Medians over repeats", "Machine floor", "cyclonedds+fifo=20"});
 }
 

@@ -226,6 +226,57 @@ TEST_P(CrossVendor, APeerThatStopsWritingGoesDownAfterItsLease) {
   EXPECT_GT(b->peer_stats(0).deadline_missed, 0U) << "the state deadline (50 ms) lapsed too";
 }
 
+/// The per-robot state layout (dds.state_layout per_robot, the default) on the wire: b, coupled
+/// to a only, hears a and never c, whichever vendor writes; a coordinator hears every robot's
+/// status; in the shared layout the same b receives c's samples (and drops them as a stranger's).
+TEST_P(CrossVendor, PerRobotPartitionsSendAnAgentItsCoupledPeersOnly) {
+  const auto [wv, rv] = GetParam();
+  for (const bool per_robot : {true, false}) {
+    DdsConfig cfg = private_config(std::string(per_robot ? "layout-" : "shared-") + to_string(wv) + "-to-" + to_string(rv));
+    cfg.robot_partitions = per_robot;
+    cfg.robots = {"a", "b", "c"};
+    auto b = make_dds_agent(rv, cfg, "b", {"a"});
+    auto coordinator = make_dds_coordinator(rv, cfg);
+    auto a = make_dds_agent(wv, cfg, "a", {"b"});
+    auto c = make_dds_agent(wv, cfg, "c", {});
+    StateMessage sa, sc;
+    sa.robot_id = "a";
+    sc.robot_id = "c";
+    sa.q = sc.q = vec({1.0, 2.0});
+    AgentStatus status_a, status_c;
+    status_a.robot_id = "a";
+    status_c.robot_id = "c";
+    StateMessage got;
+    auto heard_both = [&] {
+      bool ha = false, hc = false;
+      for (const auto& st : coordinator->statuses()) {
+        ha = ha || st.robot_id == "a";
+        hc = hc || st.robot_id == "c";
+      }
+      return ha && hc;
+    };
+    // Until b has a's state and the coordinator both statuses, then 200 more writes of each.
+    int after = 0;
+    ASSERT_TRUE(eventually(
+        [&] {
+          ++sa.sequence;
+          ++sc.sequence;
+          a->publish_state(sa);
+          c->publish_state(sc);
+          a->publish_status(status_a);
+          c->publish_status(status_c);
+        },
+        [&] { return b->latest_peer_state(0, got) && heard_both() && ++after > 200; }))
+        << (per_robot ? "per_robot" : "shared");
+    EXPECT_EQ(got.robot_id, "a");
+    if (per_robot) {
+      EXPECT_EQ(b->dropped_unknown_robot(), 0U) << "c's samples reached b, which is not coupled to c";
+    } else {
+      EXPECT_GT(b->dropped_unknown_robot(), 0U) << "the shared layout hands b every robot's samples";
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Vendors, CrossVendor,
                          ::testing::Values(Direction{Middleware::FastDds, Middleware::CycloneDds},
                                            Direction{Middleware::CycloneDds, Middleware::FastDds},

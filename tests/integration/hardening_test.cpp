@@ -35,6 +35,10 @@ transport::DdsConfig intruder_config(int domain, const std::string& swarm) {
   cfg.partition = unique_name(swarm);
   cfg.lease_s = 0.2;                       // as the swarm's: a longer offered lease would not match
   cfg.state_deadline_s = 5 * kPeriod;      // likewise its deadline
+  // The swarm's state layout (dds.state_layout per_robot): a robot is heard only in its own
+  // partition, so a participant speaking as one writes there.
+  cfg.robot_partitions = true;
+  cfg.robots = {"arm1", "arm2", "arm3"};
   return cfg;
 }
 

@@ -280,7 +280,11 @@ TEST(Processes, AMalformedSampleFromAnotherParticipantIsDroppedAndCounted) {
   cfg.partition = unique_name("malformed");
   cfg.lease_s = 0.2;  // as the swarm's: a writer offering a longer lease would not match its readers
   cfg.state_deadline_s = 5 * kTestPeriod;  // likewise its deadline
-  auto intruder = transport::make_fastdds_agent(cfg, "intruder", {});
+  // The swarm's layout (per-robot partitions): only what is written in arm2's partition reaches
+  // arm2's peers, so the intruder writes there, as arm2 and as a stranger.
+  cfg.robot_partitions = true;
+  cfg.robots = {"arm1", "arm2", "arm3"};
+  auto intruder = transport::make_fastdds_agent(cfg, "arm2", {});
   transport::StateMessage m;
   m.incarnation = 7;
   for (int k = 1; k <= 100; ++k) {

@@ -234,4 +234,11 @@ std::string robot_partition(std::string_view partition, std::string_view robot) 
   return p;
 }
 
+std::vector<std::string> robot_partitions(std::string_view partition, const std::vector<std::string>& robots) {
+  std::vector<std::string> out;
+  out.reserve(robots.size());
+  for (const auto& r : robots) out.push_back(robot_partition(partition, r));
+  return out;
+}
+
 }  // namespace robosync::transport

@@ -20,8 +20,8 @@ void add_scale(CLI::App& app, Result& result, int argc, char** argv) {
   auto domain = std::make_shared<std::optional<int>>();
   auto no_plots = std::make_shared<bool>(false);
   auto report = std::make_shared<bool>(false);
-  auto* cmd = app.add_subcommand("scale", "swarms of N agent processes (all-to-all) at 1 kHz and 100 Hz: overruns, discovery, "
-                                          "peer age, CPU, losses against N");
+  auto* cmd = app.add_subcommand("scale", "swarms of N agent processes (all-to-all, ring or star) at 1 kHz and 100 Hz: overruns, "
+                                          "discovery, peer age, CPU, wake-ups, losses against N");
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--n", o->agents, "swarm sizes")->delimiter(',')->capture_default_str();
   cmd->add_option("--rates", o->rates, "control rates [Hz]")->delimiter(',')->capture_default_str();
@@ -32,13 +32,17 @@ void add_scale(CLI::App& app, Result& result, int argc, char** argv) {
   cmd->add_option("--transports", o->transports, "dds.transports (Fast DDS)")
       ->check(CLI::IsMember({"udp", "shm"}))
       ->capture_default_str();
+  cmd->add_option("--topology", o->topology, "the coupling graph of every swarm (a star's center is its first robot)")
+      ->check(CLI::IsMember({"all-to-all", "ring", "star"}))
+      ->capture_default_str();
   cmd->add_option("--fifo-priority", o->fifo_priority,
                   "SCHED_FIFO priority of every agent's control thread (realtime.fifo_priority; 0: normal scheduling)")
       ->check(CLI::Range(0, 99))
       ->capture_default_str();
   cmd->add_option("--variants", o->variants,
                   "configurations to run side by side at every point, the first is the baseline: "
-                  "<fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P], e.g. fastdds,fastdds+fifo,cyclonedds+fifo "
+                  "<fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P][+shared|+per_robot], e.g. "
+                  "fastdds,fastdds+fifo,cyclonedds+fifo,cyclonedds+fifo+shared (dds.state_layout; per_robot by default) "
                   "(default: one, from --middleware, --transports, --fifo-priority)")
       ->delimiter(',');
   cmd->add_option("--repeats", o->repeats,

@@ -1,6 +1,7 @@
 // Raw Cyclone DDS ping-pong (C API): robosync's wire type from idlc, state topic and state QoS
 // (cyclonedds_qos.hpp, shared with the backend), the backend's loopback domain configuration,
-// and nothing else of robosync in the path.
+// and nothing else of robosync in the path; or, `plain`, the vendor's plain path: best effort,
+// keep last 1, volatile and nothing else (no liveliness, no deadline): the baseline.
 #include <dds/dds.h>
 
 #include <atomic>
@@ -26,7 +27,7 @@ void check(dds_entity_t e, const char* what) {
 
 class RawCyclone final : public PingPong {
  public:
-  RawCyclone(const EndpointOptions& o, bool reply_in_listener)
+  RawCyclone(const EndpointOptions& o, bool reply_in_listener, bool plain)
       : own_(o.role == Role::Ping ? "ping" : "echo"), reply_in_listener_(reply_in_listener && o.role == Role::Echo),
         stamp_in_thread_(!reply_in_listener) {
     transport::DdsConfig c;
@@ -50,7 +51,13 @@ class RawCyclone final : public PingPong {
     const dds_entity_t topic = dds_create_topic(participant_, &robosync_wire_JointState_desc, "robosync_state", nullptr, nullptr);
     check(topic, "the topic");
     dds_qos_t* q = dds_create_qos();
-    transport::cyclonedds_detail::stream_qos(q, c, true);
+    if (plain) {
+      dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+    } else {
+      transport::cyclonedds_detail::stream_qos(q, c, true);
+    }
     writer_ = dds_create_writer(pub, topic, q, nullptr);
     // Own samples are not delivered to our own reader: Cyclone delivers a local write
     // synchronously, so a reply written from the listener would re-enter it and deadlock. (The
@@ -145,8 +152,8 @@ class RawCyclone final : public PingPong {
 
 }  // namespace
 
-std::unique_ptr<PingPong> make_raw_cyclonedds(const EndpointOptions& o, bool reply_in_listener) {
-  return std::make_unique<RawCyclone>(o, reply_in_listener);
+std::unique_ptr<PingPong> make_raw_cyclonedds(const EndpointOptions& o, bool reply_in_listener, bool plain) {
+  return std::make_unique<RawCyclone>(o, reply_in_listener, plain);
 }
 
 }  // namespace robosync::lab::latency

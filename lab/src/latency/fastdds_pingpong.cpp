@@ -1,5 +1,7 @@
 // Raw Fast DDS ping-pong: robosync's wire type (robosync::wire::JointState), state topic and
-// state QoS (fastdds_qos.hpp, shared with the backend), and nothing else of robosync in the path.
+// state QoS (fastdds_qos.hpp, shared with the backend), and nothing else of robosync in the path;
+// or, `plain`, the vendor's plain path: the same type over UDPv4 with best effort, keep last 1,
+// volatile and nothing else (no liveliness, no deadline, no data-sharing): the baseline.
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -28,9 +30,21 @@ namespace dds = eprosima::fastdds::dds;
 namespace fd = transport::fastdds_detail;
 const auto kOk = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
 
+/// The plain path's entity QoS: the vendor's defaults but best effort, keep last 1, volatile (Fast
+/// DDS's default writer is reliable and transient local) and no data-sharing (UDP only).
+template <class Q>
+Q plain_qos(Q q) {
+  q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  q.data_sharing().off();
+  return q;
+}
+
 class RawFastDds final : public PingPong, public dds::DataReaderListener {
  public:
-  RawFastDds(const EndpointOptions& o, bool shm, bool reply_in_listener)
+  RawFastDds(const EndpointOptions& o, bool shm, bool reply_in_listener, bool plain)
       : own_(o.role == Role::Ping ? "ping" : "echo"), reply_in_listener_(reply_in_listener && o.role == Role::Echo) {
     transport::DdsConfig c;
     c.domain_id = o.domain;
@@ -51,9 +65,12 @@ class RawFastDds final : public PingPong, public dds::DataReaderListener {
     dds::Publisher* pub = participant_->create_publisher(pq);
     dds::Subscriber* sub = participant_->create_subscriber(sq);
     if (topic == nullptr || pub == nullptr || sub == nullptr) throw std::runtime_error("Fast DDS refused topic or publisher");
-    writer_ = pub->create_datawriter(topic, fd::stream_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c, true));
-    reader_ = sub->create_datareader(topic, fd::stream_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT), c, true), this,
-                                     dds::StatusMask::data_available());
+    writer_ = pub->create_datawriter(topic, plain ? plain_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT))
+                                                  : fd::stream_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c, true));
+    reader_ = sub->create_datareader(topic,
+                                     plain ? plain_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT))
+                                           : fd::stream_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT), c, true),
+                                     this, dds::StatusMask::data_available());
     if (writer_ == nullptr || reader_ == nullptr) throw std::runtime_error("Fast DDS refused the writer or reader");
     out_.robot_id(own_);
   }
@@ -121,8 +138,8 @@ class RawFastDds final : public PingPong, public dds::DataReaderListener {
 
 }  // namespace
 
-std::unique_ptr<PingPong> make_raw_fastdds(const EndpointOptions& o, bool shm, bool reply_in_listener) {
-  auto p = std::make_unique<RawFastDds>(o, shm, reply_in_listener);
+std::unique_ptr<PingPong> make_raw_fastdds(const EndpointOptions& o, bool shm, bool reply_in_listener, bool plain) {
+  auto p = std::make_unique<RawFastDds>(o, shm, reply_in_listener, plain);
   p->stamp_in_thread(!reply_in_listener);
   return p;
 }

@@ -356,6 +356,13 @@ int run_latency(const LatencyOptions& opt) {
   }
   // Ratios of round-trip times, same run, per joints x rate.
   const std::vector<std::tuple<std::string, std::string, std::string>> comparisons{
+      // The baselines: each vendor's plain path (best effort, keep last 1, no extra QoS).
+      {"robosync_vs_fastdds_plain", "robosync-fastdds", "fastdds-plain"},
+      {"robosync_cyclonedds_vs_cyclonedds_plain", "robosync-cyclonedds", "cyclonedds-plain"},
+      {"fastdds_state_qos_vs_plain", "fastdds-udp", "fastdds-plain"},
+      {"cyclonedds_state_qos_vs_plain", "cyclonedds", "cyclonedds-plain"},
+      {"fastdds_plain_vs_udp", "fastdds-plain", "udp"},
+      {"cyclonedds_plain_vs_udp", "cyclonedds-plain", "udp"},
       {"robosync_vs_fastdds", "robosync-fastdds", "fastdds-udp"},
       {"robosync_vs_fastdds_thread", "robosync-fastdds", "fastdds-udp-thread"},
       {"robosync_vs_udp", "robosync-fastdds", "udp"},
@@ -403,10 +410,11 @@ int run_latency(const LatencyOptions& opt) {
   std::ofstream(o.out / "summary.json") << summary.dump(2) << '\n';
   write_plots(o, by_path);
   spdlog::info("latency: {} paths in {:.0f} s; results in {}", measured.size(), summary["wall_s"].get<double>(), o.out.string());
-  if (headline.contains("robosync_vs_fastdds")) {
-    spdlog::info("latency: 6 joints at 1 kHz, robosync/raw Fast DDS p50 {:.2f} p99 {:.2f}; robosync/UDP p50 {:.2f} p99 {:.2f}",
-                 headline["robosync_vs_fastdds"]["p50"].get<double>(), headline["robosync_vs_fastdds"]["p99"].get<double>(),
-                 headline["robosync_vs_udp"]["p50"].get<double>(), headline["robosync_vs_udp"]["p99"].get<double>());
+  for (const char* key : {"robosync_vs_fastdds_plain", "robosync_cyclonedds_vs_cyclonedds_plain", "robosync_vs_fastdds",
+                          "robosync_vs_udp", "robosync_cyclonedds_vs_udp"}) {
+    if (!headline.contains(key)) continue;
+    const auto& h = headline[key];
+    spdlog::info("latency: 6 joints at 1 kHz, {}: p50 {} p99 {}", key, h["p50"].dump(), h["p99"].dump());
   }
   if (g_stop_requested) return 130;
   return measured.size() == o.paths.size() ? 0 : 1;

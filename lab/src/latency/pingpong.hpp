@@ -7,7 +7,9 @@
 //   fastdds-udp|-shm     raw Fast DDS: robosync's wire type, topic and state QoS, UDPv4 only or
 //                        shared memory; reply written from the listener
 //   fastdds-udp-thread   the same, reply from (and arrival stamped on) an application thread
-//   cyclonedds[-thread]  raw Cyclone DDS, likewise
+//   fastdds-plain        the vendor's plain path, the baseline: the same type over UDPv4, best
+//                        effort, keep last 1, volatile, nothing else; reply from the listener
+//   cyclonedds[-thread]  raw Cyclone DDS, likewise; cyclonedds-plain its plain path
 //   robosync-fastdds|-cyclonedds  robosync's own path: make_dds_agent, publish_state,
 //                        wait_peer_sample + latest_peer_state (the controller's calls)
 //   robosync-mixed       robosync's path across vendors: ping on Fast DDS, echo on Cyclone DDS
@@ -66,8 +68,8 @@ class PingPong {
 [[nodiscard]] std::unique_ptr<PingPong> make_pingpong(const std::string& path, const EndpointOptions& o);
 
 std::unique_ptr<PingPong> make_udp(const EndpointOptions& o);
-std::unique_ptr<PingPong> make_raw_fastdds(const EndpointOptions& o, bool shm, bool reply_in_listener);
-std::unique_ptr<PingPong> make_raw_cyclonedds(const EndpointOptions& o, bool reply_in_listener);
+std::unique_ptr<PingPong> make_raw_fastdds(const EndpointOptions& o, bool shm, bool reply_in_listener, bool plain = false);
+std::unique_ptr<PingPong> make_raw_cyclonedds(const EndpointOptions& o, bool reply_in_listener, bool plain = false);
 std::unique_ptr<PingPong> make_robosync(const EndpointOptions& o, bool cyclone);
 
 /// A one-slot hand-over from a vendor's listener thread to the application thread (one sample

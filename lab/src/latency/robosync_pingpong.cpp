@@ -72,20 +72,22 @@ std::unique_ptr<PingPong> make_robosync(const EndpointOptions& o, bool cyclone) 
 }
 
 const std::vector<std::string>& path_names() {
-  static const std::vector<std::string> names{"udp",          "fastdds-udp",      "fastdds-udp-thread", "fastdds-shm",
-                                              "cyclonedds",   "cyclonedds-thread", "robosync-fastdds",   "robosync-cyclonedds",
-                                              "robosync-mixed"};
+  static const std::vector<std::string> names{"udp",           "fastdds-plain",    "fastdds-udp",      "fastdds-udp-thread",
+                                              "fastdds-shm",   "cyclonedds-plain", "cyclonedds",       "cyclonedds-thread",
+                                              "robosync-fastdds", "robosync-cyclonedds", "robosync-mixed"};
   return names;
 }
 
 std::unique_ptr<PingPong> make_pingpong(const std::string& path, const EndpointOptions& o) {
   if (path == "udp") return make_udp(o);
 #ifdef ROBOSYNC_HAVE_FASTDDS
+  if (path == "fastdds-plain") return make_raw_fastdds(o, false, true, true);
   if (path == "fastdds-udp") return make_raw_fastdds(o, false, true);
   if (path == "fastdds-udp-thread") return make_raw_fastdds(o, false, false);
   if (path == "fastdds-shm") return make_raw_fastdds(o, true, true);
 #endif
 #ifdef ROBOSYNC_HAVE_CYCLONEDDS
+  if (path == "cyclonedds-plain") return make_raw_cyclonedds(o, true, true);
   if (path == "cyclonedds") return make_raw_cyclonedds(o, true);
   if (path == "cyclonedds-thread") return make_raw_cyclonedds(o, false);
 #endif

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "loader_refusal.hpp"
+#include "robosync/swarm/dds_config.hpp"
 #include "robosync/swarm/swarm_spec.hpp"
 
 namespace robosync::swarm {
@@ -246,6 +247,26 @@ TEST(SwarmLoader, TheMiddlewareIsChosenPerSwarmAndPerRobot) {
   const auto bad = refusal(edit("  - id: arm2\n", "  - id: arm2\n    middleware: opendds\n"), "bad.yaml");
   EXPECT_EQ(bad.key(), "robots[1].middleware");
   EXPECT_EQ(refusal(kValid + "dds: {middleware: zenoh}\n", "bad.yaml").key(), "dds.middleware");
+}
+
+TEST(SwarmLoader, TheStateLayoutIsPerRobotUnlessSaidShared) {
+  const auto def = load_swarm_text(kValid, "ok.yaml");
+  EXPECT_EQ(def.dds.state_layout, "per_robot");
+  const auto c = dds_config(def, "arm1");
+  EXPECT_TRUE(c.robot_partitions) << "each agent subscribes to its coupled peers' partitions only";
+  EXPECT_EQ(c.robots.size(), def.robots.size());
+  EXPECT_EQ(transport::robot_partitions(c.partition, {"arm2", "arm3"}),
+            (std::vector<std::string>{c.partition + ".arm2", c.partition + ".arm3"}));
+  const auto shared = load_swarm_text(kValid + "dds: {state_layout: shared}\n", "shared.yaml");
+  EXPECT_EQ(shared.dds.state_layout, "shared");
+  EXPECT_FALSE(dds_config(shared, "arm1").robot_partitions);
+  const auto bad = refusal(kValid + "dds: {state_layout: per_topic}\n", "bad.yaml");
+  EXPECT_EQ(bad.key(), "dds.state_layout");
+  EXPECT_NE(bad.reason().find("per_robot"), std::string::npos) << bad.reason();
+  // DDS Security's per-robot publish rights need the robot's own partition.
+  const auto secured = refusal(kValid + "dds: {state_layout: shared, security: {dir: creds}}\n", "secured.yaml");
+  EXPECT_EQ(secured.key(), "dds.state_layout");
+  EXPECT_NE(secured.reason().find("always per_robot"), std::string::npos) << secured.reason();
 }
 
 TEST(SwarmLoader, TransportIsTheSameChoiceAsMiddleware) {

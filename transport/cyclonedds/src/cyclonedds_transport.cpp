@@ -289,17 +289,19 @@ class CycloneAgent final : public AgentEndpoint {
     stream_qos(sq.q, c, true);
     stream_qos(pq.q, c, false);
     command_qos(cq.q, c);
-    // Per-robot partitions: this robot's state, status and clock answers in its own, a state
-    // reader per peer.
+    // Per-robot partitions: this robot's state, status and clock answers in its own; its state
+    // reader(s) in its peers' only (as the Fast DDS backend: the same partitions on the wire).
     const dds_entity_t own = c.robot_partitions ? dds_.publisher({robot_partition(c.partition, id_)}) : 0;
     state_writer_ = dds_.writer(state, sq.q, kState, own);
     status_writer_ = dds_.writer(status, pq.q, kStatus, own);
     probe_.set_writer(dds_.writer(answer, pq.q, kClockAnswer, own), id_);
     dds_.reader(probe, pq.q, probe_.listener(), kClockProbe);
-    if (c.robot_partitions) {
+    if (c.robot_partitions && c.security.enabled()) {
       for (const auto& p : peers_) {
         dds_.reader(state, sq.q, state_.bound_listener(p), kState, dds_.subscriber({robot_partition(c.partition, p)}));
       }
+    } else if (c.robot_partitions) {
+      if (!peers_.empty()) dds_.reader(state, sq.q, state_.listener(), kState, dds_.subscriber(robot_partitions(c.partition, peers_)));
     } else {
       dds_.reader(state, sq.q, state_.listener(), kState);
     }
@@ -405,16 +407,18 @@ class CycloneCoordinator final : public CoordinatorChannel {
     desired_writer_ = dds_.writer(desired, pq.q, kDesired);
     command_writer_ = dds_.writer(command, cq.q, kCommand);
     probe_writer_ = dds_.writer(probe, pq.q, kClockProbe);
-    // Per-robot partitions: a status and a clock-answer reader in each robot's own, so a sample
-    // is known to come from the robot it names.
+    // Per-robot partitions: the status and clock-answer readers in the robots' partitions; with
+    // DDS Security one of each per robot, so a sample is known to come from the robot it names.
     if (c.robot_partitions && c.robots.empty()) throw std::invalid_argument("per-robot partitions need the swarm's robot ids");
     auto read_from = [&](const std::string& robot, dds_entity_t sub) {
       CoordinatorReader* r = readers_.emplace_back(std::make_unique<CoordinatorReader>(CoordinatorReader{&inbox_, robot})).get();
       dds_.reader(status, pq.q, status_listener(r), kStatus, sub);
       dds_.reader(answer, pq.q, clock_answer_listener(r), kClockAnswer, sub);
     };
-    if (c.robot_partitions) {
+    if (c.robot_partitions && c.security.enabled()) {
       for (const auto& r : c.robots) read_from(r, dds_.subscriber({robot_partition(c.partition, r)}));
+    } else if (c.robot_partitions) {
+      read_from("", dds_.subscriber(robot_partitions(c.partition, c.robots)));
     } else {
       read_from("", 0);
     }

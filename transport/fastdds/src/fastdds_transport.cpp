@@ -275,18 +275,28 @@ class FastDdsAgent final : public AgentEndpoint {
     dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatus);
     dds::Topic* probe = dds_.topic<wire::ClockProbePubSubType>(kClockProbe);
     dds::Topic* answer = dds_.topic<wire::ClockAnswerPubSubType>(kClockAnswer);
-    // Per-robot partitions: this robot's state, status and clock answers in its own, a state
-    // reader per peer.
+    // Per-robot partitions: this robot's state, status and clock answers in its own; its state
+    // reader(s) in its peers' only, so no other robot's samples are sent to it.
     dds::Publisher* own = c.robot_partitions ? dds_.publisher({robot_partition(c.partition, id_)}) : nullptr;
     state_writer_ = dds_.writer(state, stream_qos(dds_.default_writer_qos(), c, true), own);
     status_writer_ = dds_.writer(status, stream_qos(dds_.default_writer_qos(), c, false), own);
     probe_listener_.set_writer(dds_.writer(answer, stream_qos(dds_.default_writer_qos(), c, false), own), id_);
     dds_.reader(probe, stream_qos(dds_.default_reader_qos(), c, false), &probe_listener_);
-    if (c.robot_partitions) {
+    if (c.robot_partitions && c.security.enabled()) {
+      // A reader per peer: under DDS Security only that peer may write in its partition, so
+      // the reader a sample came by tells whose it is.
       for (const auto& p : peers_) {
         auto& bound = bound_listeners_.emplace_back(std::make_unique<StateListener::Bound>(state_listener_, p));
         dds_.reader(state, stream_qos(dds_.default_reader_qos(), c, true), bound.get(),
                     dds_.subscriber({robot_partition(c.partition, p)}));
+      }
+    } else if (c.robot_partitions) {
+      // One reader over the peers' partitions: as many endpoints to discover as the shared
+      // layout, and no peerless agent subscribes to anything (an empty list is the default
+      // partition).
+      if (!peers_.empty()) {
+        state_reader_ = dds_.reader(state, stream_qos(dds_.default_reader_qos(), c, true), &state_listener_,
+                                    dds_.subscriber(robot_partitions(c.partition, peers_)));
       }
     } else {
       state_reader_ = dds_.reader(state, stream_qos(dds_.default_reader_qos(), c, true), &state_listener_);
@@ -425,8 +435,8 @@ class FastDdsCoordinator final : public CoordinatorChannel {
     desired_writer_ = dds_.writer(desired, stream_qos(dds_.default_writer_qos(), c, false));
     command_writer_ = dds_.writer(command, command_qos(dds_.default_writer_qos(), c));
     probe_writer_ = dds_.writer(probe, stream_qos(dds_.default_writer_qos(), c, false));
-    // Per-robot partitions: a status and a clock-answer reader in each robot's own, so a sample
-    // is known to come from the robot it names.
+    // Per-robot partitions: the status and clock-answer readers in the robots' partitions; with
+    // DDS Security one of each per robot, so a sample is known to come from the robot it names.
     if (c.robot_partitions && c.robots.empty()) throw std::invalid_argument("per-robot partitions need the swarm's robot ids");
     auto read_from = [&](const std::string& robot, dds::Subscriber* sub) {
       dds_.reader(status, stream_qos(dds_.default_reader_qos(), c, false),
@@ -434,8 +444,10 @@ class FastDdsCoordinator final : public CoordinatorChannel {
       dds_.reader(answer, stream_qos(dds_.default_reader_qos(), c, false),
                   answer_listeners_.emplace_back(std::make_unique<ClockAnswerListener>(inbox_, robot)).get(), sub);
     };
-    if (c.robot_partitions) {
+    if (c.robot_partitions && c.security.enabled()) {
       for (const auto& r : c.robots) read_from(r, dds_.subscriber({robot_partition(c.partition, r)}));
+    } else if (c.robot_partitions) {
+      read_from("", dds_.subscriber(robot_partitions(c.partition, c.robots)));
     } else {
       read_from("", nullptr);
     }

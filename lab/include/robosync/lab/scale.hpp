@@ -1,8 +1,8 @@
 #pragma once
 
-// `robosync scale`: real swarms of N agents (one process each, all-to-all coupling, started by
-// `robosync launch`) at several control rates; per N: discovery time, overruns, peer sample age,
-// CPU per agent, lost samples (docs/scale.md).
+// `robosync scale`: real swarms of N agents (one process each, coupled all-to-all, in a ring or a
+// star, started by `robosync launch`) at several control rates; per N: discovery time, overruns,
+// peer sample age, CPU and wake-ups per agent, lost samples (docs/scale.md).
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -18,9 +18,11 @@ struct ScaleVariant {
   std::string middleware = "fastdds";
   std::string transports = "udp";   ///< dds.transports (Fast DDS)
   int fifo_priority = 0;            ///< realtime.fifo_priority of every agent's control thread
+  std::string state_layout = "per_robot";  ///< dds.state_layout: per_robot | shared
 };
 
-/// Parses `<middleware>[+udp|+shm][+fifo|+fifo=P]` ("fastdds+fifo", "cyclonedds+fifo=80").
+/// Parses `<middleware>[+udp|+shm][+fifo|+fifo=P][+shared|+per_robot]` ("fastdds+fifo",
+/// "cyclonedds+fifo=80+shared").
 /// "+fifo" takes `default_fifo` (50 when that is 0). Throws std::invalid_argument naming the bad part.
 [[nodiscard]] ScaleVariant parse_scale_variant(const std::string& spec, int default_fifo = 0);
 
@@ -32,6 +34,7 @@ struct ScaleOptions {
   std::string middleware = "fastdds";
   std::string transports = "udp";     ///< dds.transports
   int fifo_priority = 0;              ///< realtime.fifo_priority of the agents (0: normal scheduling)
+  std::string topology = "all-to-all";  ///< the coupling graph: all-to-all | ring | star
   /// Variant specs (parse_scale_variant); empty: one variant from middleware, transports and
   /// fifo_priority. The first one is the baseline of `largest_n_under_1pct_overruns`.
   std::vector<std::string> variants;
@@ -46,10 +49,9 @@ struct ScaleOptions {
 /// summary.json), DIR/scale.csv, DIR/summary.json and DIR/scale.png. Returns the exit status.
 int run_scale(const ScaleOptions& o);
 
-/// The swarm file of one point: N two-link arms, all-to-all, a sinusoid.
+/// The swarm file of one point: N two-link arms coupled by `topology`, a sinusoid.
 [[nodiscard]] std::string scale_swarm_yaml(const std::string& name, int agents, int rate_hz, double duration_s,
-                                           int domain, const std::string& middleware, const std::string& transports,
-                                           int fifo_priority = 0);
+                                           int domain, const ScaleVariant& variant, const std::string& topology = "all-to-all");
 
 /// The machine's own floor at `rate_hz`: a lone thread that only sleeps to each absolute deadline
 /// (the agents' loop with no work and no DDS), for `duration_s`, under SCHED_FIFO `fifo_priority`

@@ -27,11 +27,11 @@ inline transport::DdsConfig dds_config(const SwarmSpec& s, const std::string& pa
                                                  : transport::DdsTransports::Udp;
   c.loopback_only = s.dds.loopback_only;
   c.discovery = s.dds.discovery;
-  if (s.dds.secured()) {
-    c.security = security_files(s, participant);
-    c.robot_partitions = true;  // per-robot publish rights need per-robot partitions
-    for (const auto& r : s.robots) c.robots.push_back(r.id);
-  }
+  // Per-robot partitions let each agent subscribe to its coupled peers only; per-robot publish
+  // rights (security) need them too.
+  c.robot_partitions = s.dds.secured() || s.dds.state_layout == "per_robot";
+  if (s.dds.secured()) c.security = security_files(s, participant);
+  for (const auto& r : s.robots) c.robots.push_back(r.id);
   return c;
 }
 

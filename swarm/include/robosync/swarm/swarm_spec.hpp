@@ -186,6 +186,12 @@ struct DdsSpec {
   /// DDS implementation of the coordinator and of every agent without its own
   /// `robots[i].middleware`: fastdds | cyclonedds (they interoperate over RTPS).
   std::string middleware = "fastdds";
+  /// `dds.state_layout`: how the state stream is laid out on the wire (docs/scale.md, "Layout").
+  /// per_robot (the default): each robot writes in a partition of its own and each agent
+  /// subscribes to its coupled peers' only, so what it receives grows with its coupling degree;
+  /// shared: every robot in the swarm's one partition (every agent receives every robot's state:
+  /// what robosync did before). A secured swarm is always per_robot.
+  std::string state_layout = "per_robot";
   /// `dds.discovery`: multicast (default) | server (Fast DDS Discovery Server) | peers (unicast).
   transport::DdsDiscovery discovery;
   /// `dds.discovery.start_server`: `robosync launch` runs the servers itself (mode server).

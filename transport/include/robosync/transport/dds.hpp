@@ -81,6 +81,8 @@ void check_security(const DdsSecurity& s);
 /// The partition of robot `robot`'s state and status writers when DdsConfig::robot_partitions is
 /// on: "<partition>.<robot>".
 [[nodiscard]] std::string robot_partition(std::string_view partition, std::string_view robot);
+/// robot_partition() of each of `robots`, in order: what a reader of those robots subscribes to.
+[[nodiscard]] std::vector<std::string> robot_partitions(std::string_view partition, const std::vector<std::string>& robots);
 
 struct DdsConfig {
   int domain_id = 0;
@@ -93,12 +95,15 @@ struct DdsConfig {
   DdsDiscovery discovery;
   /// Empty (not enabled): an unsecured participant.
   DdsSecurity security;
-  /// Each robot's state and status writers in a partition of their own, robot_partition(): DDS
-  /// permissions are granted per topic and partition, so this is what lets a robot publish only
-  /// its own state. On with security; off, the wire layout is the unsecured swarm's (one partition).
+  /// Each robot's state and status writers in a partition of their own, robot_partition(), and
+  /// each agent's state reader in its peers' partitions only: a writer then sends to the agents
+  /// coupled to it and to no other (the swarm file's dds.state_layout per_robot, the default).
+  /// DDS permissions are granted per topic and partition, so this is also what lets a secured
+  /// robot publish only its own state; with security every peer gets a reader of its own, to know
+  /// whose partition a sample came by. Off: every robot in the one partition (state_layout shared).
   bool robot_partitions = false;
-  /// The swarm's robot ids: the coordinator's status reader subscribes to each one's partition
-  /// when robot_partitions is on.
+  /// The swarm's robot ids: the coordinator's status reader subscribes to their partitions when
+  /// robot_partitions is on.
   std::vector<std::string> robots;
   /// The participant's USER_DATA QoS (empty: none); a ROS 2 participant's says its enclave.
   std::string participant_user_data;
