@@ -51,14 +51,18 @@ class RawCyclone final : public PingPong {
     const dds_entity_t topic = dds_create_topic(participant_, &robosync_wire_JointState_desc, "robosync_state", nullptr, nullptr);
     check(topic, "the topic");
     dds_qos_t* q = dds_create_qos();
-    if (plain) {
+    if (plain) {  // spelled out here, not robosync's: the baseline must not move with robosync's QoS
       dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+      writer_ = dds_create_writer(pub, topic, q, nullptr);
     } else {
-      transport::cyclonedds_detail::stream_qos(q, c, true);
+      transport::cyclonedds_detail::stream_qos(q, c);  // the readers' ask
+      dds_qos_t* wq = dds_create_qos();
+      transport::cyclonedds_detail::state_writer_qos(wq, c);
+      writer_ = dds_create_writer(pub, topic, wq, nullptr);
+      dds_delete_qos(wq);
     }
-    writer_ = dds_create_writer(pub, topic, q, nullptr);
     // Own samples are not delivered to our own reader: Cyclone delivers a local write
     // synchronously, so a reply written from the listener would re-enter it and deadlock. (The
     // backend's agents read their own samples and drop them in PeerSlots; not on the wire.)

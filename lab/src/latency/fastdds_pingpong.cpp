@@ -66,10 +66,10 @@ class RawFastDds final : public PingPong, public dds::DataReaderListener {
     dds::Subscriber* sub = participant_->create_subscriber(sq);
     if (topic == nullptr || pub == nullptr || sub == nullptr) throw std::runtime_error("Fast DDS refused topic or publisher");
     writer_ = pub->create_datawriter(topic, plain ? plain_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT))
-                                                  : fd::stream_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c, true));
+                                                  : fd::stream_qos(dds::DataWriterQos(dds::DATAWRITER_QOS_DEFAULT), c));
     reader_ = sub->create_datareader(topic,
                                      plain ? plain_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT))
-                                           : fd::stream_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT), c, true),
+                                           : fd::stream_qos(dds::DataReaderQos(dds::DATAREADER_QOS_DEFAULT), c),
                                      this, dds::StatusMask::data_available());
     if (writer_ == nullptr || reader_ == nullptr) throw std::runtime_error("Fast DDS refused the writer or reader");
     out_.robot_id(own_);

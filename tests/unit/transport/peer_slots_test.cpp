@@ -90,6 +90,50 @@ TEST_F(PeerSlotsTest, ANewIncarnationOfTheSameWriterStartsItsCountOver) {
   EXPECT_EQ(sut_.stats(0).backwards, 0U);
 }
 
+/// Slots that watch silence and deadlines themselves (Watch), as the Fast DDS backend's do: what
+/// a reader's liveliness lease and deadline would report, from the samples' arrival times.
+TEST(PeerSlotsWatch, APeerSilentForALeaseGoesDownAndEveryDeadlinePeriodWithoutASampleIsAMiss) {
+  const std::vector<std::string> peers{"b"};
+  PeerSlots<int> sut("a", peers, 0.2, {true, 0.05});
+  auto file = [&](std::uint64_t seq) {
+    sut.file("b", 1, seq, static_cast<TimeNs>(seq), kInstance, kWriterA, [](StateMessage& m) { m.q = Eigen::VectorXd::Zero(2); });
+  };
+  auto events = [&] {
+    std::vector<PeerEventKind> out;
+    PeerEvent e;
+    while (sut.pop_event(e)) out.push_back(e.kind);
+    return out;
+  };
+  file(1);
+  EXPECT_EQ(events(), std::vector<PeerEventKind>{PeerEventKind::Up});
+  std::this_thread::sleep_for(std::chrono::milliseconds(120));  // two deadline periods, within the lease
+  EXPECT_TRUE(events().empty()) << "silent for less than a lease: still up";
+  EXPECT_EQ(sut.stats(0).deadline_missed, 2U);
+  std::this_thread::sleep_for(std::chrono::milliseconds(130));  // 250 ms: past the lease
+  EXPECT_EQ(events(), std::vector<PeerEventKind>{PeerEventKind::Down});
+  EXPECT_EQ(sut.stats(0).deadline_missed, 5U);
+  EXPECT_TRUE(events().empty()) << "down once";
+  file(2);  // back: up again, and a new silence counts from here
+  EXPECT_EQ(events(), std::vector<PeerEventKind>{PeerEventKind::Up});
+  EXPECT_EQ(sut.stats(0).deadline_missed, 5U);
+  // The silence took the owner down: a restarted agent's new writer takes the slot at once.
+  std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  (void)events();
+  sut.file("b", 2, 1, 1, kInstance, kWriterB, [](StateMessage& m) { m.q = Eigen::VectorXd::Ones(2); });
+  EXPECT_EQ(sut.stats(0).duplicate, 0U);
+}
+
+TEST(PeerSlotsWatch, WithoutWatchOnlyTheMiddlewareTakesAPeerDown) {
+  const std::vector<std::string> peers{"b"};
+  PeerSlots<int> sut("a", peers, 0.05);
+  sut.file("b", 1, 1, 1, kInstance, kWriterA, [](StateMessage& m) { m.q = Eigen::VectorXd::Zero(2); });
+  PeerEvent e;
+  ASSERT_TRUE(sut.pop_event(e));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_FALSE(sut.pop_event(e));
+  EXPECT_EQ(sut.stats(0).deadline_missed, 0U);
+}
+
 TEST(CoordinatorInbox, AReaderBoundToARobotsPartitionTakesOnlyThatRobotsSamplesAndCountsTheRest) {
   CoordinatorInbox inbox;
   EXPECT_TRUE(inbox.admits("arm1", "arm1"));

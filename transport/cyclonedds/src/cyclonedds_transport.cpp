@@ -163,8 +163,10 @@ class LatestReader {
 /// its partition's writers may speak for (bound_listener).
 class StateReader {
  public:
-  StateReader(std::string own_id, const std::vector<std::string>& peers, double lease_s)
-      : slots(std::move(own_id), peers, lease_s) {}
+  /// The slots watch silence and deadlines themselves: the readers ask Cyclone for neither
+  /// (cyclonedds_qos.hpp).
+  StateReader(std::string own_id, const std::vector<std::string>& peers, double lease_s, double deadline_s)
+      : slots(std::move(own_id), peers, lease_s, {true, deadline_s}) {}
 
   dds_listener_t* listener() { return make_listener(this); }
   /// The listener of the reader in robot `robot`'s partition.
@@ -181,7 +183,7 @@ class StateReader {
 
  private:
   /// A per-robot partition's reader: the robot, and its instance there once seen (another
-  /// instance in the partition going away or missing its deadline is no news about that robot).
+  /// instance in the partition going away is no news about that robot).
   struct Bound {
     StateReader* self;
     std::string robot;
@@ -229,9 +231,6 @@ class StateReader {
       // The handle names the writer; every agent has one state writer, remembered with its slot.
       if (st.not_alive_count_change > 0) self_of(static_cast<Arg*>(a))->slots.down(st.last_publication_handle);
     });
-    dds_lset_requested_deadline_missed(l, [](dds_entity_t, const dds_requested_deadline_missed_status_t st, void* a) {
-      if (owns(static_cast<Arg*>(a), st.last_instance_handle)) self_of(static_cast<Arg*>(a))->slots.deadline_missed(st.last_instance_handle);
-    });
     return l;
   }
 
@@ -278,24 +277,25 @@ class ClockProbeAnswerer {
 class CycloneAgent final : public AgentEndpoint {
  public:
   CycloneAgent(const DdsConfig& c, std::string id, std::vector<std::string> peers)
-      : id_(std::move(id)), peers_(std::move(peers)), state_(id_, peers_, c.lease_s), dds_(c, "robosync-agent-" + id_) {
+      : id_(std::move(id)), peers_(std::move(peers)), state_(id_, peers_, c.lease_s, c.state_deadline_s), dds_(c, "robosync-agent-" + id_) {
     const dds_entity_t state = dds_.topic(robosync_wire_JointState_desc, kState);
     const dds_entity_t desired = dds_.topic(robosync_wire_DesiredSample_desc, kDesired);
     const dds_entity_t command = dds_.topic(robosync_wire_RunCommand_desc, kCommand);
     const dds_entity_t status = dds_.topic(robosync_wire_AgentStatus_desc, kStatus);
     const dds_entity_t probe = dds_.topic(robosync_wire_ClockProbe_desc, kClockProbe);
     const dds_entity_t answer = dds_.topic(robosync_wire_ClockAnswer_desc, kClockAnswer);
-    Qos sq, pq, cq;
-    stream_qos(sq.q, c, true);
-    stream_qos(pq.q, c, false);
+    Qos sq, cq;  // every stream alike (state, status, probes, answers, desired)
+    stream_qos(sq.q, c);
     command_qos(cq.q, c);
     // Per-robot partitions: this robot's state, status and clock answers in its own; its state
     // reader(s) in its peers' only (as the Fast DDS backend: the same partitions on the wire).
     const dds_entity_t own = c.robot_partitions ? dds_.publisher({robot_partition(c.partition, id_)}) : 0;
-    state_writer_ = dds_.writer(state, sq.q, kState, own);
-    status_writer_ = dds_.writer(status, pq.q, kStatus, own);
-    probe_.set_writer(dds_.writer(answer, pq.q, kClockAnswer, own), id_);
-    dds_.reader(probe, pq.q, probe_.listener(), kClockProbe);
+    Qos wq;
+    state_writer_qos(wq.q, c);
+    state_writer_ = dds_.writer(state, wq.q, kState, own);
+    status_writer_ = dds_.writer(status, sq.q, kStatus, own);
+    probe_.set_writer(dds_.writer(answer, sq.q, kClockAnswer, own), id_);
+    dds_.reader(probe, sq.q, probe_.listener(), kClockProbe);
     if (c.robot_partitions && c.security.enabled()) {
       for (const auto& p : peers_) {
         dds_.reader(state, sq.q, state_.bound_listener(p), kState, dds_.subscriber({robot_partition(c.partition, p)}));
@@ -305,7 +305,7 @@ class CycloneAgent final : public AgentEndpoint {
     } else {
       dds_.reader(state, sq.q, state_.listener(), kState);
     }
-    dds_.reader(desired, pq.q, desired_.listener(), kDesired);
+    dds_.reader(desired, sq.q, desired_.listener(), kDesired);
     dds_.reader(command, cq.q, command_.listener(), kCommand);
   }
 
@@ -402,7 +402,7 @@ class CycloneCoordinator final : public CoordinatorChannel {
     const dds_entity_t probe = dds_.topic(robosync_wire_ClockProbe_desc, kClockProbe);
     const dds_entity_t answer = dds_.topic(robosync_wire_ClockAnswer_desc, kClockAnswer);
     Qos pq, cq;
-    stream_qos(pq.q, c, false);
+    stream_qos(pq.q, c);
     command_qos(cq.q, c);
     desired_writer_ = dds_.writer(desired, pq.q, kDesired);
     command_writer_ = dds_.writer(command, cq.q, kCommand);

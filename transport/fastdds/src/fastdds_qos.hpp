@@ -170,10 +170,17 @@ inline dds::DomainParticipantQos participant_qos(const DdsConfig& c, const std::
   return pqos;
 }
 
-// QoS profiles (one place, so the agent and coordinator sides always match). The same settings
-// go on writer and reader; only a writer announces its liveliness.
+// QoS profiles (one place, so the agent and coordinator sides always match): every stream is
+// best effort, volatile, keep last 1 per instance, on writer and reader alike, and asks for no
+// liveliness and no deadline. Fast DDS 2.9.1 re-arms a timer of the participant's event thread,
+// and so wakes that thread, for each of them on every sample: the writer's manual liveliness
+// and deadline on every write, the reader's liveliness lease and deadline on every sample
+// received (about two wake-ups per sample each way, measured: docs/scale.md, "Wake-ups"). The
+// agent learns the same from the samples' arrival times instead (PeerSlots: a peer silent for a
+// lease goes down, a deadline miss per deadline period without a sample), and a process that
+// dies leaves with its participant's lease.
 template <class Qos>
-Qos stream_qos(Qos q, const DdsConfig& c, bool with_liveliness) {
+Qos stream_qos(Qos q, const DdsConfig& c) {
   q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
   q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
@@ -185,12 +192,6 @@ Qos stream_qos(Qos q, const DdsConfig& c, bool with_liveliness) {
   q.resource_limits().max_instances = kMaxSwarmSize;
   q.resource_limits().max_samples_per_instance = 1;
   q.resource_limits().max_samples = kMaxSwarmSize;
-  if (with_liveliness) {
-    q.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
-    q.liveliness().lease_duration = duration(c.lease_s);
-    if constexpr (std::is_same_v<Qos, dds::DataWriterQos>) q.liveliness().announcement_period = duration(c.lease_s / 3.0);
-    if (c.state_deadline_s > 0.0) q.deadline().period = duration(c.state_deadline_s);
-  }
   if (c.transports == DdsTransports::Udp) q.data_sharing().off();  // else unkeyed types bypass UDP
   return q;
 }

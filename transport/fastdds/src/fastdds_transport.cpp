@@ -149,8 +149,10 @@ class CommandListener final : public LatestListener<wire::RunCommand, RunCommand
 /// knows the only robot its partition's writers may speak for.
 class StateListener final : public dds::DataReaderListener {
  public:
-  StateListener(std::string own_id, const std::vector<std::string>& peers, double lease_s)
-      : slots(std::move(own_id), peers, lease_s) {}
+  /// The slots watch silence and deadlines themselves: the readers ask Fast DDS for neither
+  /// (fastdds_qos.hpp).
+  StateListener(std::string own_id, const std::vector<std::string>& peers, double lease_s, double deadline_s)
+      : slots(std::move(own_id), peers, lease_s, {true, deadline_s}) {}
 
   void on_data_available(dds::DataReader* reader) override { take(reader, nullptr); }
 
@@ -159,26 +161,14 @@ class StateListener final : public dds::DataReaderListener {
     if (st.not_alive_count_change > 0) slots.down(st.last_publication_handle);
   }
 
-  void on_requested_deadline_missed(dds::DataReader*, const dds::RequestedDeadlineMissedStatus& st) override {
-    slots.deadline_missed(st.last_instance_handle);
-  }
-
   /// The listener of the reader in robot `robot`'s partition. It also remembers that robot's
   /// instance there: another instance in the partition (a writer there speaking for another
-  /// robot) going away or missing its deadline is no news about that robot.
+  /// robot) going away is no news about that robot.
   class Bound final : public dds::DataReaderListener {
    public:
     Bound(StateListener& all, std::string robot) : all_(all), robot_(std::move(robot)) {}
     void on_data_available(dds::DataReader* reader) override { all_.take(reader, this); }
     void on_liveliness_changed(dds::DataReader* r, const dds::LivelinessChangedStatus& st) override { all_.on_liveliness_changed(r, st); }
-    void on_requested_deadline_missed(dds::DataReader* r, const dds::RequestedDeadlineMissedStatus& st) override {
-      bool own = false;
-      {
-        std::lock_guard lock(all_.take_mutex_);
-        own = owns(st.last_instance_handle);
-      }
-      if (own) all_.on_requested_deadline_missed(r, st);
-    }
 
    private:
     friend class StateListener;
@@ -268,7 +258,7 @@ class ClockProbeListener final : public dds::DataReaderListener {
 class FastDdsAgent final : public AgentEndpoint {
  public:
   FastDdsAgent(const DdsConfig& c, std::string id, std::vector<std::string> peers)
-      : id_(std::move(id)), peers_(std::move(peers)), state_listener_(id_, peers_, c.lease_s), dds_(c, "robosync-agent-" + id_) {
+      : id_(std::move(id)), peers_(std::move(peers)), state_listener_(id_, peers_, c.lease_s, c.state_deadline_s), dds_(c, "robosync-agent-" + id_) {
     dds::Topic* state = dds_.topic<wire::JointStatePubSubType>(kState);
     dds::Topic* desired = dds_.topic<wire::DesiredSamplePubSubType>(kDesired);
     dds::Topic* command = dds_.topic<wire::RunCommandPubSubType>(kCommand);
@@ -278,16 +268,16 @@ class FastDdsAgent final : public AgentEndpoint {
     // Per-robot partitions: this robot's state, status and clock answers in its own; its state
     // reader(s) in its peers' only, so no other robot's samples are sent to it.
     dds::Publisher* own = c.robot_partitions ? dds_.publisher({robot_partition(c.partition, id_)}) : nullptr;
-    state_writer_ = dds_.writer(state, stream_qos(dds_.default_writer_qos(), c, true), own);
-    status_writer_ = dds_.writer(status, stream_qos(dds_.default_writer_qos(), c, false), own);
-    probe_listener_.set_writer(dds_.writer(answer, stream_qos(dds_.default_writer_qos(), c, false), own), id_);
-    dds_.reader(probe, stream_qos(dds_.default_reader_qos(), c, false), &probe_listener_);
+    state_writer_ = dds_.writer(state, stream_qos(dds_.default_writer_qos(), c), own);
+    status_writer_ = dds_.writer(status, stream_qos(dds_.default_writer_qos(), c), own);
+    probe_listener_.set_writer(dds_.writer(answer, stream_qos(dds_.default_writer_qos(), c), own), id_);
+    dds_.reader(probe, stream_qos(dds_.default_reader_qos(), c), &probe_listener_);
     if (c.robot_partitions && c.security.enabled()) {
       // A reader per peer: under DDS Security only that peer may write in its partition, so
       // the reader a sample came by tells whose it is.
       for (const auto& p : peers_) {
         auto& bound = bound_listeners_.emplace_back(std::make_unique<StateListener::Bound>(state_listener_, p));
-        dds_.reader(state, stream_qos(dds_.default_reader_qos(), c, true), bound.get(),
+        dds_.reader(state, stream_qos(dds_.default_reader_qos(), c), bound.get(),
                     dds_.subscriber({robot_partition(c.partition, p)}));
       }
     } else if (c.robot_partitions) {
@@ -295,13 +285,13 @@ class FastDdsAgent final : public AgentEndpoint {
       // layout, and no peerless agent subscribes to anything (an empty list is the default
       // partition).
       if (!peers_.empty()) {
-        state_reader_ = dds_.reader(state, stream_qos(dds_.default_reader_qos(), c, true), &state_listener_,
+        state_reader_ = dds_.reader(state, stream_qos(dds_.default_reader_qos(), c), &state_listener_,
                                     dds_.subscriber(robot_partitions(c.partition, peers_)));
       }
     } else {
-      state_reader_ = dds_.reader(state, stream_qos(dds_.default_reader_qos(), c, true), &state_listener_);
+      state_reader_ = dds_.reader(state, stream_qos(dds_.default_reader_qos(), c), &state_listener_);
     }
-    desired_reader_ = dds_.reader(desired, stream_qos(dds_.default_reader_qos(), c, false), &desired_listener_);
+    desired_reader_ = dds_.reader(desired, stream_qos(dds_.default_reader_qos(), c), &desired_listener_);
     command_reader_ = dds_.reader(command, command_qos(dds_.default_reader_qos(), c), &command_listener_);
     (void)state_reader_;
     (void)desired_reader_;
@@ -432,16 +422,16 @@ class FastDdsCoordinator final : public CoordinatorChannel {
     dds::Topic* status = dds_.topic<wire::AgentStatusPubSubType>(kStatus);
     dds::Topic* probe = dds_.topic<wire::ClockProbePubSubType>(kClockProbe);
     dds::Topic* answer = dds_.topic<wire::ClockAnswerPubSubType>(kClockAnswer);
-    desired_writer_ = dds_.writer(desired, stream_qos(dds_.default_writer_qos(), c, false));
+    desired_writer_ = dds_.writer(desired, stream_qos(dds_.default_writer_qos(), c));
     command_writer_ = dds_.writer(command, command_qos(dds_.default_writer_qos(), c));
-    probe_writer_ = dds_.writer(probe, stream_qos(dds_.default_writer_qos(), c, false));
+    probe_writer_ = dds_.writer(probe, stream_qos(dds_.default_writer_qos(), c));
     // Per-robot partitions: the status and clock-answer readers in the robots' partitions; with
     // DDS Security one of each per robot, so a sample is known to come from the robot it names.
     if (c.robot_partitions && c.robots.empty()) throw std::invalid_argument("per-robot partitions need the swarm's robot ids");
     auto read_from = [&](const std::string& robot, dds::Subscriber* sub) {
-      dds_.reader(status, stream_qos(dds_.default_reader_qos(), c, false),
+      dds_.reader(status, stream_qos(dds_.default_reader_qos(), c),
                   status_listeners_.emplace_back(std::make_unique<StatusListener>(inbox_, robot)).get(), sub);
-      dds_.reader(answer, stream_qos(dds_.default_reader_qos(), c, false),
+      dds_.reader(answer, stream_qos(dds_.default_reader_qos(), c),
                   answer_listeners_.emplace_back(std::make_unique<ClockAnswerListener>(inbox_, robot)).get(), sub);
     };
     if (c.robot_partitions && c.security.enabled()) {

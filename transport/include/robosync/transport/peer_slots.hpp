@@ -31,11 +31,25 @@ class PeerSlots {
   /// `owner_lease_s`: how long a writer that owns a slot may be silent before another writer
   /// claiming the same id may take it over (a restarted agent); the state writers' liveliness
   /// lease. Before that, or while the owner is alive, the other writer's samples are duplicates.
-  PeerSlots(std::string own_id, const std::vector<std::string>& peers, double owner_lease_s = 0.5)
+  ///
+  /// `watch`: the slots themselves take a peer silent for `owner_lease_s` down and count a
+  /// missed deadline for each `deadline_s` without a sample (0: none), checked when events are
+  /// polled (the control step, every period). The DDS backends' state streams ask the middleware
+  /// for neither liveliness nor deadline: on Fast DDS 2.9.1 each re-arms a timer of the
+  /// participant's event thread, and so wakes that thread, on every sample written and received
+  /// (docs/scale.md, "Wake-ups"). What the middleware would have reported is reported the same
+  /// way: a Down event, `deadline_missed`.
+  struct Watch {
+    bool silence = false;
+    double deadline_s = 0.0;
+  };
+  PeerSlots(std::string own_id, const std::vector<std::string>& peers, double owner_lease_s = 0.5, Watch watch = {})
       : own_id_(std::move(own_id)),
         peers_(peers),
         slots_(peers.size()),
-        owner_lease_ns_(static_cast<std::int64_t>(owner_lease_s * 1e9)) {}
+        owner_lease_ns_(static_cast<std::int64_t>(owner_lease_s * 1e9)),
+        watch_silence_(watch.silence && owner_lease_s > 0.0),
+        deadline_ns_(static_cast<std::int64_t>(watch.deadline_s * 1e9)) {}
 
   /// Files a valid state sample. `instance` and `publication` are remembered with the slot so
   /// later liveliness, instance-state and deadline notifications (which name only a handle)
@@ -83,6 +97,7 @@ class PeerSlots {
         return;
       }
       slot.heard_ns = now;
+      slot.deadlines_counted = 0;
       slot.owner_down = false;
       // The handles change only when a writer (re)appears: file them then, not every sample.
       new_instance = !slot.has || !(slot.instance == instance);
@@ -124,13 +139,6 @@ class PeerSlots {
     events_.push_back({s, PeerEventKind::Down, 0});
   }
 
-  void deadline_missed(const Handle& instance) {
-    const std::size_t s = slot_of(instance);
-    if (s == npos) return;
-    std::lock_guard lock(mutex_);
-    ++slots_[s].stats.deadline_missed;
-  }
-
   bool latest(std::size_t s, StateMessage& out) {
     std::lock_guard lock(mutex_);
     if (s >= slots_.size() || !slots_[s].has) return false;
@@ -148,6 +156,7 @@ class PeerSlots {
 
   bool pop_event(PeerEvent& out) {
     std::lock_guard lock(mutex_);
+    if (events_.empty() && (watch_silence_ || deadline_ns_ > 0)) watch(steady_ns());
     if (events_.empty()) return false;
     out = events_.front();
     events_.pop_front();
@@ -177,8 +186,31 @@ class PeerSlots {
     bool up = false;
     bool owner_down = false;      // the owning writer's liveliness was lost
     std::int64_t heard_ns = 0;    // steady clock, the owner's last filed sample
+    std::int64_t deadlines_counted = 0;  // Watch: misses counted since heard_ns
     PeerLinkStats stats;
   };
+
+  /// Watch (under mutex_): silence past the lease takes a peer down, as a lost liveliness does;
+  /// a deadline miss per deadline period without a sample, as the DDS deadline counts them.
+  void watch(std::int64_t now) {
+    for (std::size_t s = 0; s < slots_.size(); ++s) {
+      Slot& slot = slots_[s];
+      if (!slot.has) continue;
+      const std::int64_t silent = now - slot.heard_ns;
+      if (deadline_ns_ > 0) {
+        const std::int64_t misses = silent / deadline_ns_;
+        if (misses > slot.deadlines_counted) {
+          slot.stats.deadline_missed += static_cast<std::uint64_t>(misses - slot.deadlines_counted);
+          slot.deadlines_counted = misses;
+        }
+      }
+      if (watch_silence_ && slot.up && silent > owner_lease_ns_) {
+        slot.up = false;
+        slot.owner_down = true;
+        events_.push_back({s, PeerEventKind::Down, 0});
+      }
+    }
+  }
 
   static std::int64_t steady_ns() noexcept {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -216,6 +248,8 @@ class PeerSlots {
   std::vector<std::pair<Handle, std::size_t>> handles_;
   std::atomic<std::uint64_t> unknown_{0};
   std::int64_t owner_lease_ns_;
+  bool watch_silence_;
+  std::int64_t deadline_ns_;
 };
 
 /// The newest sample of an unkeyed topic (desired, command), and how many writers match.
