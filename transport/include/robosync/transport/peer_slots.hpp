@@ -29,8 +29,8 @@ class PeerSlots {
   static constexpr std::size_t npos = static_cast<std::size_t>(-1);
 
   /// `owner_lease_s`: how long a writer that owns a slot may be silent before another writer
-  /// claiming the same id may take it over (a restarted agent); the state writers' liveliness
-  /// lease. Before that, or while the owner is alive, the other writer's samples are duplicates.
+  /// claiming the same id may take it over (a restarted agent); the swarm's lease (`dds.lease`).
+  /// Before that, or while the owner is alive, the other writer's samples are duplicates.
   ///
   /// `watch`: the slots themselves take a peer silent for `owner_lease_s` down and count a
   /// missed deadline for each `deadline_s` without a sample (0: none), checked when events are
