@@ -290,8 +290,8 @@ std::string scale_swarm_yaml(const std::string& name, int agents, int rate_hz, d
     y += fmt::format("  - {{id: a{:02d}, initial: {{q: [{:.3f}, {:.3f}]}}}}\n", i, 0.4 - 0.8 * i / std::max(1, agents - 1),
                      -0.3 + 0.6 * i / std::max(1, agents - 1));
   }
-  // The star's center is the first robot (the loader's default).
-  y += fmt::format("coupling: {{topology: {}, gain: 1.0}}\n", topology);
+  // A star's center: the first robot.
+  y += fmt::format("coupling: {{topology: {}, gain: 1.0{}}}\n", topology, topology == "star" ? ", center: a00" : "");
   y += "trajectory: {type: sinusoid, amplitude: [0.5, 0.3], frequency: 0.25}\n";
   y += fmt::format("dds: {{domain: {}, middleware: {}, transports: {}, state_layout: {}}}\n", domain, v.middleware,
                    v.transports, v.state_layout);

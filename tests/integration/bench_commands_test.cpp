@@ -139,6 +139,40 @@ TEST(ScaleCommand, RunsVariantsSideBySideWithTheMachineFloor) {
   expect_report(dir, {"Medians over repeats", "Machine floor", "cyclonedds+fifo=20"});
 }
 
+TEST(ScaleCommand, RingsAndStarsCostTheirEdgesWithPerRobotPartitions) {
+  // A ring of 5 and a star of 4 in both state layouts: with per-robot partitions no agent receives
+  // a sample of a robot it is not coupled to; with the shared one the ring's agents receive every
+  // robot's (each drops the two strangers'). Each agent reports its threads' wake-ups per step.
+  for (const char* topology : {"ring", "star"}) {
+    const fs::path dir = fresh_dir(std::string("scale-") + topology);
+    const int n = std::string(topology) == "ring" ? 5 : 4;
+    const Outcome r = robosync("scale --out " + dir.string() + " --n " + std::to_string(n) + " --rates 100 --duration 1 --domain 82" +
+                               " --no-plots --topology " + topology + " --variants fastdds,cyclonedds+shared");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const json s = read_json(dir / "summary.json");
+    EXPECT_EQ(s["topology"], topology);
+    ASSERT_EQ(s["points"].size(), 2U);
+    for (const auto& p : s["points"]) {
+      ASSERT_TRUE(p["ok"].get<bool>()) << p.dump();
+      EXPECT_EQ(p["topology"], topology);
+      EXPECT_TRUE(positive(p["per_step"]["wakeups"])) << p.dump();
+      EXPECT_TRUE(positive(p["per_step"]["control_wakeups"])) << p.dump();
+      if (p["state_layout"] == "per_robot") {
+        EXPECT_EQ(p["samples_not_coupled"].get<double>(), 0.0) << p.dump();
+      } else {
+        EXPECT_GT(p["samples_not_coupled"].get<double>(), 0.0) << p.dump();
+      }
+    }
+    const std::string yaml = slurp(dir / (std::string("n") + std::to_string(n) + "_100hz_fastdds") / "swarm.yaml");
+    EXPECT_NE(yaml.find(std::string("topology: ") + topology), std::string::npos) << yaml;
+    const json agent = read_json(dir / (std::string("n") + std::to_string(n) + "_100hz_fastdds") / "a01.json");
+    ASSERT_TRUE(agent.contains("context_switches")) << agent.dump(2);
+    bool control = false;
+    for (const auto& t : agent["context_switches"]["threads"]) control = control || t["control"].get<bool>();
+    EXPECT_TRUE(control) << "the control thread is marked";
+  }
+}
+
 TEST(ScaleCommand, ItsSwarmsAreControlLoopsThatHoldTheirRate) {
   // The generated gains once diverged at 100 Hz (kd·T too large for the held command), which made
   // every 100 Hz figure a safe-stopped swarm's. The in-process simulation of the same file is
