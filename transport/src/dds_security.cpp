@@ -241,4 +241,15 @@ std::vector<std::string> robot_partitions(std::string_view partition, const std:
   return out;
 }
 
+std::vector<RobotStreamReader> robot_stream_readers(const DdsConfig& c, const std::vector<std::string>& robots) {
+  if (!c.robot_partitions) return {{"", {}}};
+  std::vector<RobotStreamReader> out;
+  if (c.security.enabled()) {
+    for (const auto& r : robots) out.push_back({r, {robot_partition(c.partition, r)}});
+  } else if (!robots.empty()) {
+    out.push_back({"", robot_partitions(c.partition, robots)});
+  }
+  return out;
+}
+
 }  // namespace robosync::transport

@@ -1,6 +1,6 @@
 robosync_test(transport_test
   SOURCES sim_transport_test.cpp ros2_names_test.cpp impaired_transport_test.cpp peer_slots_test.cpp
-    clock_exchange_test.cpp
+    clock_exchange_test.cpp robot_stream_readers_test.cpp
   LIBS robosync::transport
   LABELS unit)
 

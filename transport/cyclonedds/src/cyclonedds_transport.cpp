@@ -296,14 +296,9 @@ class CycloneAgent final : public AgentEndpoint {
     status_writer_ = dds_.writer(status, sq.q, kStatus, own);
     probe_.set_writer(dds_.writer(answer, sq.q, kClockAnswer, own), id_);
     dds_.reader(probe, sq.q, probe_.listener(), kClockProbe);
-    if (c.robot_partitions && c.security.enabled()) {
-      for (const auto& p : peers_) {
-        dds_.reader(state, sq.q, state_.bound_listener(p), kState, dds_.subscriber({robot_partition(c.partition, p)}));
-      }
-    } else if (c.robot_partitions) {
-      if (!peers_.empty()) dds_.reader(state, sq.q, state_.listener(), kState, dds_.subscriber(robot_partitions(c.partition, peers_)));
-    } else {
-      dds_.reader(state, sq.q, state_.listener(), kState);
+    for (const auto& r : robot_stream_readers(c, peers_)) {
+      dds_.reader(state, sq.q, r.robot.empty() ? state_.listener() : state_.bound_listener(r.robot), kState,
+                  r.partitions.empty() ? 0 : dds_.subscriber(r.partitions));
     }
     dds_.reader(desired, sq.q, desired_.listener(), kDesired);
     dds_.reader(command, cq.q, command_.listener(), kCommand);
@@ -415,13 +410,7 @@ class CycloneCoordinator final : public CoordinatorChannel {
       dds_.reader(status, pq.q, status_listener(r), kStatus, sub);
       dds_.reader(answer, pq.q, clock_answer_listener(r), kClockAnswer, sub);
     };
-    if (c.robot_partitions && c.security.enabled()) {
-      for (const auto& r : c.robots) read_from(r, dds_.subscriber({robot_partition(c.partition, r)}));
-    } else if (c.robot_partitions) {
-      read_from("", dds_.subscriber(robot_partitions(c.partition, c.robots)));
-    } else {
-      read_from("", 0);
-    }
+    for (const auto& r : robot_stream_readers(c, c.robots)) read_from(r.robot, r.partitions.empty() ? 0 : dds_.subscriber(r.partitions));
   }
 
   void publish_desired(const DesiredMessage& d) noexcept override {

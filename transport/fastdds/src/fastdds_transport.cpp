@@ -272,24 +272,11 @@ class FastDdsAgent final : public AgentEndpoint {
     status_writer_ = dds_.writer(status, stream_qos(dds_.default_writer_qos(), c), own);
     probe_listener_.set_writer(dds_.writer(answer, stream_qos(dds_.default_writer_qos(), c), own), id_);
     dds_.reader(probe, stream_qos(dds_.default_reader_qos(), c), &probe_listener_);
-    if (c.robot_partitions && c.security.enabled()) {
-      // A reader per peer: under DDS Security only that peer may write in its partition, so
-      // the reader a sample came by tells whose it is.
-      for (const auto& p : peers_) {
-        auto& bound = bound_listeners_.emplace_back(std::make_unique<StateListener::Bound>(state_listener_, p));
-        dds_.reader(state, stream_qos(dds_.default_reader_qos(), c), bound.get(),
-                    dds_.subscriber({robot_partition(c.partition, p)}));
-      }
-    } else if (c.robot_partitions) {
-      // One reader over the peers' partitions: as many endpoints to discover as the shared
-      // layout, and no peerless agent subscribes to anything (an empty list is the default
-      // partition).
-      if (!peers_.empty()) {
-        state_reader_ = dds_.reader(state, stream_qos(dds_.default_reader_qos(), c), &state_listener_,
-                                    dds_.subscriber(robot_partitions(c.partition, peers_)));
-      }
-    } else {
-      state_reader_ = dds_.reader(state, stream_qos(dds_.default_reader_qos(), c), &state_listener_);
+    for (const auto& r : robot_stream_readers(c, peers_)) {
+      dds::DataReaderListener* listener = &state_listener_;
+      if (!r.robot.empty()) listener = bound_listeners_.emplace_back(std::make_unique<StateListener::Bound>(state_listener_, r.robot)).get();
+      state_reader_ = dds_.reader(state, stream_qos(dds_.default_reader_qos(), c), listener,
+                                  r.partitions.empty() ? nullptr : dds_.subscriber(r.partitions));
     }
     desired_reader_ = dds_.reader(desired, stream_qos(dds_.default_reader_qos(), c), &desired_listener_);
     command_reader_ = dds_.reader(command, command_qos(dds_.default_reader_qos(), c), &command_listener_);
@@ -434,12 +421,8 @@ class FastDdsCoordinator final : public CoordinatorChannel {
       dds_.reader(answer, stream_qos(dds_.default_reader_qos(), c),
                   answer_listeners_.emplace_back(std::make_unique<ClockAnswerListener>(inbox_, robot)).get(), sub);
     };
-    if (c.robot_partitions && c.security.enabled()) {
-      for (const auto& r : c.robots) read_from(r, dds_.subscriber({robot_partition(c.partition, r)}));
-    } else if (c.robot_partitions) {
-      read_from("", dds_.subscriber(robot_partitions(c.partition, c.robots)));
-    } else {
-      read_from("", nullptr);
+    for (const auto& r : robot_stream_readers(c, c.robots)) {
+      read_from(r.robot, r.partitions.empty() ? nullptr : dds_.subscriber(r.partitions));
     }
   }
 

@@ -112,6 +112,20 @@ struct DdsConfig {
 /// Throws std::invalid_argument naming the field when a value is out of range.
 void validate(const DdsConfig& config);
 
+/// One reader of robots' own streams (state for an agent, status and clock answers for the
+/// coordinator), as a backend creates it: the partitions its subscriber lists (empty: the
+/// participant's own subscriber, the swarm's partition) and the one robot its partition binds it
+/// to (empty: none).
+struct RobotStreamReader {
+  std::string robot;
+  std::vector<std::string> partitions;
+};
+/// The readers of `robots`' streams under `c`: the layout both vendors must put on the wire alike
+/// (docs/dds.md). Shared layout: one reader in the swarm's partition. Per-robot partitions: one
+/// reader over the robots' partitions (none for no robots); with DDS Security one per robot,
+/// bound to it, so a sample's partition says whose it is.
+[[nodiscard]] std::vector<RobotStreamReader> robot_stream_readers(const DdsConfig& c, const std::vector<std::string>& robots);
+
 /// "multicast", "server" or "peers"; nullopt for anything else.
 [[nodiscard]] std::optional<DiscoveryMode> parse_discovery_mode(std::string_view name) noexcept;
 [[nodiscard]] const char* to_string(DiscoveryMode m) noexcept;
