@@ -1,6 +1,6 @@
 # What robosync measures about itself: the seed experiments, latency, scale, sweep, the report.
 robosync_module(lab
-  SOURCES src/experiments/redundant_nullspace.cpp src/experiments/scara_deadband.cpp src/report.cpp src/scale.cpp
+  SOURCES src/experiments/redundant_nullspace.cpp src/experiments/scara_deadband.cpp src/report.cpp src/scale.cpp src/udp_floor.cpp
     src/sweep.cpp src/latency/latency_run.cpp src/latency/udp_pingpong.cpp src/latency/robosync_pingpong.cpp
   PUBLIC_DEPS robosync::swarm robosync::deploy robosync::plot
   PRIVATE_DEPS robosync::transport_dds spdlog::spdlog fmt::fmt yaml-cpp)

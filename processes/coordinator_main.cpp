@@ -21,6 +21,7 @@
 #include "robosync/swarm/dds_config.hpp"
 #include "robosync/swarm/health_file.hpp"
 #include "robosync/swarm/log_writer.hpp"
+#include "robosync/swarm/measure.hpp"
 #include "robosync/swarm/process_main.hpp"
 #include "robosync/ros2/ros2_trajectory_input.hpp"
 #include "robosync/swarm/swarm_spec.hpp"
@@ -283,6 +284,7 @@ int run(const Args& a) {
   const double lost_after = std::max(spec.dds.lease_s, 3.0 * spec.runtime.status_period_s) + 0.05;
   const long watch_every = std::max(1L, std::lround(spec.runtime.status_period_s / spec.control_period_s));
   const long probe_every = std::max(1L, std::lround(spec.clock.probe_period_s / spec.control_period_s));
+  const long desired_every = spec.desired_every();
   std::set<std::string> lost;
   std::map<std::string, std::uint64_t> incarnations;
   std::uint64_t impersonating = 0;
@@ -318,20 +320,30 @@ int run(const Args& a) {
                    spec.robots.size(), worst_sync, overruns);
     }
   };
+  // The stream's cost to the coordinator (coordinator.json "stream"): it sends one desired sample
+  // to every agent, so it grows with N where an agent's grows with its degree (docs/scale.md).
+  const double stream_cpu0 = rs::swarm::process_cpu_s();
+  const TimeNs stream_wall0 = rs::agent::steady_now();
+  std::uint64_t desired_sent = 0;
   for (long k = first; k <= last && !rs::swarm::g_stop_requested; ++k) {
     const TimeNs at = cmd.start_time + k * period;
     rs::agent::sleep_until(start_mono + k * period, &rs::swarm::g_stop_requested);
-    if (ros2_input) {
-      ros2_input->evaluate(at, *trajectory, static_cast<double>(k) * spec.control_period_s, sample);
-    } else {
-      trajectory->evaluate(static_cast<double>(k) * spec.control_period_s, sample);
+    // runtime.desired_period: every agent wakes for each desired sample and the coordinator sends
+    // one per agent, so a slower stream is N fewer sends and N fewer wake-ups per skipped step.
+    if (k % desired_every == 0 || k == first) {
+      if (ros2_input) {
+        ros2_input->evaluate(at, *trajectory, static_cast<double>(k) * spec.control_period_s, sample);
+      } else {
+        trajectory->evaluate(static_cast<double>(k) * spec.control_period_s, sample);
+      }
+      d.sequence = static_cast<std::uint64_t>(k + 1);
+      d.source_time = at;
+      d.q = sample.pos;
+      d.qd = sample.vel;
+      d.qdd = sample.acc;
+      channel->publish_desired(d);
+      ++desired_sent;
     }
-    d.sequence = static_cast<std::uint64_t>(k + 1);
-    d.source_time = at;
-    d.q = sample.pos;
-    d.qd = sample.vel;
-    d.qdd = sample.acc;
-    channel->publish_desired(d);
     if (k % watch_every == 0) clock.resync();
     if (k % probe_every == 0) {
       probes.step();
@@ -342,6 +354,11 @@ int run(const Args& a) {
     if (k % watch_every == 0) watch(clock.now(), k % report_every == 0 && k > 0,
                                     static_cast<double>(k) * spec.control_period_s);
   }
+
+  timeline["stream"] = {{"cpu_s", rs::swarm::process_cpu_s() - stream_cpu0},
+                        {"wall_s", rs::transport::to_seconds(rs::agent::steady_now() - stream_wall0)},
+                        {"desired_sent", desired_sent},
+                        {"desired_every", desired_every}};
 
   // 5. The end: wait briefly for the agents to finish, then say stop (for any that did not).
   const TimeNs end_wait = rs::agent::steady_now() + 3'000'000'000;

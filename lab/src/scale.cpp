@@ -19,6 +19,8 @@
 #include "robosync/plot/plot.hpp"
 #include "robosync/swarm/process_main.hpp"
 #include "robosync/deploy/spawn.hpp"
+#include "robosync/lab/udp_floor.hpp"
+#include "robosync/swarm/swarm_spec.hpp"
 
 namespace robosync::lab {
 
@@ -43,12 +45,62 @@ std::vector<const json*> rows_of(const json& rows, const std::string& variant, i
   return out;
 }
 
+/// Control periods between two samples of the coordinator's q_d stream: round(rate / HZ) for
+/// +desired=HZ, at least 1 (every step: the default, or HZ >= rate).
+int desired_every(const ScaleVariant& v, int rate_hz) {
+  if (v.desired_hz <= 0) return 1;
+  return std::max(1, static_cast<int>(std::lround(static_cast<double>(rate_hz) / v.desired_hz)));
+}
+
 /// A variant's name as a directory suffix ('+' and '=' are awkward in paths and shells).
 std::string dir_suffix(const std::string& name) {
   std::string d = name;
   std::replace(d.begin(), d.end(), '+', '-');
   std::replace(d.begin(), d.end(), '=', '-');
   return d;
+}
+
+/// The plain-UDP floor of one point (udp_floor.hpp): the generated swarm's coupling graph, its
+/// traffic without DDS or robosync, the same row fields as a real swarm's (those it has).
+json run_floor_point(const ScaleOptions& o, const ScaleVariant& v, int n, int rate, int repeat, const std::string& tag,
+                     const std::string& name, const fs::path& swarm) {
+  ScaleVariant dds = v;
+  dds.middleware = "fastdds";
+  dds.state_layout = "per_robot";
+  const std::string yaml = scale_swarm_yaml(name, n, rate, o.duration_s, o.domain, dds, o.topology);
+  std::ofstream(swarm) << "# The coupling graph of a plain-UDP floor point: no DDS and no robosync agent ran.\n" << yaml;
+  const auto graph = make_coupling_graph(load_swarm_text(yaml, swarm.string()));
+  UdpFloorOptions f;
+  f.rate_hz = rate;
+  f.duration_s = o.duration_s;
+  for (int i = 0; i < n; ++i) f.peers.push_back(graph.peers_of(i));
+  f.fifo_priority = v.fifo_priority;
+  f.receive_thread = v.receive_thread;
+  f.desired_every = desired_every(v, rate);
+  const std::int64_t t0 = agent::steady_now();
+  json row = run_udp_floor(f);
+  row.update(json{{"agents", n},
+                  {"rate_hz", rate},
+                  {"variant", v.name},
+                  {"middleware", v.middleware},
+                  {"transports", "udp"},
+                  {"fifo_priority", v.fifo_priority},
+                  {"state_layout", v.state_layout},
+                  {"desired_hz", static_cast<double>(rate) / f.desired_every},
+                  {"topology", o.topology},
+                  {"repeat", repeat},
+                  {"dir", tag},
+                  {"launch_exit", row["ok"].get<bool>() ? "exit 0" : "a floor process failed"},
+                  {"wall_s", static_cast<double>(agent::steady_now() - t0) * 1e-9},
+                  {"late_wakeups", nullptr},
+                  {"samples_not_coupled", 0},
+                  {"discovery_ms", nullptr},
+                  {"max_final_sync_error", nullptr},
+                  {"max_final_tracking_error", nullptr},
+                  {"converged", true},
+                  {"safe_stops", 0}});
+  for (const auto& why : row["realtime_refused"]) spdlog::warn("scale: {} N = {}: {}", v.name, n, why.get<std::string>());
+  return row;
 }
 
 /// Runs `robosync launch` on one generated swarm and reduces its summary to one row. With one
@@ -60,6 +112,7 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
   fs::create_directories(dir);
   const std::string name = fmt::format("scale-{}-{}", ::getpid() % 100000, index);
   const fs::path swarm = dir / "swarm.yaml";
+  if (v.middleware == "udp") return run_floor_point(o, v, n, rate, repeat, tag, name, swarm);
   std::ofstream(swarm) << scale_swarm_yaml(name, n, rate, o.duration_s, o.domain, v, o.topology);
   fs::remove(dir / "summary.json");
   const std::int64_t t_launch = agent::steady_now();
@@ -72,6 +125,7 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
               {"transports", v.transports},
               {"fifo_priority", v.fifo_priority},
               {"state_layout", v.state_layout},
+              {"desired_hz", static_cast<double>(rate) / desired_every(v, rate)},
               {"topology", o.topology},
               {"repeat", repeat},
               {"dir", tag},
@@ -135,6 +189,15 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
   row["discovery_ms"] = num(static_cast<int>(heard.size()) == n ? maxv(heard) : NAN);
   row["peer_age_us"] = {{"p50", num(median_of(age_p50))}, {"p99", num(median_of(age_p99))}, {"p99_max", num(maxv(age_p99))}};
   row["cpu_pct_per_agent"] = {{"median", num(median_of(cpu_pct))}, {"max", num(maxv(cpu_pct))}};
+  // The coordinator's share over its streaming loop: the one process whose cost grows with N.
+  double coordinator_cpu = NAN;
+  if (std::ifstream cin(dir / "coordinator.json"); cin) {
+    const json c = json::parse(cin, nullptr, false);
+    if (!c.is_discarded() && c.contains("stream") && get(c["stream"], "wall_s") > 0) {
+      coordinator_cpu = 100.0 * get(c["stream"], "cpu_s") / get(c["stream"], "wall_s");
+    }
+  }
+  row["coordinator_cpu_pct"] = num(coordinator_cpu);
   // A diverged swarm has NaN errors, written as null: json::value() with a number default throws
   // on null (it stopped `robosync scale` at the first swarm too large for the machine).
   row["max_final_sync_error"] = num(get(s, "max_final_sync_error"));
@@ -203,15 +266,23 @@ ScaleVariant parse_scale_variant(const std::string& spec, int default_fifo) {
   }
   auto bad = [&](const std::string& why) {
     return std::invalid_argument("scale: --variants: '" + spec + "': " + why +
-                                 " (a variant is <fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P][+shared|+per_robot],"
-                                 " e.g. cyclonedds+fifo)");
+                                 " (a variant is <fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P][+shared|+per_robot]"
+                                 "[+desired=HZ] or udp[+thread][+fifo|+fifo=P][+desired=HZ], e.g. cyclonedds+fifo)");
   };
-  if (parts[0] != "fastdds" && parts[0] != "cyclonedds") throw bad("unknown middleware '" + parts[0] + "'");
+  if (parts[0] != "fastdds" && parts[0] != "cyclonedds" && parts[0] != "udp") throw bad("unknown middleware '" + parts[0] + "'");
   v.middleware = parts[0];
+  const bool floor = v.middleware == "udp";
+  if (floor) v.state_layout = "none";
   bool transports_given = false, layout_given = false;
   for (std::size_t i = 1; i < parts.size(); ++i) {
     const std::string& p = parts[i];
-    if (p == "shared" || p == "per_robot") {
+    if (floor && p != "thread" && p != "fifo" && p.rfind("fifo=", 0) != 0 && p.rfind("desired=", 0) != 0) {
+      throw bad("'+" + p + "' is not a setting of the plain-UDP floor (udp[+thread][+fifo|+fifo=P][+desired=HZ])");
+    }
+    if (p == "thread") {
+      if (!floor) throw bad("'+thread' is a setting of the plain-UDP floor (udp+thread)");
+      v.receive_thread = true;
+    } else if (p == "shared" || p == "per_robot") {
       if (layout_given) throw bad("two state layouts");
       layout_given = true;
       v.state_layout = p;
@@ -232,6 +303,16 @@ ScaleVariant parse_scale_variant(const std::string& spec, int default_fifo) {
       }
       if (used == 0 || used != p.size() - 5 || prio < 1 || prio > 99) throw bad("'" + p + "': the priority must be 1..99");
       v.fifo_priority = prio;
+    } else if (p.rfind("desired=", 0) == 0) {
+      std::size_t used = 0;
+      int hz = 0;
+      try {
+        hz = std::stoi(p.substr(8), &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != p.size() - 8 || hz < 1) throw bad("'" + p + "': the desired stream's rate must be a whole number of Hz >= 1");
+      v.desired_hz = hz;
     } else {
       throw bad("unknown part '" + p + "'");
     }
@@ -296,7 +377,12 @@ std::string scale_swarm_yaml(const std::string& name, int agents, int rate_hz, d
   y += fmt::format("dds: {{domain: {}, middleware: {}, transports: {}, state_layout: {}}}\n", domain, v.middleware,
                    v.transports, v.state_layout);
   // 32 processes discover each other slowly on 2 cores: give the barrier time.
-  y += "runtime: {ready_timeout: 90}\n";
+  // +desired=HZ: the q_d stream every round(rate / HZ) control periods (every one when HZ >= rate).
+  if (const int every = desired_every(v, rate_hz); every > 1) {
+    y += fmt::format("runtime: {{ready_timeout: 90, desired_period: {}}}\n", every / static_cast<double>(rate_hz));
+  } else {
+    y += "runtime: {ready_timeout: 90}\n";
+  }
   if (v.fifo_priority > 0) y += fmt::format("realtime: {{fifo_priority: {}}}\n", v.fifo_priority);
   return y;
 }
@@ -344,6 +430,7 @@ json medians(const ScaleOptions& o, const std::vector<ScaleVariant>& variants, c
                        {"overrun_pct", med("overrun_pct")},
                        {"overrun_pct_each", pct},
                        {"cpu_pct_per_agent", med("cpu_pct_per_agent", "median")},
+                       {"coordinator_cpu_pct", med("coordinator_cpu_pct")},
                        {"peer_age_p50_us", med("peer_age_us", "p50")},
                        {"peer_age_p99_us", med("peer_age_us", "p99")},
                        {"lost_pct", med("lost_pct")},
@@ -362,7 +449,7 @@ void write_csv(const fs::path& file, const json& rows) {
   std::ofstream csv(file);
   // New columns go at the end: scripts read the first twelve by position.
   csv << "agents,rate_hz,ok,steps,overruns,overrun_pct,discovery_ms,peer_age_p50_us,peer_age_p99_us,cpu_pct_per_agent,"
-         "samples_lost,lost_pct,variant,fifo_priority,topology,state_layout,wakeups_per_step\n";
+         "samples_lost,lost_pct,variant,fifo_priority,topology,state_layout,wakeups_per_step,desired_hz,coordinator_cpu_pct\n";
   auto f = [](const json& j) { return j.is_number() ? fmt::format("{:.3f}", j.get<double>()) : std::string("nan"); };
   for (const auto& r : rows) {
     const bool full = r.contains("peer_age_us");
@@ -372,7 +459,8 @@ void write_csv(const fs::path& file, const json& rows) {
         << (full ? f(r["peer_age_us"]["p99"]) : "nan") << ',' << (full ? f(r["cpu_pct_per_agent"]["median"]) : "nan")
         << ',' << f(r.value("samples_lost", json())) << ',' << f(r.value("lost_pct", json())) << ','
         << r["variant"].get<std::string>() << ',' << r["fifo_priority"] << ',' << r["topology"].get<std::string>() << ','
-        << r["state_layout"].get<std::string>() << ',' << (full ? f(r["per_step"]["wakeups"]) : "nan") << '\n';
+        << r["state_layout"].get<std::string>() << ',' << (full ? f(r["per_step"]["wakeups"]) : "nan") << ','
+        << f(r.value("desired_hz", json())) << ',' << f(r.value("coordinator_cpu_pct", json())) << '\n';
   }
 }
 
@@ -437,12 +525,12 @@ int run_scale(const ScaleOptions& o) {
                        o.repeats > 1 ? fmt::format(", repeat {}", rep + 1) : "", o.duration_s);
           json r = run_point(o, v, several, n, rate, rep, index++);
           spdlog::info("scale: N = {:2d} {:5d} Hz {}: overruns {} %, discovery {} ms, peer age p50/p99 {}/{} us, cpu/agent {} %, "
-                       "lost {} %",
+                       "coordinator {} %, lost {} %",
                        n, rate, v.name, r.value("overrun_pct", json()).dump(), r.value("discovery_ms", json()).dump(),
                        r.contains("peer_age_us") ? r["peer_age_us"]["p50"].dump() : "-",
                        r.contains("peer_age_us") ? r["peer_age_us"]["p99"].dump() : "-",
                        r.contains("cpu_pct_per_agent") ? r["cpu_pct_per_agent"]["median"].dump() : "-",
-                       r.value("lost_pct", json()).dump());
+                       r.value("coordinator_cpu_pct", json()).dump(), r.value("lost_pct", json()).dump());
           rows.push_back(std::move(r));
         }
       }

@@ -141,6 +141,7 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
   const TimeNs period = transport::from_seconds(swarm.control_period_s);
   const long last_step = std::lround(swarm.duration_s / swarm.control_period_s);
   const long progress_every = std::max(1L, last_step / 10);
+  const long desired_every = swarm.desired_every();
   SimResult result;
   result.swarm = swarm.name;
 
@@ -153,12 +154,14 @@ SimResult run_simulation(const SwarmSpec& swarm, const SimOptions& options) {
     }
 
     trajectory->evaluate(t, truth);
-    dmsg.sequence = static_cast<std::uint64_t>(k + 1);
-    dmsg.source_time = now;
-    dmsg.q = truth.pos;
-    dmsg.qd = truth.vel;
-    dmsg.qdd = truth.acc;
-    net.coordinator().publish_desired(dmsg);
+    if (k % desired_every == 0) {  // runtime.desired_period, as the coordinator streams it
+      dmsg.sequence = static_cast<std::uint64_t>(k + 1);
+      dmsg.source_time = now;
+      dmsg.q = truth.pos;
+      dmsg.qd = truth.vel;
+      dmsg.qdd = truth.acc;
+      net.coordinator().publish_desired(dmsg);
+    }
     net.deliver_until(now);
 
     for (int i = 0; i < p; ++i) {

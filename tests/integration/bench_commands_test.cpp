@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <set>
 #include <string>
 
@@ -134,7 +135,7 @@ TEST(ScaleCommand, RunsVariantsSideBySideWithTheMachineFloor) {
     EXPECT_TRUE(positive(f["wakeup_lateness_us"]["p50"])) << policy;
   }
   const std::string csv = slurp(dir / "scale.csv");
-  EXPECT_NE(csv.find(",variant,fifo_priority,topology,state_layout,wakeups_per_step\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",variant,fifo_priority,topology,state_layout,wakeups_per_step,desired_hz,coordinator_cpu_pct\n"), std::string::npos) << csv;
   EXPECT_NE(csv.find(",cyclonedds+fifo=20,20,all-to-all,per_robot,"), std::string::npos) << csv;
   expect_report(dir, {"Medians over repeats", "Machine floor", "cyclonedds+fifo=20"});
 }
@@ -173,6 +174,62 @@ TEST(ScaleCommand, RingsAndStarsCostTheirEdgesWithPerRobotPartitions) {
   }
 }
 
+TEST(ScaleCommand, ASlowerDesiredStreamIsExtrapolatedBetweenSamples) {
+  // +desired=10 at 100 Hz: the coordinator sends q_d every 10th step (runtime.desired_period 0.1)
+  // and the agents' desired_timeout outlasts that period by default, so no agent falls back to
+  // its own copy between two samples (with the 10 ms timeout of an every-step stream, 9 of 10
+  // steps would).
+  const fs::path dir = fresh_dir("scale-desired");
+  const Outcome r = robosync("scale --out " + dir.string() + " --n 2 --rates 100 --duration 1 --domain 82 --no-plots" +
+                             " --variants cyclonedds+desired=10");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json s = read_json(dir / "summary.json");
+  ASSERT_EQ(s["points"].size(), 1U);
+  ASSERT_TRUE(s["points"][0]["ok"].get<bool>()) << s["points"][0].dump();
+  EXPECT_EQ(s["points"][0]["desired_hz"].get<double>(), 10.0);
+  EXPECT_NE(slurp(dir / "n2_100hz" / "swarm.yaml").find("desired_period: 0.1"), std::string::npos);
+  for (const char* id : {"a00", "a01"}) {
+    const json a = read_json(dir / "n2_100hz" / (std::string(id) + ".json"));
+    EXPECT_LE(a["desired_fallbacks"].get<int>(), 2) << id << ": " << a.dump();
+    EXPECT_EQ(a["desired_missing"].get<int>(), 0) << id;
+  }
+}
+
+TEST(ScaleCommand, TheUdpFloorSendsTheSwarmsTrafficWithoutDds) {
+  // udp: the same ring's datagrams between plain processes (no DDS, no robosync agent), beside a
+  // real swarm in the same run. Each of the 3 agents hears its 2 ring peers every step and the
+  // coordinator every step (udp) or every 10th (+desired=10): 51 steps (k = 0 .. 50, as the
+  // agents run them), 3 x 51 x 3 samples against 3 x (51 x 2 + 6).
+  const fs::path dir = fresh_dir("scale-udp-floor");
+  const Outcome r = robosync("scale --out " + dir.string() + " --n 3 --rates 100 --duration 0.5 --domain 82 --no-plots" +
+                             " --topology ring --variants udp,udp+thread+desired=10,fastdds");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json s = read_json(dir / "summary.json");
+  ASSERT_EQ(s["points"].size(), 3U);
+  std::map<std::string, json> by;
+  for (const auto& p : s["points"]) by[p["variant"].get<std::string>()] = p;
+  for (const char* v : {"udp", "udp+thread+desired=10", "fastdds"}) {
+    const json& p = by[v];
+    ASSERT_TRUE(p["ok"].get<bool>()) << p.dump();
+    if (p["middleware"] == "udp") {
+      EXPECT_EQ(p["steps"].get<double>(), 153.0) << v;
+    }
+    EXPECT_TRUE(p["overrun_pct"].is_number()) << p.dump();
+    EXPECT_TRUE(positive(p["cpu_pct_per_agent"]["median"])) << p.dump();
+    EXPECT_TRUE(positive(p["coordinator_cpu_pct"])) << p.dump();
+    EXPECT_TRUE(positive(p["per_step"]["wakeups"])) << p.dump();
+    EXPECT_TRUE(positive(p["peer_age_us"]["p50"])) << p.dump();
+  }
+  EXPECT_EQ(by["udp"]["middleware"], "udp");
+  EXPECT_EQ(by["udp"]["state_layout"], "none");
+  EXPECT_EQ(by["udp+thread+desired=10"]["desired_hz"].get<double>(), 10.0);
+  const double every = by["udp"]["samples_received"].get<double>();
+  const double slow = by["udp+thread+desired=10"]["samples_received"].get<double>();
+  EXPECT_NEAR(every, 459.0, 46.0) << by["udp"].dump();
+  EXPECT_NEAR(slow, 324.0, 33.0) << by["udp+thread+desired=10"].dump();
+  EXPECT_NE(slurp(dir / "n3_100hz_udp" / "swarm.yaml").find("no DDS"), std::string::npos);
+}
+
 TEST(ScaleCommand, ItsSwarmsAreControlLoopsThatHoldTheirRate) {
   // The generated gains once diverged at 100 Hz (kd·T too large for the held command), which made
   // every 100 Hz figure a safe-stopped swarm's. The in-process simulation of the same file is
@@ -192,7 +249,8 @@ TEST(ScaleCommand, ItsSwarmsAreControlLoopsThatHoldTheirRate) {
 }
 
 TEST(ScaleCommand, RefusesAMalformedVariantBeforeRunningAnything) {
-  for (const char* bad : {"zenoh", "fastdds+fifo=0", "fastdds+fifo=x", "cyclonedds+shm", "fastdds+udp+shm", "fastdds+turbo"}) {
+  for (const char* bad : {"zenoh", "fastdds+fifo=0", "fastdds+fifo=x", "cyclonedds+shm", "fastdds+udp+shm", "fastdds+turbo",
+                          "cyclonedds+desired=0", "cyclonedds+desired=x", "udp+shared", "fastdds+thread"}) {
     const fs::path dir = fresh_dir("scale-bad-variant");
     const Outcome r = robosync("scale --out " + dir.string() + " --n 2 --rates 100 --duration 0.5 --variants " + bad);
     EXPECT_NE(r.exit_code, 0) << bad;

@@ -41,8 +41,9 @@ void add_scale(CLI::App& app, Result& result, int argc, char** argv) {
       ->capture_default_str();
   cmd->add_option("--variants", o->variants,
                   "configurations to run side by side at every point, the first is the baseline: "
-                  "<fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P][+shared|+per_robot], e.g. "
+                  "<fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P][+shared|+per_robot][+desired=HZ], e.g. "
                   "fastdds,fastdds+fifo,cyclonedds+fifo,cyclonedds+fifo+shared (dds.state_layout; per_robot by default) "
+                  "or cyclonedds+fifo+desired=100 (the coordinator's q_d stream at 100 Hz: runtime.desired_period) "
                   "(default: one, from --middleware, --transports, --fifo-priority)")
       ->delimiter(',');
   cmd->add_option("--repeats", o->repeats,

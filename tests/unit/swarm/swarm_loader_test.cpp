@@ -269,6 +269,29 @@ TEST(SwarmLoader, TheStateLayoutIsPerRobotUnlessSaidShared) {
   EXPECT_NE(secured.reason().find("always per_robot"), std::string::npos) << secured.reason();
 }
 
+TEST(SwarmLoader, TheDesiredStreamRunsEveryStepUnlessADesiredPeriodIsGiven) {
+  const auto def = load_swarm_text(kValid, "ok.yaml");
+  EXPECT_EQ(def.desired_every(), 1);
+  EXPECT_DOUBLE_EQ(def.agent.desired_timeout_s, 0.01);
+  // 10 ms at 1 kHz: every 10th step; the agents' timeout then outlasts a period by default.
+  const auto slow = load_swarm_text(kValid + "runtime: {desired_period: 0.01}\n", "slow.yaml");
+  EXPECT_EQ(slow.desired_every(), 10);
+  EXPECT_DOUBLE_EQ(slow.agent.desired_timeout_s, 0.02);
+  // A timeout given is kept when it outlasts the period...
+  const auto kept = load_swarm_text(kValid + "agent: {desired_timeout: 0.05}\nruntime: {desired_period: 0.01}\n", "kept.yaml");
+  EXPECT_DOUBLE_EQ(kept.agent.desired_timeout_s, 0.05);
+  // ... and refused, at its own line, when every sample would expire before the next.
+  const auto short_timeout = refusal(kValid + "agent: {desired_timeout: 0.005}\nruntime: {desired_period: 0.01}\n", "bad.yaml");
+  EXPECT_EQ(short_timeout.key(), "agent.desired_timeout");
+  EXPECT_EQ(short_timeout.line(), 26);  // the agent line, after kValid's 25
+  EXPECT_NE(short_timeout.reason().find("runtime.desired_period"), std::string::npos) << short_timeout.reason();
+  const auto odd = refusal(kValid + "runtime: {desired_period: 0.0025}\n", "bad.yaml");
+  EXPECT_EQ(odd.key(), "runtime.desired_period");
+  EXPECT_EQ(odd.line(), 26);
+  EXPECT_NE(odd.reason().find("multiple of control_period"), std::string::npos) << odd.reason();
+  EXPECT_EQ(refusal(kValid + "runtime: {desired_period: -1}\n", "bad.yaml").key(), "runtime.desired_period");
+}
+
 TEST(SwarmLoader, TransportIsTheSameChoiceAsMiddleware) {
   const auto s = load_swarm_text(edit("  - id: arm2\n", "  - id: arm2\n    transport: fastdds\n") + "transport: cyclonedds\n",
                                  "transport.yaml");

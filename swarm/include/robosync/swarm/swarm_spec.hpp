@@ -241,6 +241,10 @@ struct RuntimeSpec {
   double ready_timeout_s = 30.0;  ///< the coordinator waits this long for every agent to be ready
   double start_delay_s = 0.5;     ///< the common start is this far after the start command
   double status_period_s = 0.1;   ///< agents report their status this often
+  /// The coordinator streams q_d this often [s]; 0 (the default): every control period. Between
+  /// samples an agent extrapolates the newest one (agent.desired_timeout must cover the period).
+  /// A multiple of control_period.
+  double desired_period_s = 0.0;
   /// `restart: on-failure`: `robosync launch` starts an agent that died (a signal, a non-zero
   /// exit) again, as a new incarnation that joins the run under way, at most `max_restarts`
   /// times per robot; `never` (the default): such a death fails the run.
@@ -288,6 +292,8 @@ struct SwarmSpec {
   [[nodiscard]] double sim_measurement_delay_s(int robot) const;
   /// Control steps between two mirror samples (ros2.period in control periods, at least 1).
   [[nodiscard]] long ros2_mirror_every() const;
+  /// Control periods between two desired samples of the coordinator's stream (1: every step).
+  [[nodiscard]] long desired_every() const;
 
   /// Joints of robots[0]: every robot's in a joint-space swarm; in a task-space swarm they may
   /// differ (use RobotSpec::dof()).
