@@ -1,6 +1,7 @@
 #include "robosync/swarm/log_writer.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -84,6 +85,8 @@ bool LogWriter::hand_over() noexcept {
 }
 
 void LogWriter::run() noexcept {
+  // Named, so that the agent JSON's context_switches (from /proc/self/task/*/comm) tells it apart.
+  (void)pthread_setname_np(pthread_self(), "rs-log");
   while (true) {
     {
       std::unique_lock lock(mutex_);
