@@ -254,6 +254,22 @@ void write_plots(const ScaleOptions& o, const std::vector<ScaleVariant>& variant
 
 }  // namespace
 
+namespace {
+
+/// The whole number that is all of `part` after its first `from` characters; -1 when it is not one.
+int whole_after(const std::string& part, std::size_t from) {
+  std::size_t used = 0;
+  int value = -1;
+  try {
+    value = std::stoi(part.substr(from), &used);
+  } catch (const std::exception&) {
+    return -1;
+  }
+  return used == part.size() - from ? value : -1;
+}
+
+}  // namespace
+
 ScaleVariant parse_scale_variant(const std::string& spec, int default_fifo) {
   ScaleVariant v;
   v.name = spec;
@@ -294,24 +310,12 @@ ScaleVariant parse_scale_variant(const std::string& spec, int default_fifo) {
     } else if (p == "fifo") {
       v.fifo_priority = default_fifo > 0 ? default_fifo : 50;
     } else if (p.rfind("fifo=", 0) == 0) {
-      std::size_t used = 0;
-      int prio = 0;
-      try {
-        prio = std::stoi(p.substr(5), &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != p.size() - 5 || prio < 1 || prio > 99) throw bad("'" + p + "': the priority must be 1..99");
+      const int prio = whole_after(p, 5);
+      if (prio < 1 || prio > 99) throw bad("'" + p + "': the priority must be 1..99");
       v.fifo_priority = prio;
     } else if (p.rfind("desired=", 0) == 0) {
-      std::size_t used = 0;
-      int hz = 0;
-      try {
-        hz = std::stoi(p.substr(8), &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != p.size() - 8 || hz < 1) throw bad("'" + p + "': the desired stream's rate must be a whole number of Hz >= 1");
+      const int hz = whole_after(p, 8);
+      if (hz < 1) throw bad("'" + p + "': the desired stream's rate must be a whole number of Hz >= 1");
       v.desired_hz = hz;
     } else {
       throw bad("unknown part '" + p + "'");
