@@ -231,7 +231,9 @@ void write_plots(const ScaleOptions& o, const std::vector<ScaleVariant>& variant
           s.x.push_back(n);
           s.y.push_back(median_of(ys));
         }
-        p.series.push_back(std::move(s));
+        // A curve with no point at all (the plain-UDP floor has no discovery) is left out: gnuplot
+        // refuses a plot whose every point is NaN.
+        if (std::any_of(s.y.begin(), s.y.end(), [](double y) { return std::isfinite(y); })) p.series.push_back(std::move(s));
       }
     }
     return p;
@@ -248,7 +250,10 @@ void write_plots(const ScaleOptions& o, const std::vector<ScaleVariant>& variant
       panel("wake-ups per agent and control step, all threads (median)", "per step", false,
             [&](const json& r) { return get(r, "per_step", "wakeups"); }),
       panel("samples of uncoupled robots received, all agents", "samples", false,
-            [&](const json& r) { return get(r, "samples_not_coupled"); })};
+            [&](const json& r) { return get(r, "samples_not_coupled"); }),
+      panel("coordinator CPU while it streams q_d", "% of one core", false,
+            [&](const json& r) { return get(r, "coordinator_cpu_pct"); })};
+  panels.erase(std::remove_if(panels.begin(), panels.end(), [](const Panel& p) { return p.series.empty(); }), panels.end());
   write_png(panels, o.out / "scale.png", 2, 1200, 360);
 }
 

@@ -5,6 +5,7 @@
 #include <netinet/in.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -121,13 +122,15 @@ Result run_process(const UdpFloorOptions& o, int self, const std::vector<Socket>
   std::vector<char> out(sizeof(Header) + 3 * static_cast<std::size_t>(o.joints) * sizeof(double), 0);
   Inbox inbox(static_cast<std::size_t>(n) + 1);
   std::vector<char> in(out.size() + 64);  // one receiver only: the loop or the thread
+  std::atomic<bool> stopping{false};
   auto receive = [&](int flags) {
     for (;;) {
       const ssize_t got = ::recv(fd, in.data(), in.size(), flags);
-      if (got < static_cast<ssize_t>(sizeof(Header))) {
-        if (got < 0 && errno == EINTR) continue;
-        return;  // nothing queued (the loop's drain), or an error: the counts say the rest
-      }
+      if (got < 0 && errno == EINTR) continue;
+      // The thread's recv times out (SO_RCVTIMEO below) so that it ends even when the datagram
+      // that says so was lost to a full buffer.
+      if (got < 0 && (errno == EAGAIN || errno == EWOULDBLOCK) && flags == 0 && !stopping.load()) continue;
+      if (got < static_cast<ssize_t>(sizeof(Header))) return;  // the loop's drain is done, or an error
       Header h{};
       std::memcpy(&h, in.data(), sizeof h);
       if (h.last == 1) return;
@@ -137,7 +140,11 @@ Result run_process(const UdpFloorOptions& o, int self, const std::vector<Socket>
   // The receive thread first: it keeps normal scheduling, as the vendors' threads do in
   // `robosync scale`'s +fifo variants.
   std::thread receiver;
-  if (o.receive_thread && !coordinator) receiver = std::thread([&] { receive(0); });
+  if (o.receive_thread && !coordinator) {
+    const timeval wait{0, 50'000};
+    (void)::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &wait, sizeof wait);
+    receiver = std::thread([&] { receive(0); });
+  }
   Result r;
   const auto refused = agent::apply_realtime({o.fifo_priority, false, -1});
   if (!refused.empty()) std::snprintf(r.refused, sizeof r.refused, "%s", refused.front().c_str());
@@ -178,6 +185,7 @@ Result run_process(const UdpFloorOptions& o, int self, const std::vector<Socket>
   r.switches = r.wakeups + static_cast<std::uint64_t>(u1.ru_nivcsw - u0.ru_nivcsw);
   r.control_wakeups = static_cast<std::uint64_t>(t1.ru_nvcsw - t0.ru_nvcsw);
   if (receiver.joinable()) {
+    stopping.store(true);
     const Header stop{static_cast<std::uint32_t>(self), 1, 0, 0};
     const auto me = loopback(sockets[static_cast<std::size_t>(self)].port);
     (void)::sendto(fd, &stop, sizeof stop, 0, reinterpret_cast<const sockaddr*>(&me), sizeof me);

@@ -25,7 +25,8 @@ struct UdpFloorOptions {
   int desired_every = 1;      ///< the coordinator sends every this many steps
 };
 
-/// Forks the N agents and the coordinator, waits for them, and reduces their counts to the
+/// Forks the N agents and the coordinator (call it from a single-threaded process, as `robosync
+/// scale` is: a forked child only has the calling thread), waits for them, and reduces their counts to the
 /// fields of a `robosync scale` row: steps, overruns, overrun_pct, samples_received, samples_lost,
 /// lost_pct, cpu_pct_per_agent {median, max}, coordinator_cpu_pct, per_step {wakeups, switches,
 /// control_wakeups}, peer_age_us {p50, p99, p99_max}, realtime_refused, ok.
