@@ -201,18 +201,12 @@ Result run_process(const UdpFloorOptions& o, int self, const std::vector<Socket>
   return r;
 }
 
-double median(std::vector<double> xs) {
-  if (xs.empty()) return NAN;
-  std::sort(xs.begin(), xs.end());
-  const std::size_t m = xs.size() / 2;
-  return xs.size() % 2 == 1 ? xs[m] : 0.5 * (xs[m - 1] + xs[m]);
-}
-
-json finite(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-
 }  // namespace
 
 json run_udp_floor(const UdpFloorOptions& o) {
+  // The same reductions as the real swarms' rows (scale.cpp): upper-middle medians, NaN as null.
+  using swarm::median_of;
+  constexpr auto finite = swarm::finite_or_null;
   const int n = static_cast<int>(o.peers.size());
   if (n < 1 || o.rate_hz < 1 || o.desired_every < 1) throw std::invalid_argument("udp floor: no agents, rate or desired period");
   std::vector<Socket> sockets;
@@ -281,10 +275,10 @@ json run_udp_floor(const UdpFloorOptions& o) {
           {"samples_received", received},
           {"samples_lost", lost},
           {"lost_pct", finite(received + lost > 0 ? 100.0 * lost / (received + lost) : NAN)},
-          {"cpu_pct_per_agent", {{"median", finite(median(cpu))}, {"max", finite(cpu.empty() ? NAN : *std::max_element(cpu.begin(), cpu.end()))}}},
+          {"cpu_pct_per_agent", {{"median", finite(median_of(cpu))}, {"max", finite(cpu.empty() ? NAN : *std::max_element(cpu.begin(), cpu.end()))}}},
           {"coordinator_cpu_pct", finite(c.wall_s > 0 ? 100.0 * c.cpu_s / c.wall_s : NAN)},
-          {"per_step", {{"wakeups", finite(median(wakeups))}, {"switches", finite(median(switches))}, {"control_wakeups", finite(median(control))}}},
-          {"peer_age_us", {{"p50", finite(median(age50))}, {"p99", finite(median(age99))},
+          {"per_step", {{"wakeups", finite(median_of(wakeups))}, {"switches", finite(median_of(switches))}, {"control_wakeups", finite(median_of(control))}}},
+          {"peer_age_us", {{"p50", finite(median_of(age50))}, {"p99", finite(median_of(age99))},
                            {"p99_max", finite(age99.empty() ? NAN : *std::max_element(age99.begin(), age99.end()))}}},
           {"realtime_refused", refused}};
 }
