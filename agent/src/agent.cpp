@@ -445,15 +445,20 @@ StepStatus Agent::step(const Measurement& m, Vector& u) noexcept {
     if (status == StepStatus::Ok) status = StepStatus::SafeStop;
   }
 
-  ++own_.sequence;
-  own_.source_time = now;
-  own_.qdd = record_.qdd_expected;
-  if (space_ == control::CouplingSpace::Task) {
-    own_.x = own_y_;
-    own_.xd = own_yd_;
-    own_.xdd = own_ydd_;
+  // A sample due but not sent (the measurement lost) still takes its sequence number: the peers
+  // count it as lost, which it is.
+  const bool due = options_.state_every <= 1 || counters_.steps % static_cast<std::uint64_t>(options_.state_every) == 0;
+  if (due) {
+    ++own_.sequence;
+    own_.source_time = now;
+    own_.qdd = record_.qdd_expected;
+    if (space_ == control::CouplingSpace::Task) {
+      own_.x = own_y_;
+      own_.xd = own_yd_;
+      own_.xdd = own_ydd_;
+    }
+    if (!lost) net_.publish_state(own_);
   }
-  if (!lost) net_.publish_state(own_);
 
   ++counters_.steps;
   record_.time = now;

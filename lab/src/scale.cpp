@@ -45,12 +45,15 @@ std::vector<const json*> rows_of(const json& rows, const std::string& variant, i
   return out;
 }
 
-/// Control periods between two samples of the coordinator's q_d stream: round(rate / HZ) for
-/// +desired=HZ, at least 1 (every step: the default, or HZ >= rate).
-int desired_every(const ScaleVariant& v, int rate_hz) {
-  if (v.desired_hz <= 0) return 1;
-  return std::max(1, static_cast<int>(std::lround(static_cast<double>(rate_hz) / v.desired_hz)));
+/// Control periods between two samples of a stream at `hz`: round(rate / HZ), at least 1 (every
+/// step: the default 0, or HZ >= rate).
+int every_of(int hz, int rate_hz) {
+  if (hz <= 0) return 1;
+  return std::max(1, static_cast<int>(std::lround(static_cast<double>(rate_hz) / hz)));
 }
+/// +desired=HZ: the coordinator's q_d stream; +state=HZ: each agent's state stream.
+int desired_every(const ScaleVariant& v, int rate_hz) { return every_of(v.desired_hz, rate_hz); }
+int state_every(const ScaleVariant& v, int rate_hz) { return every_of(v.state_hz, rate_hz); }
 
 /// A variant's name as a directory suffix ('+' and '=' are awkward in paths and shells).
 std::string dir_suffix(const std::string& name) {
@@ -77,6 +80,7 @@ json run_floor_point(const ScaleOptions& o, const ScaleVariant& v, int n, int ra
   f.fifo_priority = v.fifo_priority;
   f.receive_thread = v.receive_thread;
   f.desired_every = desired_every(v, rate);
+  f.state_every = state_every(v, rate);
   const std::int64_t t0 = agent::steady_now();
   json row = run_udp_floor(f);
   row.update(json{{"agents", n},
@@ -87,6 +91,7 @@ json run_floor_point(const ScaleOptions& o, const ScaleVariant& v, int n, int ra
                   {"fifo_priority", v.fifo_priority},
                   {"state_layout", v.state_layout},
                   {"desired_hz", static_cast<double>(rate) / f.desired_every},
+                  {"state_hz", static_cast<double>(rate) / f.state_every},
                   {"topology", o.topology},
                   {"repeat", repeat},
                   {"dir", tag},
@@ -126,6 +131,7 @@ json run_point(const ScaleOptions& o, const ScaleVariant& v, bool several, int n
               {"fifo_priority", v.fifo_priority},
               {"state_layout", v.state_layout},
               {"desired_hz", static_cast<double>(rate) / desired_every(v, rate)},
+              {"state_hz", static_cast<double>(rate) / state_every(v, rate)},
               {"topology", o.topology},
               {"repeat", repeat},
               {"dir", tag},
@@ -288,7 +294,8 @@ ScaleVariant parse_scale_variant(const std::string& spec, int default_fifo) {
   auto bad = [&](const std::string& why) {
     return std::invalid_argument("scale: --variants: '" + spec + "': " + why +
                                  " (a variant is <fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P][+shared|+per_robot]"
-                                 "[+desired=HZ] or udp[+thread][+fifo|+fifo=P][+desired=HZ], e.g. cyclonedds+fifo)");
+                                 "[+desired=HZ][+state=HZ] or udp[+thread][+fifo|+fifo=P][+desired=HZ][+state=HZ], "
+                                 "e.g. cyclonedds+fifo)");
   };
   if (parts[0] != "fastdds" && parts[0] != "cyclonedds" && parts[0] != "udp") throw bad("unknown middleware '" + parts[0] + "'");
   v.middleware = parts[0];
@@ -297,8 +304,9 @@ ScaleVariant parse_scale_variant(const std::string& spec, int default_fifo) {
   bool transports_given = false, layout_given = false;
   for (std::size_t i = 1; i < parts.size(); ++i) {
     const std::string& p = parts[i];
-    if (floor && p != "thread" && p != "fifo" && p.rfind("fifo=", 0) != 0 && p.rfind("desired=", 0) != 0) {
-      throw bad("'+" + p + "' is not a setting of the plain-UDP floor (udp[+thread][+fifo|+fifo=P][+desired=HZ])");
+    if (floor && p != "thread" && p != "fifo" && p.rfind("fifo=", 0) != 0 && p.rfind("desired=", 0) != 0 &&
+        p.rfind("state=", 0) != 0) {
+      throw bad("'+" + p + "' is not a setting of the plain-UDP floor (udp[+thread][+fifo|+fifo=P][+desired=HZ][+state=HZ])");
     }
     if (p == "thread") {
       if (!floor) throw bad("'+thread' is a setting of the plain-UDP floor (udp+thread)");
@@ -322,6 +330,10 @@ ScaleVariant parse_scale_variant(const std::string& spec, int default_fifo) {
       const int hz = whole_after(p, 8);
       if (hz < 1) throw bad("'" + p + "': the desired stream's rate must be a whole number of Hz >= 1");
       v.desired_hz = hz;
+    } else if (p.rfind("state=", 0) == 0) {
+      const int hz = whole_after(p, 6);
+      if (hz < 1) throw bad("'" + p + "': the state stream's rate must be a whole number of Hz >= 1");
+      v.state_hz = hz;
     } else {
       throw bad("unknown part '" + p + "'");
     }
@@ -386,12 +398,16 @@ std::string scale_swarm_yaml(const std::string& name, int agents, int rate_hz, d
   y += fmt::format("dds: {{domain: {}, middleware: {}, transports: {}, state_layout: {}}}\n", domain, v.middleware,
                    v.transports, v.state_layout);
   // 32 processes discover each other slowly on 2 cores: give the barrier time.
-  // +desired=HZ: the q_d stream every round(rate / HZ) control periods (every one when HZ >= rate).
+  // +desired=HZ, +state=HZ: the q_d stream, the agents' state streams every round(rate / HZ)
+  // control periods (every one when HZ >= rate).
+  y += "runtime: {ready_timeout: 90";
   if (const int every = desired_every(v, rate_hz); every > 1) {
-    y += fmt::format("runtime: {{ready_timeout: 90, desired_period: {}}}\n", every / static_cast<double>(rate_hz));
-  } else {
-    y += "runtime: {ready_timeout: 90}\n";
+    y += fmt::format(", desired_period: {}", every / static_cast<double>(rate_hz));
   }
+  if (const int every = state_every(v, rate_hz); every > 1) {
+    y += fmt::format(", state_period: {}", every / static_cast<double>(rate_hz));
+  }
+  y += "}\n";
   if (v.fifo_priority > 0) y += fmt::format("realtime: {{fifo_priority: {}}}\n", v.fifo_priority);
   return y;
 }
@@ -447,7 +463,10 @@ json medians(const ScaleOptions& o, const std::vector<ScaleVariant>& variants, c
                        {"wakeups_per_step", med("per_step", "wakeups")},
                        {"switches_per_step", med("per_step", "switches")},
                        {"control_wakeups_per_step", med("per_step", "control_wakeups")},
-                       {"samples_not_coupled", med("samples_not_coupled")}});
+                       {"samples_not_coupled", med("samples_not_coupled")},
+                       // What a slower state or q_d stream costs in fidelity, beside what it saves.
+                       {"max_final_sync_error", med("max_final_sync_error")},
+                       {"max_final_tracking_error", med("max_final_tracking_error")}});
       }
     }
   }
@@ -458,8 +477,10 @@ void write_csv(const fs::path& file, const json& rows) {
   std::ofstream csv(file);
   // New columns go at the end: scripts read the first twelve by position.
   csv << "agents,rate_hz,ok,steps,overruns,overrun_pct,discovery_ms,peer_age_p50_us,peer_age_p99_us,cpu_pct_per_agent,"
-         "samples_lost,lost_pct,variant,fifo_priority,topology,state_layout,wakeups_per_step,desired_hz,coordinator_cpu_pct\n";
+         "samples_lost,lost_pct,variant,fifo_priority,topology,state_layout,wakeups_per_step,desired_hz,coordinator_cpu_pct,"
+         "state_hz,max_final_sync_error\n";
   auto f = [](const json& j) { return j.is_number() ? fmt::format("{:.3f}", j.get<double>()) : std::string("nan"); };
+  auto sync = [](const json& j) { return j.is_number() ? fmt::format("{:.3e}", j.get<double>()) : std::string("nan"); };
   for (const auto& r : rows) {
     const bool full = r.contains("peer_age_us");
     csv << r["agents"] << ',' << r["rate_hz"] << ',' << r["ok"] << ',' << f(r.value("steps", json())) << ','
@@ -469,7 +490,8 @@ void write_csv(const fs::path& file, const json& rows) {
         << ',' << f(r.value("samples_lost", json())) << ',' << f(r.value("lost_pct", json())) << ','
         << r["variant"].get<std::string>() << ',' << r["fifo_priority"] << ',' << r["topology"].get<std::string>() << ','
         << r["state_layout"].get<std::string>() << ',' << (full ? f(r["per_step"]["wakeups"]) : "nan") << ','
-        << f(r.value("desired_hz", json())) << ',' << f(r.value("coordinator_cpu_pct", json())) << '\n';
+        << f(r.value("desired_hz", json())) << ',' << f(r.value("coordinator_cpu_pct", json())) << ','
+        << f(r.value("state_hz", json())) << ',' << sync(r.value("max_final_sync_error", json())) << '\n';
   }
 }
 

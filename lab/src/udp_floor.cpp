@@ -166,7 +166,7 @@ Result run_process(const UdpFloorOptions& o, int self, const std::vector<Socket>
         if (at > 0) ages.push_back(static_cast<double>(now - at));
       }
     }
-    if (!coordinator || k % o.desired_every == 0) {
+    if (k % (coordinator ? o.desired_every : o.state_every) == 0) {
       const Header h{static_cast<std::uint32_t>(self), 0, ++seq, agent::steady_now()};
       std::memcpy(out.data(), &h, sizeof h);
       for (const auto& a : to) {
@@ -208,7 +208,9 @@ json run_udp_floor(const UdpFloorOptions& o) {
   using swarm::median_of;
   constexpr auto finite = swarm::finite_or_null;
   const int n = static_cast<int>(o.peers.size());
-  if (n < 1 || o.rate_hz < 1 || o.desired_every < 1) throw std::invalid_argument("udp floor: no agents, rate or desired period");
+  if (n < 1 || o.rate_hz < 1 || o.desired_every < 1 || o.state_every < 1) {
+    throw std::invalid_argument("udp floor: no agents, rate, desired or state period");
+  }
   std::vector<Socket> sockets;
   for (int i = 0; i <= n; ++i) sockets.push_back(bound_socket());
   // Time for every fork before the first deadline: the processes start together.

@@ -63,6 +63,11 @@ long SwarmSpec::desired_every() const {
   return std::max(1L, std::lround(runtime.desired_period_s / control_period_s));
 }
 
+long SwarmSpec::state_every() const {
+  if (runtime.state_period_s <= 0.0) return 1;
+  return std::max(1L, std::lround(runtime.state_period_s / control_period_s));
+}
+
 int SwarmSpec::index_of(const std::string& id) const {
   for (std::size_t i = 0; i < robots.size(); ++i) {
     if (robots[i].id == id) return static_cast<int>(i);
@@ -1008,37 +1013,49 @@ void read_realtime(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   if (n["cpu"].IsDefined()) rt.cpu = static_cast<int>(r.integer(n["cpu"], key + ".cpu", -1, 4095));
 }
 
+/// runtime.<period_key> (s, a multiple of control_period; 0 when absent: every period) and what it
+/// implies for agent.<timeout_key>, `timeout`: left out, at least the period + 10 ms; given, refused
+/// at its line unless it outlasts the period.
+double read_stream_period(const Reader& r, const YAML::Node& root, const SwarmSpec& s, const std::string& period_key,
+                          const std::string& timeout_key, double& timeout) {
+  const YAML::Node p = root["runtime"][period_key];
+  if (!p.IsDefined()) return 0.0;
+  const std::string key = "runtime." + period_key;
+  const double period = r.number(p, key, 0.0, 60.0);
+  const double steps = period / s.control_period_s;
+  if (period > 0.0 && std::abs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps)) {
+    r.fail(p, key, fmt_double(period) + " s is not a multiple of control_period (" + fmt_double(s.control_period_s) + " s)");
+  }
+  const YAML::Node agent = root["agent"];
+  const bool given = agent.IsDefined() && agent[timeout_key].IsDefined();
+  if (!given && period + 0.01 > timeout) {
+    timeout = period + 0.01;
+  } else if (given && timeout <= period) {
+    r.fail(agent[timeout_key], "agent." + timeout_key,
+           fmt_double(timeout) + " s does not outlast " + key + " (" + fmt_double(period) +
+               " s): every sample would expire before the next; make it longer, or leave it out (then " + period_key +
+               " + 0.01 s)");
+  }
+  return period;
+}
+
 void read_runtime(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   const YAML::Node n = root["runtime"];
   if (!n.IsDefined()) return;
   const std::string key = "runtime";
-  r.only_keys(n, key, {"ready_timeout", "start_delay", "status_period", "desired_period", "restart", "max_restarts"});
+  r.only_keys(n, key, {"ready_timeout", "start_delay", "status_period", "desired_period", "state_period", "restart",
+                        "max_restarts"});
   auto& rt = s.runtime;
   rt.ready_timeout_s = r.number_or(n, key, "ready_timeout", rt.ready_timeout_s, 0.0, 86400.0, true);
   rt.start_delay_s = r.number_or(n, key, "start_delay", rt.start_delay_s, 0.0, 3600.0);
   rt.status_period_s = r.number_or(n, key, "status_period", rt.status_period_s, 0.0, 60.0, true);
-  if (n["desired_period"].IsDefined()) {
-    const YAML::Node p = n["desired_period"];
-    rt.desired_period_s = r.number(p, key + ".desired_period", 0.0, 60.0);
-    const double steps = rt.desired_period_s / s.control_period_s;
-    if (rt.desired_period_s > 0.0 && std::abs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps)) {
-      r.fail(p, key + ".desired_period", fmt_double(rt.desired_period_s) + " s is not a multiple of control_period (" +
-                                             fmt_double(s.control_period_s) + " s)");
-    }
-    // Between two samples an agent extrapolates the newest; a sample past agent.desired_timeout
-    // gives way to the agent's own copy of the trajectory, which is not the coordinator's when it
-    // follows ROS 2 input. So the timeout must outlast a period, with room for the delivery.
-    const YAML::Node agent = root["agent"];
-    const bool given = agent.IsDefined() && agent["desired_timeout"].IsDefined();
-    if (!given && rt.desired_period_s + 0.01 > s.agent.desired_timeout_s) {
-      s.agent.desired_timeout_s = rt.desired_period_s + 0.01;
-    } else if (given && s.agent.desired_timeout_s <= rt.desired_period_s) {
-      const YAML::Node t = agent["desired_timeout"];
-      r.fail(t, "agent.desired_timeout", fmt_double(s.agent.desired_timeout_s) + " s does not outlast runtime.desired_period (" +
-                                             fmt_double(rt.desired_period_s) + " s): every desired sample would expire before "
-                                             "the next; make it longer, or leave it out (then desired_period + 0.01 s)");
-    }
-  }
+  // Between two samples an agent carries the newest; one past its timeout is given up (q_d: for
+  // the agent's own copy of the trajectory, which is not the coordinator's when it follows ROS 2
+  // input; a peer's: the peer leaves the coupling). So each timeout must outlast its period, with
+  // room for the delivery.
+  rt.desired_period_s = read_stream_period(r, root, s, "desired_period", "desired_timeout", s.agent.desired_timeout_s);
+  rt.state_period_s = read_stream_period(r, root, s, "state_period", "peer_timeout", s.agent.peer_timeout_s);
+  s.agent.state_every = static_cast<int>(s.state_every());
   if (n["restart"].IsDefined()) rt.restart_on_failure = r.choice(n["restart"], key + ".restart", {"never", "on-failure"}) == "on-failure";
   if (n["max_restarts"].IsDefined()) rt.max_restarts = static_cast<int>(r.integer(n["max_restarts"], key + ".max_restarts", 0, 1000));
 }

@@ -135,7 +135,10 @@ TEST(ScaleCommand, RunsVariantsSideBySideWithTheMachineFloor) {
     EXPECT_TRUE(positive(f["wakeup_lateness_us"]["p50"])) << policy;
   }
   const std::string csv = slurp(dir / "scale.csv");
-  EXPECT_NE(csv.find(",variant,fifo_priority,topology,state_layout,wakeups_per_step,desired_hz,coordinator_cpu_pct\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",variant,fifo_priority,topology,state_layout,wakeups_per_step,desired_hz,coordinator_cpu_pct,state_hz,"
+                     "max_final_sync_error\n"),
+            std::string::npos)
+      << csv;
   EXPECT_NE(csv.find(",cyclonedds+fifo=20,20,all-to-all,per_robot,"), std::string::npos) << csv;
   expect_report(dir, {"Medians over repeats", "Machine floor", "cyclonedds+fifo=20"});
 }
@@ -195,6 +198,38 @@ TEST(ScaleCommand, ASlowerDesiredStreamIsExtrapolatedBetweenSamples) {
   }
 }
 
+TEST(ScaleCommand, ASlowerStateStreamIsPredictedBetweenSamples) {
+  // +state=50 at 100 Hz: each agent of a ring of 3 publishes its state every other step
+  // (runtime.state_period 0.02); its peers receive half the samples and carry the newest by
+  // their peer prediction, so none goes stale or leaves the coupling, and the swarm synchronizes.
+  const fs::path dir = fresh_dir("scale-state");
+  const Outcome r = robosync("scale --out " + dir.string() + " --n 3 --rates 100 --duration 1.5 --domain 82 --no-plots" +
+                             " --topology ring --variants cyclonedds,cyclonedds+state=50");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json s = read_json(dir / "summary.json");
+  ASSERT_EQ(s["points"].size(), 2U);
+  const json& every = s["points"][0];
+  const json& half = s["points"][1];
+  ASSERT_TRUE(every["ok"].get<bool>()) << every.dump();
+  ASSERT_TRUE(half["ok"].get<bool>()) << half.dump();
+  EXPECT_EQ(every["state_hz"].get<double>(), 100.0);
+  EXPECT_EQ(half["state_hz"].get<double>(), 50.0);
+  EXPECT_NE(slurp(dir / "n3_100hz_cyclonedds-state-50" / "swarm.yaml").find("state_period: 0.02"), std::string::npos);
+  EXPECT_EQ(half["samples_lost"].get<double>(), 0.0) << "sequence numbers count published samples: " << half.dump();
+  // What the control steps took in (the pre-run announcements, every step in both, left out).
+  double accepted_every = 0, accepted_half = 0;
+  for (const char* id : {"a00", "a01", "a02"}) {
+    const json e = read_json(dir / "n3_100hz_cyclonedds" / (std::string(id) + ".json"));
+    const json a = read_json(dir / "n3_100hz_cyclonedds-state-50" / (std::string(id) + ".json"));
+    accepted_every += e["samples_accepted"].get<double>();
+    accepted_half += a["samples_accepted"].get<double>();
+    EXPECT_EQ(a["stale_peer_steps"].get<int>(), 0) << id << ": " << a.dump();
+    EXPECT_EQ(a["peers_lost"].get<int>(), 0) << id;
+  }
+  EXPECT_NEAR(accepted_half / accepted_every, 0.5, 0.08) << accepted_half << " of " << accepted_every;
+  EXPECT_LT(half["max_final_sync_error"].get<double>(), 10 * every["max_final_sync_error"].get<double>() + 1e-4) << half.dump();
+}
+
 TEST(ScaleCommand, TheUdpFloorSendsTheSwarmsTrafficWithoutDds) {
   // udp: the same ring's datagrams between plain processes (no DDS, no robosync agent), beside a
   // real swarm in the same run. Each of the 3 agents hears its 2 ring peers every step and the
@@ -202,10 +237,10 @@ TEST(ScaleCommand, TheUdpFloorSendsTheSwarmsTrafficWithoutDds) {
   // agents run them), 3 x 51 x 3 samples against 3 x (51 x 2 + 6).
   const fs::path dir = fresh_dir("scale-udp-floor");
   const Outcome r = robosync("scale --out " + dir.string() + " --n 3 --rates 100 --duration 0.5 --domain 82 --no-plots" +
-                             " --topology ring --variants udp,udp+thread+desired=10,fastdds");
+                             " --topology ring --variants udp,udp+thread+desired=10,fastdds,udp+state=50");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json s = read_json(dir / "summary.json");
-  ASSERT_EQ(s["points"].size(), 3U);
+  ASSERT_EQ(s["points"].size(), 4U);
   std::map<std::string, json> by;
   for (const auto& p : s["points"]) by[p["variant"].get<std::string>()] = p;
   for (const char* v : {"udp", "udp+thread+desired=10", "fastdds"}) {
@@ -227,6 +262,9 @@ TEST(ScaleCommand, TheUdpFloorSendsTheSwarmsTrafficWithoutDds) {
   const double slow = by["udp+thread+desired=10"]["samples_received"].get<double>();
   EXPECT_NEAR(every, 459.0, 46.0) << by["udp"].dump();
   EXPECT_NEAR(slow, 324.0, 33.0) << by["udp+thread+desired=10"].dump();
+  // +state=50: the peers' datagrams on every other step (26 of 51), the coordinator's on every one.
+  EXPECT_NEAR(by["udp+state=50"]["samples_received"].get<double>(), 309.0, 31.0) << by["udp+state=50"].dump();
+  EXPECT_EQ(by["udp+state=50"]["state_hz"].get<double>(), 50.0);
   EXPECT_NE(slurp(dir / "n3_100hz_udp" / "swarm.yaml").find("no DDS"), std::string::npos);
 }
 

@@ -41,9 +41,11 @@ void add_scale(CLI::App& app, Result& result, int argc, char** argv) {
       ->capture_default_str();
   cmd->add_option("--variants", o->variants,
                   "configurations to run side by side at every point, the first is the baseline: "
-                  "<fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P][+shared|+per_robot][+desired=HZ], e.g. "
-                  "fastdds,fastdds+fifo,cyclonedds+fifo,cyclonedds+fifo+shared (dds.state_layout; per_robot by default) "
-                  "or cyclonedds+fifo+desired=100 (the coordinator's q_d stream at 100 Hz: runtime.desired_period) "
+                  "<fastdds|cyclonedds>[+udp|+shm][+fifo|+fifo=P][+shared|+per_robot][+desired=HZ][+state=HZ], e.g. "
+                  "fastdds,fastdds+fifo,cyclonedds+fifo,cyclonedds+fifo+shared (dds.state_layout; per_robot by default), "
+                  "cyclonedds+fifo+desired=100 (the coordinator's q_d stream at 100 Hz: runtime.desired_period), "
+                  "cyclonedds+fifo+state=500 (each agent's state at 500 Hz: runtime.state_period), or "
+                  "udp[+thread][+fifo][+desired=HZ][+state=HZ] (the same traffic over plain UDP, no DDS: the floor) "
                   "(default: one, from --middleware, --transports, --fifo-priority)")
       ->delimiter(',');
   cmd->add_option("--repeats", o->repeats,

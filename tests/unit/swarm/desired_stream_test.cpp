@@ -1,6 +1,8 @@
 // runtime.desired_period in the in-process simulation: a q_d stream every 10th step, extrapolated
 // by the agents in between, synchronizes as the every-step stream does, tracks nearly as well,
 // and no agent falls back to its own copy of the trajectory between two samples.
+// runtime.state_period alike: each agent's state every 2nd or 10th step, carried by its peers'
+// prediction in between; no peer goes stale, and what it costs in synchronization is bounded.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -62,6 +64,38 @@ TEST(DesiredStream, EveryTenthStepSynchronizesAsEveryStepDoes) {
   // The default timeout for a stream of every 10th step is its period + 10 ms; one given is kept.
   const SimResult given = simulate("runtime: {desired_period: 0.01}\nagent: {desired_timeout: 0.03}\n");
   EXPECT_EQ(given.robots[0].counters.desired_fallbacks, every.robots[0].counters.desired_fallbacks);
+}
+
+TEST(StateStream, ASlowerStateStreamKeepsEveryPeerCoupled) {
+  const SimResult every = simulate("");
+  const SimResult half = simulate("runtime: {state_period: 0.002}\n");
+  const SimResult tenth = simulate("runtime: {state_period: 0.01}\n");
+  for (const SimResult* r : {&every, &half, &tenth}) ASSERT_FALSE(r->diverged);
+  for (std::size_t i = 0; i < every.robots.size(); ++i) {
+    const auto& e = every.robots[i].counters;
+    for (const SimResult* r : {&half, &tenth}) {
+      const auto& c = r->robots[i].counters;
+      EXPECT_EQ(c.stale_peer_steps, 0U) << r->robots[i].id;
+      EXPECT_EQ(c.peers_lost, 0U) << r->robots[i].id;
+      EXPECT_EQ(c.steps, e.steps);
+    }
+    // Each peer's samples: one a step, one in 2, one in 10 (the ring's two peers).
+    EXPECT_NEAR(static_cast<double>(half.robots[i].counters.samples_accepted), static_cast<double>(e.samples_accepted) / 2.0, 4.0);
+    EXPECT_NEAR(static_cast<double>(tenth.robots[i].counters.samples_accepted), static_cast<double>(e.samples_accepted) / 10.0, 4.0);
+  }
+  // The peers' prediction (peer_prediction: reference) carries a held sample along q_d and
+  // keeps the peer's error from q_d, which changes on the closed loop's time scale (~0.1 s here),
+  // not the stream's: synchronization and tracking stay what they are with every step (measured:
+  // final sync 2.2952e-5 rad in all three, tracking 2.3916e-5 / 2.3916e-5 / 2.3914e-5 rad).
+  for (const SimResult* r : {&half, &tenth}) {
+    EXPECT_NEAR(r->max_final_sync_error, every.max_final_sync_error, 1e-3 * every.max_final_sync_error);
+    EXPECT_LT(r->max_final_tracking_error, 1.1 * every.max_final_tracking_error);
+  }
+  // Without prediction the held sample's lag shows: q_ri lags by K q̇_d Δ (measured: final tracking
+  // 1.8e-3 rad every step, 1.6e-2 rad every 10th).
+  const SimResult none_every = simulate("agent: {peer_prediction: none}\n");
+  const SimResult none_tenth = simulate("agent: {peer_prediction: none}\nruntime: {state_period: 0.01}\n");
+  EXPECT_GT(none_tenth.max_final_tracking_error, 5 * none_every.max_final_tracking_error);
 }
 
 }  // namespace

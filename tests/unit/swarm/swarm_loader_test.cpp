@@ -292,6 +292,30 @@ TEST(SwarmLoader, TheDesiredStreamRunsEveryStepUnlessADesiredPeriodIsGiven) {
   EXPECT_EQ(refusal(kValid + "runtime: {desired_period: -1}\n", "bad.yaml").key(), "runtime.desired_period");
 }
 
+TEST(SwarmLoader, AgentsPublishTheirStateEveryStepUnlessAStatePeriodIsGiven) {
+  const auto def = load_swarm_text(kValid, "ok.yaml");
+  EXPECT_EQ(def.state_every(), 1);
+  EXPECT_EQ(def.agent.state_every, 1);
+  EXPECT_DOUBLE_EQ(def.agent.peer_timeout_s, 0.05);
+  // 2 ms at 1 kHz: every other step; the default peer timeout (50 ms) already outlasts it.
+  const auto half = load_swarm_text(kValid + "runtime: {state_period: 0.002}\n", "half.yaml");
+  EXPECT_EQ(half.state_every(), 2);
+  EXPECT_EQ(half.agent.state_every, 2);
+  EXPECT_DOUBLE_EQ(half.agent.peer_timeout_s, 0.05);
+  // A period past the default timeout lengthens it when it is left out...
+  const auto slow = load_swarm_text(kValid + "runtime: {state_period: 0.06}\n", "slow.yaml");
+  EXPECT_EQ(slow.agent.state_every, 60);
+  EXPECT_DOUBLE_EQ(slow.agent.peer_timeout_s, 0.07);
+  // ... and refuses it, at its own line, when it is given and every peer would go stale between samples.
+  const auto short_timeout = refusal(kValid + "agent: {peer_timeout: 0.004}\nruntime: {state_period: 0.005}\n", "bad.yaml");
+  EXPECT_EQ(short_timeout.key(), "agent.peer_timeout");
+  EXPECT_EQ(short_timeout.line(), 26);
+  EXPECT_NE(short_timeout.reason().find("runtime.state_period"), std::string::npos) << short_timeout.reason();
+  const auto odd = refusal(kValid + "runtime: {state_period: 0.0015}\n", "bad.yaml");
+  EXPECT_EQ(odd.key(), "runtime.state_period");
+  EXPECT_NE(odd.reason().find("multiple of control_period"), std::string::npos) << odd.reason();
+}
+
 TEST(SwarmLoader, TransportIsTheSameChoiceAsMiddleware) {
   const auto s = load_swarm_text(edit("  - id: arm2\n", "  - id: arm2\n    transport: fastdds\n") + "transport: cyclonedds\n",
                                  "transport.yaml");

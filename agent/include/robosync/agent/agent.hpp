@@ -66,6 +66,10 @@ struct AgentOptions {
   /// How far back the history of q_d reaches, in control steps (for PeerPrediction::Reference;
   /// older samples are carried from the oldest entry). Preallocated.
   int history_steps = 512;
+  /// The agent publishes its state every this many steps (runtime.state_period; 1: every step).
+  /// Its peers carry the newest sample to their step by `peer_prediction`, as they carry a delayed
+  /// one; sequence numbers count published samples, so a peer counts no loss between them.
+  int state_every = 1;
   /// The streamed desired sample is used while it is at most this old; past that the agent
   /// evaluates its own copy of the trajectory (if it has one), else holds the last sample.
   double desired_timeout_s = 0.01;

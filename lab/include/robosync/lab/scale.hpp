@@ -21,13 +21,16 @@ struct ScaleVariant {
   std::string state_layout = "per_robot";  ///< dds.state_layout: per_robot | shared
   /// The coordinator's q_d stream [Hz] (runtime.desired_period); 0: every control period.
   int desired_hz = 0;
+  /// Each agent's state stream [Hz] (runtime.state_period); 0: every control period.
+  int state_hz = 0;
   /// middleware "udp" (no DDS, no robosync: the traffic's floor, udp_floor.hpp): a receive thread
   /// per process (+thread) instead of the loop draining its socket.
   bool receive_thread = false;
 };
 
-/// Parses `<middleware>[+udp|+shm][+fifo|+fifo=P][+shared|+per_robot][+desired=HZ]` ("fastdds+fifo",
-/// "cyclonedds+fifo=80+shared", "cyclonedds+fifo+desired=100"), or `udp[+thread][+fifo|+fifo=P][+desired=HZ]`:
+/// Parses `<middleware>[+udp|+shm][+fifo|+fifo=P][+shared|+per_robot][+desired=HZ][+state=HZ]` ("fastdds+fifo",
+/// "cyclonedds+fifo=80+shared", "cyclonedds+fifo+desired=100+state=500"), or
+/// `udp[+thread][+fifo|+fifo=P][+desired=HZ][+state=HZ]`:
 /// the same swarm's traffic over plain UDP, without DDS or robosync (udp_floor.hpp).
 /// "+fifo" takes `default_fifo` (50 when that is 0). Throws std::invalid_argument naming the bad part.
 [[nodiscard]] ScaleVariant parse_scale_variant(const std::string& spec, int default_fifo = 0);

@@ -23,6 +23,7 @@ struct UdpFloorOptions {
   /// true: a blocking receive thread per process, as the DDS vendors have.
   bool receive_thread = false;
   int desired_every = 1;      ///< the coordinator sends every this many steps
+  int state_every = 1;        ///< each agent sends every this many steps
 };
 
 /// Forks the N agents and the coordinator (call it from a single-threaded process, as `robosync

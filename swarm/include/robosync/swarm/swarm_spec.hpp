@@ -245,6 +245,11 @@ struct RuntimeSpec {
   /// samples an agent extrapolates the newest one (agent.desired_timeout must cover the period).
   /// A multiple of control_period.
   double desired_period_s = 0.0;
+  /// Each agent publishes its state this often [s]; 0 (the default): every control period. Its
+  /// peers carry the newest sample by agent.peer_prediction (agent.peer_timeout must cover the
+  /// period). Fewer samples for every peer and host to receive, at a cost in fidelity
+  /// (docs/scale.md). A multiple of control_period.
+  double state_period_s = 0.0;
   /// `restart: on-failure`: `robosync launch` starts an agent that died (a signal, a non-zero
   /// exit) again, as a new incarnation that joins the run under way, at most `max_restarts`
   /// times per robot; `never` (the default): such a death fails the run.
@@ -294,6 +299,8 @@ struct SwarmSpec {
   [[nodiscard]] long ros2_mirror_every() const;
   /// Control periods between two desired samples of the coordinator's stream (1: every step).
   [[nodiscard]] long desired_every() const;
+  /// Control periods between two state samples of each agent (runtime.state_period; 1: every step).
+  [[nodiscard]] long state_every() const;
 
   /// Joints of robots[0]: every robot's in a joint-space swarm; in a task-space swarm they may
   /// differ (use RobotSpec::dof()).
