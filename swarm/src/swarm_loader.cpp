@@ -1056,6 +1056,13 @@ void read_runtime(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   rt.desired_period_s = read_stream_period(r, root, s, "desired_period", "desired_timeout", s.agent.desired_timeout_s);
   rt.state_period_s = read_stream_period(r, root, s, "state_period", "peer_timeout", s.agent.peer_timeout_s);
   s.agent.state_every = static_cast<int>(s.state_every());
+  // The state topic's deadline is the longest gap between two samples worth counting: one the
+  // stream's own period always reaches would count every sample missed.
+  if (s.dds.deadline_s > 0.0 && rt.state_period_s > 0.0 && s.dds.deadline_s <= rt.state_period_s) {
+    r.fail(root["dds"]["deadline"], "dds.deadline",
+           fmt_double(s.dds.deadline_s) + " s does not outlast runtime.state_period (" + fmt_double(rt.state_period_s) +
+               " s): every state sample would miss it; make it longer, or leave it out (then five state periods)");
+  }
   if (n["restart"].IsDefined()) rt.restart_on_failure = r.choice(n["restart"], key + ".restart", {"never", "on-failure"}) == "on-failure";
   if (n["max_restarts"].IsDefined()) rt.max_restarts = static_cast<int>(r.integer(n["max_restarts"], key + ".max_restarts", 0, 1000));
 }

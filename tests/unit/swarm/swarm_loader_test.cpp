@@ -314,6 +314,17 @@ TEST(SwarmLoader, AgentsPublishTheirStateEveryStepUnlessAStatePeriodIsGiven) {
   const auto odd = refusal(kValid + "runtime: {state_period: 0.0015}\n", "bad.yaml");
   EXPECT_EQ(odd.key(), "runtime.state_period");
   EXPECT_NE(odd.reason().find("multiple of control_period"), std::string::npos) << odd.reason();
+  // The state topic's deadline: five state periods unless given (five control periods without a
+  // state period), and one the period reaches is refused at its line.
+  EXPECT_DOUBLE_EQ(dds_config(def, "arm1").state_deadline_s, 0.005);
+  EXPECT_DOUBLE_EQ(dds_config(half, "arm1").state_deadline_s, 0.010);
+  EXPECT_DOUBLE_EQ(dds_config(load_swarm_text(kValid + "dds: {deadline: 0.05}\nruntime: {state_period: 0.004}\n", "dl.yaml"), "arm1")
+                       .state_deadline_s,
+                   0.05);
+  const auto short_deadline = refusal(kValid + "dds: {deadline: 0.004}\nruntime: {state_period: 0.004}\n", "bad.yaml");
+  EXPECT_EQ(short_deadline.key(), "dds.deadline");
+  EXPECT_EQ(short_deadline.line(), 26);
+  EXPECT_NE(short_deadline.reason().find("runtime.state_period"), std::string::npos) << short_deadline.reason();
 }
 
 TEST(SwarmLoader, TransportIsTheSameChoiceAsMiddleware) {

@@ -20,8 +20,12 @@ inline transport::DdsConfig dds_config(const SwarmSpec& s, const std::string& pa
   c.domain_id = s.dds.domain;
   c.partition = s.name;  // swarms sharing a domain stay apart
   c.lease_s = s.dds.lease_s;
-  // A state is due every period: a few missed ones are worth counting (deadline_missed).
-  c.state_deadline_s = s.dds.deadline_s < 0.0 ? 5.0 * s.control_period_s : s.dds.deadline_s;
+  // A state is due every state period (runtime.state_period, else every control period): a few
+  // missed ones are worth counting (deadline_missed). Five of them, not five control periods: a
+  // deadline the stream's own gaps reach would count every sample, and Cyclone's writer wakes its
+  // timed-event thread about once per deadline whatever it writes (docs/scale.md).
+  c.state_deadline_s =
+      s.dds.deadline_s < 0.0 ? 5.0 * s.control_period_s * static_cast<double>(s.state_every()) : s.dds.deadline_s;
   c.transports = s.dds.transports == "shm"       ? transport::DdsTransports::Shm
                  : s.dds.transports == "builtin" ? transport::DdsTransports::Builtin
                                                  : transport::DdsTransports::Udp;
