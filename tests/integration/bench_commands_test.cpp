@@ -216,17 +216,22 @@ TEST(ScaleCommand, ASlowerStateStreamIsPredictedBetweenSamples) {
   EXPECT_EQ(half["state_hz"].get<double>(), 50.0);
   EXPECT_NE(slurp(dir / "n3_100hz_cyclonedds-state-50" / "swarm.yaml").find("state_period: 0.02"), std::string::npos);
   EXPECT_EQ(half["samples_lost"].get<double>(), 0.0) << "sequence numbers count published samples: " << half.dump();
-  // What the control steps took in (the pre-run announcements, every step in both, left out).
-  double accepted_every = 0, accepted_half = 0;
+  // What the control steps took in (the pre-run announcements left out): a new sample from each
+  // of its two peers every other step. Not a ratio to the every-step run: a late step there takes
+  // only the newest of the samples that arrived meanwhile (seen: 691 of 900 on a host stealing a
+  // third of the CPU, when the half-rate run took 445 of 450).
+  double accepted_every = 0, accepted_half = 0, due_half = 0;
   for (const char* id : {"a00", "a01", "a02"}) {
     const json e = read_json(dir / "n3_100hz_cyclonedds" / (std::string(id) + ".json"));
     const json a = read_json(dir / "n3_100hz_cyclonedds-state-50" / (std::string(id) + ".json"));
     accepted_every += e["samples_accepted"].get<double>();
     accepted_half += a["samples_accepted"].get<double>();
+    due_half += 2.0 * std::ceil(a["steps"].get<double>() / 2.0);
     EXPECT_EQ(a["stale_peer_steps"].get<int>(), 0) << id << ": " << a.dump();
     EXPECT_EQ(a["peers_lost"].get<int>(), 0) << id;
   }
-  EXPECT_NEAR(accepted_half / accepted_every, 0.5, 0.08) << accepted_half << " of " << accepted_every;
+  EXPECT_NEAR(accepted_half, due_half, 0.1 * due_half) << "of the samples published every other step";
+  EXPECT_GT(accepted_every, 1.2 * accepted_half) << "the every-step run took in more";
   EXPECT_LT(half["max_final_sync_error"].get<double>(), 10 * every["max_final_sync_error"].get<double>() + 1e-4) << half.dump();
 }
 
