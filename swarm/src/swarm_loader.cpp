@@ -1056,6 +1056,15 @@ void read_runtime(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   rt.desired_period_s = read_stream_period(r, root, s, "desired_period", "desired_timeout", s.agent.desired_timeout_s);
   rt.state_period_s = read_stream_period(r, root, s, "state_period", "peer_timeout", s.agent.peer_timeout_s);
   s.agent.state_every = static_cast<int>(s.state_every());
+  // A peer silent for a lease is reported Down (dds.lease on DDS, network.lease in robosync sim),
+  // so a state period with no room in the lease would take every peer out between two samples.
+  if (rt.state_period_s > 0.0 && rt.state_period_s + 0.01 > std::min(s.dds.lease_s, s.network.lease_s)) {
+    r.fail(root["runtime"]["state_period"], "runtime.state_period",
+           fmt_double(rt.state_period_s) + " s leaves no room in the leases (dds.lease " + fmt_double(s.dds.lease_s) +
+               " s, network.lease " + fmt_double(s.network.lease_s) +
+               " s in robosync sim): a peer silent for a lease is reported Down; make the period shorter or the "
+               "leases at least the period + 0.01 s");
+  }
   // The state topic's deadline is the longest gap between two samples worth counting: one the
   // stream's own period always reaches would count every sample missed.
   if (s.dds.deadline_s > 0.0 && rt.state_period_s > 0.0 && s.dds.deadline_s <= rt.state_period_s) {

@@ -306,6 +306,13 @@ TEST(SwarmLoader, AgentsPublishTheirStateEveryStepUnlessAStatePeriodIsGiven) {
   const auto slow = load_swarm_text(kValid + "runtime: {state_period: 0.06}\n", "slow.yaml");
   EXPECT_EQ(slow.agent.state_every, 60);
   EXPECT_DOUBLE_EQ(slow.agent.peer_timeout_s, 0.07);
+  // ... but a peer silent for a lease is reported Down: the period must fit in both leases.
+  const auto past_lease = refusal(kValid + "runtime: {state_period: 0.095}\n", "bad.yaml");
+  EXPECT_EQ(past_lease.key(), "runtime.state_period");
+  EXPECT_NE(past_lease.reason().find("network.lease 0.1 s"), std::string::npos) << past_lease.reason();
+  EXPECT_EQ(load_swarm_text(edit("network:\n", "network:\n  lease: 0.5\n") + "runtime: {state_period: 0.2}\n", "leases.yaml")
+                .agent.state_every,
+            200);
   // ... and refuses it, at its own line, when it is given and every peer would go stale between samples.
   const auto short_timeout = refusal(kValid + "agent: {peer_timeout: 0.004}\nruntime: {state_period: 0.005}\n", "bad.yaml");
   EXPECT_EQ(short_timeout.key(), "agent.peer_timeout");
