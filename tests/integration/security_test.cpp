@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <functional>
+#include <iostream>
 #include <thread>
 
 #include "process_util.hpp"
@@ -142,32 +143,36 @@ void inject_statuses(transport::AgentEndpoint& intruder, const std::string& clai
 
 using Intruder = std::function<std::unique_ptr<transport::AgentEndpoint>(const fs::path& dir, const fs::path& file)>;
 
-/// Waits up to `timeout_s` until `intruder` has matched the swarm as one of its robots does: a q_d
-/// sample from the coordinator and a state from every peer. Its handshakes with the swarm's four
-/// participants run beside theirs and may take seconds each (4.6 s seen, docs/security.md), and
-/// what it sends before a reader matched it is lost to best effort, so a fixed wait tests the
-/// handshake's speed, not the readers' drop (a clean clone's CI once saw the coordinator drop
-/// none of the forged statuses while arm3 dropped the states). False on timeout.
-bool matched_the_swarm(transport::AgentEndpoint& intruder, double timeout_s) {
+/// Waits up to `timeout_s` until `intruder` has matched what the test watches: a q_d sample from
+/// the coordinator (whose status readers must drop its forged statuses) and a state from every
+/// peer but `claimed` (whose state readers must drop its forged states). Its handshakes with the
+/// swarm's participants run beside theirs and may take seconds each (4.6 s seen, docs/security.md),
+/// what it sends before a reader matched it is lost to best effort, and Fast DDS 2.9.1 gives up a
+/// handshake that failed: so a fixed wait tests the handshakes, not the readers' drop (a clean
+/// clone's CI once saw the coordinator drop none of the forged statuses while arm3 dropped the
+/// states). Returns what had not matched by then ("" when all had).
+std::string unmatched(transport::AgentEndpoint& intruder, const std::string& claimed, double timeout_s) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   transport::DesiredMessage d;
   for (;;) {
-    bool all = intruder.latest_desired(d);
-    for (std::size_t j = 0; j < intruder.peer_ids().size(); ++j) all = all && intruder.peer_stats(j).received > 0;
-    if (all) return true;
-    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::string missing = intruder.latest_desired(d) ? "" : " the coordinator";
+    for (std::size_t j = 0; j < intruder.peer_ids().size(); ++j) {
+      if (intruder.peer_ids()[j] != claimed && intruder.peer_stats(j).received == 0) missing += " " + intruder.peer_ids()[j];
+    }
+    if (missing.empty() || std::chrono::steady_clock::now() > deadline) return missing;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }
 
 /// Runs the secured swarm by hand on `domain` and lets `intruder_of` (made once the swarm is up)
 /// inject states as `claimed`; returns what the intruder heard. A `genuine` intruder (the swarm's
-/// own credentials) injects statuses too, once it has matched the swarm, in a run long enough for
-/// the slowest handshake; the others have nothing to wait for and inject 1 s into the run.
+/// own credentials) injects statuses too, once it has matched the swarm (a second participant,
+/// with handshakes afresh, when the first has not in 5 s, as an agent does after 10 s), in a run
+/// long enough for both; the others have nothing to wait for and inject 1 s into the run.
 std::uint64_t run_with_intruder(const std::string& name, int domain, const Intruder& intruder_of, const std::string& claimed,
                                 fs::path& out, bool genuine = false) {
   out = fresh_dir(name);
-  const auto file = secured_swarm(out, name, domain, genuine ? 9.0 : 5.0);
+  const auto file = secured_swarm(out, name, domain, genuine ? 14.0 : 5.0);
   Swarm swarm(file, out);
   // Made while the swarm discovers itself: secured matching takes seconds (docs/security.md), so
   // by the time it writes "nothing arrived" is not "nothing arrived yet"; and its handshakes'
@@ -176,8 +181,13 @@ std::uint64_t run_with_intruder(const std::string& name, int domain, const Intru
   EXPECT_TRUE(swarm.coordinator->wait_for_output("starts in", 60)) << swarm.coordinator->output();
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   if (genuine) {
-    EXPECT_TRUE(matched_the_swarm(*intruder, 6.0))
-        << "the participant with a robot's own credentials had not matched the swarm 7 s into its run";
+    if (const std::string first = unmatched(*intruder, claimed, 5.0); !first.empty()) {
+      std::cerr << "the intruder had not matched" << first << " in 6 s: a new participant\n";
+      intruder.reset();
+      intruder = intruder_of(out, file);
+      const std::string second = unmatched(*intruder, claimed, 6.0);
+      EXPECT_EQ(second, "") << "a participant with a robot's own credentials had not matched these in 6 s, twice";
+    }
   }
   std::thread status_injector;
   if (genuine) status_injector = std::thread([&] { inject_statuses(*intruder, claimed); });
