@@ -112,7 +112,16 @@ class ComposeSwarm {
     const auto codes = wait_all(services, timeout_s);
     save_logs(services);
     const bool ok = codes == std::vector<int>(services.size(), 0);
-    EXPECT_TRUE(ok) << "exit codes (" << codes.size() << " of " << services.size() << "): " << logs("coordinator") << logs("arm2");
+    if (!ok) {
+      // Which container, with what status, and its own log: a failure names its process.
+      std::string why = codes.empty() ? "not every container exited within " + std::to_string(timeout_s) + " s\n" : "";
+      for (std::size_t i = 0; i < services.size(); ++i) {
+        const bool bad = i >= codes.size() || codes[i] != 0;
+        why += services[i] + ": " + (i < codes.size() ? "exit status " + std::to_string(codes[i]) : "still running") + "\n";
+        if (bad) why += run_command("docker inspect -f '{{.State.OOMKilled}} {{.State.Error}}' " + container(services[i])).output + logs(services[i]) + "\n";
+      }
+      ADD_FAILURE() << why << "--- coordinator\n" << logs("coordinator");
+    }
     return ok;
   }
 
