@@ -115,12 +115,17 @@ class ComposeSwarm {
     if (!ok) {
       // Which container, with what status, and its own log: a failure names its process.
       std::string why = codes.empty() ? "not every container exited within " + std::to_string(timeout_s) + " s\n" : "";
+      bool coordinator_shown = false;
       for (std::size_t i = 0; i < services.size(); ++i) {
         const bool bad = i >= codes.size() || codes[i] != 0;
+        coordinator_shown = coordinator_shown || (bad && services[i] == "coordinator");
         why += services[i] + ": " + (i < codes.size() ? "exit status " + std::to_string(codes[i]) : "still running") + "\n";
-        if (bad) why += run_command("docker inspect -f '{{.State.OOMKilled}} {{.State.Error}}' " + container(services[i])).output + logs(services[i]) + "\n";
+        if (bad) {
+          why += run_command("docker inspect -f 'OOM-killed: {{.State.OOMKilled}}, error: \"{{.State.Error}}\"' " + container(services[i])).output;
+          why += "--- " + services[i] + "'s log\n" + logs(services[i]) + "\n";
+        }
       }
-      ADD_FAILURE() << why << "--- coordinator\n" << logs("coordinator");
+      ADD_FAILURE() << why << (coordinator_shown ? "" : "--- the coordinator's log\n" + logs("coordinator"));
     }
     return ok;
   }
