@@ -181,12 +181,14 @@ std::uint64_t run_with_intruder(const std::string& name, int domain, const Intru
   EXPECT_TRUE(swarm.coordinator->wait_for_output("starts in", 60)) << swarm.coordinator->output();
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   if (genuine) {
-    if (const std::string first = unmatched(*intruder, claimed, 5.0); !first.empty()) {
-      std::cerr << "the intruder had not matched" << first << " in 6 s: a new participant\n";
+    constexpr double kFirstWait_s = 5.0, kSecondWait_s = 6.0;
+    if (const std::string first = unmatched(*intruder, claimed, kFirstWait_s); !first.empty()) {
+      std::cerr << "the intruder had not matched" << first << " in " << kFirstWait_s << " s: a new participant\n";
       intruder.reset();
       intruder = intruder_of(out, file);
-      const std::string second = unmatched(*intruder, claimed, 6.0);
-      EXPECT_EQ(second, "") << "a participant with a robot's own credentials had not matched these in 6 s, twice";
+      const std::string second = unmatched(*intruder, claimed, kSecondWait_s);
+      EXPECT_EQ(second, "") << "a participant with a robot's own credentials had not matched these in " << kFirstWait_s
+                            << " s, nor a second one in " << kSecondWait_s << " s";
     }
   }
   std::thread status_injector;
