@@ -69,7 +69,14 @@ int run(const Args& a) {
   const TimeNs process_start = rs::agent::steady_now();  // `robosync scale`: discovery time
   rs::swarm::SwarmSpec spec = rs::swarm::load_swarm_file(a.swarm);
   if (a.domain) spec.dds.domain = *a.domain;
-  if (a.lease) spec.dds.lease_s = *a.lease;
+  if (a.lease) {
+    // The file's lease was checked against runtime.state_period by the loader; this one was not.
+    spec.dds.lease_s = *a.lease;
+    if (const auto why = spec.lease_too_short_for_state(spec.dds.lease_s); !why.empty()) {
+      spdlog::error("agent {}: --lease: {} (in {})", a.robot, why, a.swarm);
+      return 2;
+    }
+  }
   const int me = spec.index_of(a.robot);
   if (me < 0) {
     std::string ids;

@@ -1028,13 +1028,13 @@ double read_stream_period(const Reader& r, const YAML::Node& root, const SwarmSp
   }
   const YAML::Node agent = root["agent"];
   const bool given = agent.IsDefined() && agent[timeout_key].IsDefined();
-  if (!given && period + 0.01 > timeout) {
-    timeout = period + 0.01;
+  if (!given && period + SwarmSpec::kStreamMargin_s > timeout) {
+    timeout = period + SwarmSpec::kStreamMargin_s;
   } else if (given && timeout <= period) {
     r.fail(agent[timeout_key], "agent." + timeout_key,
            fmt_double(timeout) + " s does not outlast " + key + " (" + fmt_double(period) +
                " s): every sample would expire before the next; make it longer, or leave it out (then " + period_key +
-               " + 0.01 s)");
+               " + " + fmt_double(SwarmSpec::kStreamMargin_s) + " s)");
   }
   return period;
 }
@@ -1058,12 +1058,12 @@ void read_runtime(const Reader& r, const YAML::Node& root, SwarmSpec& s) {
   s.agent.state_every = static_cast<int>(s.state_every());
   // A peer silent for a lease is reported Down (dds.lease on DDS, network.lease in robosync sim),
   // so a state period with no room in the lease would take every peer out between two samples.
-  if (rt.state_period_s > 0.0 && rt.state_period_s + 0.01 > std::min(s.dds.lease_s, s.network.lease_s)) {
+  if (!s.lease_too_short_for_state(std::min(s.dds.lease_s, s.network.lease_s)).empty()) {
     r.fail(root["runtime"]["state_period"], "runtime.state_period",
            fmt_double(rt.state_period_s) + " s leaves no room in the leases (dds.lease " + fmt_double(s.dds.lease_s) +
                " s, network.lease " + fmt_double(s.network.lease_s) +
                " s in robosync sim): a peer silent for a lease is reported Down; make the period shorter or the "
-               "leases at least the period + 0.01 s");
+               "leases at least the period + " + fmt_double(SwarmSpec::kStreamMargin_s) + " s");
   }
   // The state topic's deadline is the longest gap between two samples worth counting: one the
   // stream's own period always reaches would count every sample missed.
@@ -1249,6 +1249,13 @@ SwarmSpec parse(const YAML::Node& root, const std::string& source_name) {
 }
 
 }  // namespace
+
+std::string SwarmSpec::lease_too_short_for_state(double lease_s) const {
+  if (runtime.state_period_s <= 0.0 || runtime.state_period_s + kStreamMargin_s <= lease_s) return "";
+  return "a lease of " + fmt_double(lease_s) + " s leaves no room for runtime.state_period (" +
+         fmt_double(runtime.state_period_s) + " s): a peer silent for a lease is reported Down between two of its "
+         "samples; give at least the period + " + fmt_double(kStreamMargin_s) + " s";
+}
 
 SwarmSpec load_swarm_text(const std::string& text, const std::string& source_name) {
   YAML::Node root;

@@ -301,6 +301,12 @@ struct SwarmSpec {
   [[nodiscard]] long desired_every() const;
   /// Control periods between two state samples of each agent (runtime.state_period; 1: every step).
   [[nodiscard]] long state_every() const;
+  /// The room a stream's period needs in whatever expires between two of its samples (a peer or
+  /// desired timeout, a lease): the period and this much more, for a late sample's jitter.
+  static constexpr double kStreamMargin_s = 0.01;
+  /// Why `lease_s` (a lease the agents watch their peers by) is too short for the state stream,
+  /// or empty when it is not: a peer silent for a lease is reported Down.
+  [[nodiscard]] std::string lease_too_short_for_state(double lease_s) const;
 
   /// Joints of robots[0]: every robot's in a joint-space swarm; in a task-space swarm they may
   /// differ (use RobotSpec::dof()).
